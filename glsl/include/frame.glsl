@@ -1,0 +1,15 @@
+// Per-frame uniforms shared by every pass: set 0, binding 0.
+// Mirrors `FrameUniforms` in src/renderer/uniforms.rs (std140; layout tested there).
+#ifndef VKAO_FRAME_GLSL
+#define VKAO_FRAME_GLSL
+
+layout(set = 0, binding = 0, std140) uniform FrameUniforms {
+    mat4 view;         // world -> view (right-handed, looking down -Z)
+    mat4 proj;         // view -> Vulkan clip space (y down, depth 0..1)
+    mat4 inv_proj;     // clip -> view, to un-project ND samples
+    mat4 normal_view;  // inverse-transpose of view's 3x3 (in a mat4 for std140)
+    vec4 viewport;     // width, height, 1/width, 1/height (pixels)
+    vec4 clip;         // near, far, unused, unused
+} frame;
+
+#endif

@@ -1,0 +1,14 @@
+#version 460
+// Front layer: nearest front faces (back faces culled). Also writes albedo for the combine pass.
+#include "nd_layer.glsl"
+
+layout(push_constant) uniform Draw {
+    vec4 albedo;  // per object, linear RGB
+} draw;
+
+layout(location = 1) out vec4 out_albedo;
+
+void main() {
+    out_nd = nd_texel();
+    out_albedo = vec4(draw.albedo.rgb, 1.0);
+}

@@ -1,0 +1,171 @@
+//! The commands behind the CLI, as library functions (tests drive them directly).
+
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::gpu::{Device, DeviceOptions, PassTiming};
+use crate::output::frame_json::FrameJson;
+use crate::output::images::{write_exr, write_png8_grey, write_png8_rgb};
+use crate::passes::NdLayer;
+use crate::renderer::{NdLayerImage, Renderer};
+use crate::scene::camera::Camera;
+use crate::scene::{builtin_scene, builtin_scene_names, load_obj, Scene};
+
+/// Loads `--scene`: a built-in name (`default`, ...) or a path to an `.obj` file.
+pub fn load_scene(spec: &str) -> Result<Scene> {
+    if let Some(scene) = builtin_scene(spec) {
+        return Ok(scene);
+    }
+    let path = Path::new(spec);
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("obj") => Ok(load_obj(path)?),
+        _ => Err(Error::invalid(
+            "--scene",
+            format!(
+                "{spec:?} is neither a built-in scene ({}) nor an .obj file",
+                builtin_scene_names().join(", ")
+            ),
+        )),
+    }
+}
+
+/// Camera options as given on the command line; anything missing is derived from the scene.
+#[derive(Debug, Clone, Default)]
+pub struct CameraArgs {
+    pub eye: Option<Vec3>,
+    pub target: Option<Vec3>,
+    pub up: Option<Vec3>,
+    pub fov_y_deg: Option<f32>,
+    pub size: Option<(u32, u32)>,
+    pub camera_json: Option<PathBuf>,
+}
+
+pub const DEFAULT_SIZE: (u32, u32) = (1024, 768);
+pub const DEFAULT_FOV_Y_DEG: f32 = 45.0;
+
+pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
+    if let Some(path) = &args.camera_json {
+        if args.eye.is_some() || args.target.is_some() || args.up.is_some() || args.fov_y_deg.is_some() {
+            return Err(Error::invalid(
+                "--camera-json",
+                "cannot be combined with --eye/--target/--up/--fov-y",
+            ));
+        }
+        let camera = Camera::from_json_file(path)?;
+        if let Some(size) = args.size {
+            if size != (camera.width, camera.height) {
+                return Err(Error::invalid("--size", "differs from the size in --camera-json"));
+            }
+        }
+        return Ok(camera);
+    }
+    let (width, height) = args.size.unwrap_or(DEFAULT_SIZE);
+    let fov = args.fov_y_deg.unwrap_or(DEFAULT_FOV_Y_DEG);
+    let bounds = scene.bounds();
+    if args.eye.is_none() && args.target.is_none() {
+        return Camera::framing(&bounds, width, height, fov);
+    }
+    let target = args.target.unwrap_or_else(|| bounds.center());
+    let eye = match args.eye {
+        Some(eye) => eye,
+        None => Camera::framing(&bounds, width, height, fov)?.eye,
+    };
+    let (near, far) = Camera::planes_for(&bounds, eye);
+    Camera::look_at(eye, target, args.up.unwrap_or(Vec3::Y), fov, near, far, width, height)
+}
+
+pub struct RenderJob {
+    pub scene: Scene,
+    pub camera: Camera,
+    pub out_dir: PathBuf,
+    pub device: DeviceOptions,
+}
+
+/// What `vkao render` reports after writing its files.
+#[derive(Debug, Clone)]
+pub struct RenderReport {
+    pub device_name: String,
+    pub passes: Vec<PassTiming>,
+    pub frame: FrameJson,
+    pub written: Vec<PathBuf>,
+    pub validation_errors: u32,
+    pub validation_warnings: u32,
+}
+
+/// Renders one frame headless and writes the output folder (DESIGN §3).
+pub fn render(job: &RenderJob) -> Result<RenderReport> {
+    let device = Device::new(&job.device)?;
+    let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height)?;
+    let stats = renderer.render(&job.camera)?;
+    let front = renderer.read_nd_layer(NdLayer::Front)?;
+    let back = renderer.read_nd_layer(NdLayer::Back)?;
+    let albedo = renderer.read_albedo()?;
+
+    let mut frame = FrameJson::new(&job.camera, &job.scene, &device.info, stats.passes.clone());
+    let covered = front.depth.pixels.iter().filter(|d| **d > 0.0).count();
+    frame.coverage = covered as f64 / front.depth.pixels.len() as f64;
+    frame.target_memory_bytes = renderer.target_memory_bytes();
+
+    std::fs::create_dir_all(&job.out_dir)
+        .map_err(|source| Error::Io { path: job.out_dir.clone(), source })?;
+    let out = |name: &str| job.out_dir.join(name);
+    let (w, h) = (job.camera.width, job.camera.height);
+    let mut written = Vec::new();
+    let mut record = |path: PathBuf| {
+        written.push(path.clone());
+        path
+    };
+
+    let mask: Vec<u8> = front.depth.pixels.iter().map(|d| if *d > 0.0 { 255 } else { 0 }).collect();
+    write_png8_grey(&record(out("mask.png")), w, h, mask)?;
+    for (layer, name) in [(&front, "nd_front"), (&back, "nd_back")] {
+        write_exr(&record(out(&format!("{name}_depth.exr"))), &layer.depth)?;
+        write_png8_rgb(&record(out(&format!("{name}_normal.png"))), w, h, normal_preview(layer))?;
+    }
+    let albedo_rgb: Vec<u8> = albedo.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    write_png8_rgb(&record(out("albedo.png")), w, h, albedo_rgb)?;
+    frame.write(&record(out("frame.json")))?;
+
+    drop(renderer);
+    let (validation_errors, validation_warnings) =
+        device.validation().map(|v| (v.errors(), v.warnings())).unwrap_or((0, 0));
+    Ok(RenderReport {
+        device_name: device.info.name.clone(),
+        passes: stats.passes,
+        frame,
+        written,
+        validation_errors,
+        validation_warnings,
+    })
+}
+
+/// View-space normals as RGB = n * 0.5 + 0.5; background black.
+fn normal_preview(layer: &NdLayerImage) -> Vec<u8> {
+    layer
+        .normals
+        .iter()
+        .zip(&layer.depth.pixels)
+        .flat_map(|(n, d)| {
+            if *d > 0.0 {
+                let c = (*n * 0.5 + Vec3::splat(0.5)) * 255.0;
+                [c.x.round() as u8, c.y.round() as u8, c.z.round() as u8]
+            } else {
+                [0, 0, 0]
+            }
+        })
+        .collect()
+}
+
+/// The per-pass timing table printed by `vkao render`.
+pub fn timing_table(device_name: &str, passes: &[PassTiming]) -> String {
+    let mut table = format!("device: {device_name}\n{:<12} {:>10} {:>14}\n", "pass", "gpu ms", "fragments");
+    for pass in passes {
+        let fragments = pass.fragment_invocations.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
+        table += &format!("{:<12} {:>10.3} {:>14}\n", pass.name, pass.gpu_ms, fragments);
+    }
+    let total: f64 = passes.iter().map(|p| p.gpu_ms).sum();
+    table += &format!("{:<12} {:>10.3}\n", "total", total);
+    table
+}

@@ -1,0 +1,149 @@
+//! Descriptor-set layouts, pools and samplers, each freed in `Drop`.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::{Buffer, Device};
+use crate::error::{Result, VkResultExt};
+
+pub struct DescriptorSetLayout {
+    device: Arc<Device>,
+    pub raw: vk::DescriptorSetLayout,
+}
+
+impl DescriptorSetLayout {
+    /// `bindings`: (binding, type, stages), one descriptor each.
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        bindings: &[(u32, vk::DescriptorType, vk::ShaderStageFlags)],
+    ) -> Result<Self> {
+        let bindings: Vec<_> = bindings
+            .iter()
+            .map(|&(binding, kind, stages)| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(binding)
+                    .descriptor_type(kind)
+                    .descriptor_count(1)
+                    .stage_flags(stages)
+            })
+            .collect();
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: created on a live device, destroyed in Drop.
+        let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }
+            .vk("vkCreateDescriptorSetLayout")?;
+        device.set_name(raw, name);
+        Ok(DescriptorSetLayout { device: device.clone(), raw })
+    }
+}
+
+impl Drop for DescriptorSetLayout {
+    fn drop(&mut self) {
+        // SAFETY: pipelines created with this layout do not need it to stay alive.
+        unsafe { self.device.raw.destroy_descriptor_set_layout(self.raw, None) };
+    }
+}
+
+/// A pool from which a pass allocates its (few, long-lived) sets; freeing the pool frees them.
+pub struct DescriptorPool {
+    device: Arc<Device>,
+    pub raw: vk::DescriptorPool,
+}
+
+impl DescriptorPool {
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        max_sets: u32,
+        sizes: &[(vk::DescriptorType, u32)],
+    ) -> Result<Self> {
+        let sizes: Vec<_> =
+            sizes.iter().map(|&(ty, count)| vk::DescriptorPoolSize { ty, descriptor_count: count }).collect();
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(max_sets).pool_sizes(&sizes);
+        // SAFETY: created on a live device, destroyed in Drop.
+        let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
+        device.set_name(raw, name);
+        Ok(DescriptorPool { device: device.clone(), raw })
+    }
+
+    pub fn allocate(&self, layout: &DescriptorSetLayout, name: &str) -> Result<vk::DescriptorSet> {
+        let layouts = [layout.raw];
+        let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.raw).set_layouts(&layouts);
+        // SAFETY: the pool was sized for the sets its owner allocates.
+        let set =
+            unsafe { self.device.raw.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0];
+        self.device.set_name(set, name);
+        Ok(set)
+    }
+}
+
+impl Drop for DescriptorPool {
+    fn drop(&mut self) {
+        // SAFETY: owners wait for the GPU before dropping; sets die with the pool.
+        unsafe { self.device.raw.destroy_descriptor_pool(self.raw, None) };
+    }
+}
+
+/// Writes a uniform buffer into `set` at `binding`.
+pub fn write_uniform_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
+    let info = [vk::DescriptorBufferInfo::default().buffer(buffer.raw).range(vk::WHOLE_SIZE)];
+    let write = vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+        .buffer_info(&info);
+    // SAFETY: the set is not in use by the GPU while it is written (written once at setup).
+    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}
+
+/// Writes a combined image sampler (image in SHADER_READ_ONLY_OPTIMAL) into `set` at `binding`.
+pub fn write_sampled_image(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    view: vk::ImageView,
+    sampler: &Sampler,
+) {
+    let info = [vk::DescriptorImageInfo::default()
+        .image_view(view)
+        .sampler(sampler.raw)
+        .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)];
+    let write = vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+        .image_info(&info);
+    // SAFETY: as above.
+    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}
+
+/// Nearest, clamp-to-edge: ND data must never be filtered (interpolating depths across a
+/// silhouette invents surfaces that are not there), and packed integers cannot be.
+pub struct Sampler {
+    device: Arc<Device>,
+    pub raw: vk::Sampler,
+}
+
+impl Sampler {
+    pub fn nearest_clamp(device: &Arc<Device>, name: &str) -> Result<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        // SAFETY: created on a live device, destroyed in Drop.
+        let raw = unsafe { device.raw.create_sampler(&info, None) }.vk("vkCreateSampler")?;
+        device.set_name(raw, name);
+        Ok(Sampler { device: device.clone(), raw })
+    }
+}
+
+impl Drop for Sampler {
+    fn drop(&mut self) {
+        // SAFETY: owners wait for the GPU before dropping.
+        unsafe { self.device.raw.destroy_sampler(self.raw, None) };
+    }
+}

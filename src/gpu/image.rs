@@ -1,0 +1,121 @@
+//! 2D images with a view and their memory. Freed in `Drop` (see the destruction rule in `gpu`).
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+use super::Device;
+use crate::error::{Result, VkResultExt};
+
+pub struct Image {
+    device: Arc<Device>,
+    pub raw: vk::Image,
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub aspect: vk::ImageAspectFlags,
+    /// Bytes of device memory the image occupies (what the memory report counts).
+    pub memory_bytes: u64,
+    allocation: Option<Allocation>,
+}
+
+impl Image {
+    pub fn new_2d(
+        device: &Arc<Device>,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        let aspect = if matches!(format, vk::Format::D32_SFLOAT | vk::Format::D16_UNORM) {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create info; destroyed in Drop (the partially built value drops on error).
+        let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
+        let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        let allocation = match device.allocator().allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        }) {
+            Ok(a) => a,
+            Err(e) => {
+                unsafe { device.raw.destroy_image(raw, None) };
+                return Err(e.into());
+            }
+        };
+        let mut image = Image {
+            device: device.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            format,
+            extent,
+            aspect,
+            memory_bytes: requirements.size,
+            allocation: None,
+        };
+        // SAFETY: the allocation satisfies the image's requirements and outlives it.
+        let bound = unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
+        image.allocation = Some(allocation);
+        bound.vk("vkBindImageMemory")?;
+
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(Self::range(aspect));
+        image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        device.set_name(raw, name);
+        device.set_name(image.view, &format!("{name} view"));
+        Ok(image)
+    }
+
+    pub fn range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange::default().aspect_mask(aspect).level_count(1).layer_count(1)
+    }
+
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        Self::range(self.aspect)
+    }
+
+    /// Bytes of one texel (colour formats the renderer uses).
+    pub fn texel_bytes(&self) -> usize {
+        match self.format {
+            vk::Format::R8_UNORM => 1,
+            vk::Format::R16_SFLOAT => 2,
+            vk::Format::R32_SFLOAT | vk::Format::R8G8B8A8_UNORM | vk::Format::D32_SFLOAT => 4,
+            vk::Format::R32G32_UINT | vk::Format::R32G32_SFLOAT | vk::Format::R16G16B16A16_SFLOAT => 8,
+            vk::Format::R32G32B32A32_SFLOAT => 16,
+            other => panic!("texel size of {other:?} not known"),
+        }
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: owners wait for the GPU before dropping resources it may use; a null view is a no-op.
+        unsafe {
+            self.device.raw.destroy_image_view(self.view, None);
+            self.device.raw.destroy_image(self.raw, None);
+        }
+        if let Some(allocation) = self.allocation.take() {
+            let _ = self.device.allocator().free(allocation);
+        }
+    }
+}

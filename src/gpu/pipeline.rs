@@ -1,0 +1,174 @@
+//! Graphics pipelines for dynamic rendering (no render-pass objects), from embedded SPIR-V.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::shaders::Spirv;
+use super::Device;
+use crate::error::{Result, VkResultExt};
+
+/// How colour output meets what is already in the attachment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blend {
+    Replace,
+    /// `dst += src`: the distant pass accumulates sphere occlusion this way (paper §5).
+    Additive,
+}
+
+pub struct GraphicsPipelineDesc<'a> {
+    pub name: &'a str,
+    pub vertex: &'a Spirv,
+    pub fragment: &'a Spirv,
+    pub set_layouts: &'a [vk::DescriptorSetLayout],
+    /// Bytes of push constants visible to both stages (0 for none).
+    pub push_constant_bytes: u32,
+    pub vertex_bindings: &'a [vk::VertexInputBindingDescription],
+    pub vertex_attributes: &'a [vk::VertexInputAttributeDescription],
+    pub cull_mode: vk::CullModeFlags,
+    pub color_formats: &'a [vk::Format],
+    pub blend: Blend,
+    pub depth_format: Option<vk::Format>,
+}
+
+pub struct GraphicsPipeline {
+    device: Arc<Device>,
+    pub raw: vk::Pipeline,
+    pub layout: vk::PipelineLayout,
+}
+
+struct ShaderModule<'d> {
+    device: &'d Device,
+    raw: vk::ShaderModule,
+}
+
+impl<'d> ShaderModule<'d> {
+    fn new(device: &'d Device, spirv: &Spirv) -> Result<Self> {
+        let info = vk::ShaderModuleCreateInfo::default().code(spirv.words());
+        // SAFETY: the words are SPIR-V produced by shaderc at build time.
+        let raw = unsafe { device.raw.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
+        device.set_name(raw, spirv.name);
+        Ok(ShaderModule { device, raw })
+    }
+}
+
+impl Drop for ShaderModule<'_> {
+    fn drop(&mut self) {
+        // SAFETY: modules are only needed until the pipeline is created.
+        unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
+    }
+}
+
+impl GraphicsPipeline {
+    pub fn new(device: &Arc<Device>, desc: &GraphicsPipelineDesc<'_>) -> Result<Self> {
+        let push_ranges = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+            .size(desc.push_constant_bytes)];
+        let layout_info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(desc.set_layouts)
+            .push_constant_ranges(if desc.push_constant_bytes > 0 { &push_ranges } else { &[] });
+        // SAFETY: created on a live device; destroyed in Drop (also when pipeline creation fails).
+        let layout =
+            unsafe { device.raw.create_pipeline_layout(&layout_info, None) }.vk("vkCreatePipelineLayout")?;
+        let mut pipeline = GraphicsPipeline { device: device.clone(), raw: vk::Pipeline::null(), layout };
+        device.set_name(layout, &format!("{} layout", desc.name));
+
+        let vertex = ShaderModule::new(device, desc.vertex)?;
+        let fragment = ShaderModule::new(device, desc.fragment)?;
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vertex.raw)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment.raw)
+                .name(c"main"),
+        ];
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(desc.vertex_bindings)
+            .vertex_attribute_descriptions(desc.vertex_attributes);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        // The projection flips y (Vulkan clip space is y-down), so a triangle that is
+        // counter-clockwise in a y-up world seen from outside stays counter-clockwise on screen.
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(desc.cull_mode)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(desc.depth_format.is_some())
+            .depth_write_enable(desc.depth_format.is_some())
+            .depth_compare_op(vk::CompareOp::LESS);
+        let attachment_blend = match desc.blend {
+            Blend::Replace => vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA),
+            Blend::Additive => vk::PipelineColorBlendAttachmentState::default()
+                .blend_enable(true)
+                .src_color_blend_factor(vk::BlendFactor::ONE)
+                .dst_color_blend_factor(vk::BlendFactor::ONE)
+                .color_blend_op(vk::BlendOp::ADD)
+                .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE)
+                .alpha_blend_op(vk::BlendOp::ADD)
+                .color_write_mask(vk::ColorComponentFlags::RGBA),
+        };
+        let blends = vec![attachment_blend; desc.color_formats.len()];
+        let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blends);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(desc.color_formats)
+            .depth_attachment_format(desc.depth_format.unwrap_or(vk::Format::UNDEFINED));
+
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&color_blend)
+            .dynamic_state(&dynamic)
+            .layout(layout)
+            .push_next(&mut rendering);
+        // SAFETY: every pointer in `info` refers to locals alive for the call.
+        let created =
+            unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+        pipeline.raw = created.map_err(|(_, result)| result).vk("vkCreateGraphicsPipelines")?[0];
+        device.set_name(pipeline.raw, desc.name);
+        Ok(pipeline)
+    }
+}
+
+impl Drop for GraphicsPipeline {
+    fn drop(&mut self) {
+        // SAFETY: owners wait for the GPU before dropping; destroying a null pipeline is a no-op.
+        unsafe {
+            self.device.raw.destroy_pipeline(self.raw, None);
+            self.device.raw.destroy_pipeline_layout(self.layout, None);
+        }
+    }
+}
+
+/// Sets a full-target viewport and scissor (both are dynamic state in every pipeline).
+pub fn set_full_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    let scissor = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    // SAFETY: cmd is recording.
+    unsafe {
+        device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
+        device.raw.cmd_set_scissor(cmd, 0, &[scissor]);
+    }
+}

@@ -1,0 +1,18 @@
+//! vkao: an explicit-Vulkan reference implementation of hybrid ambient occlusion
+//! (Shanmugam & Arikan, "Hardware Accelerated Ambient Occlusion Techniques on GPUs", i3D 2007).
+//!
+//! - [`gpu`] owns every raw Vulkan lifetime (device, memory, commands, pipelines, timing).
+//! - [`scene`] holds the data: meshes, the embedded default scene, the camera.
+//! - [`passes`] has one struct per render pass.
+//! - [`renderer`] records the passes of a frame in order.
+//! - [`output`] writes the files of the output contract; [`app`] runs the CLI's commands.
+
+pub mod app;
+pub mod error;
+pub mod gpu;
+pub mod output;
+pub mod passes;
+pub mod renderer;
+pub mod scene;
+
+pub use error::{Error, Result};

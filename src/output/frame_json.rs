@@ -1,0 +1,106 @@
+//! frame.json: everything needed to reproduce and interpret a frame (DESIGN §3 contract).
+//! Fields are only ever added, never renamed. It is also a valid `--camera-json` input.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use super::write_atomically;
+use crate::error::{Error, Result};
+use crate::gpu::{DeviceInfo, PassTiming};
+use crate::scene::camera::Camera;
+use crate::scene::Scene;
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FrameJson {
+    pub width: u32,
+    pub height: u32,
+    pub view: [f32; 16],
+    pub proj: [f32; 16],
+    /// "zero_to_one": standard (non-reversed) Vulkan depth.
+    pub depth: String,
+    pub camera: CameraJson,
+    pub scene: SceneJson,
+    pub params: serde_json::Map<String, serde_json::Value>,
+    pub device: DeviceJson,
+    pub passes: Vec<PassTiming>,
+    /// Fraction of pixels covered by a surface (front layer).
+    pub coverage: f64,
+    /// Device memory of all render targets, bytes.
+    pub target_memory_bytes: u64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct CameraJson {
+    pub eye: [f32; 3],
+    pub target: [f32; 3],
+    pub up: [f32; 3],
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct SceneJson {
+    pub source: String,
+    pub objects: usize,
+    pub triangles: usize,
+    /// Distant-occluder spheres (0 until a sphere set is built).
+    pub spheres: usize,
+    pub bounds_min: [f32; 3],
+    pub bounds_max: [f32; 3],
+    /// World coordinates are the file's own: the model matrix is the identity.
+    pub model: [f32; 16],
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DeviceJson {
+    pub name: String,
+    pub driver: String,
+    pub api_version: String,
+}
+
+impl FrameJson {
+    pub fn new(camera: &Camera, scene: &Scene, device: &DeviceInfo, passes: Vec<PassTiming>) -> Self {
+        let bounds = scene.bounds();
+        FrameJson {
+            width: camera.width,
+            height: camera.height,
+            view: camera.view.to_cols_array(),
+            proj: camera.proj.to_cols_array(),
+            depth: "zero_to_one".into(),
+            camera: CameraJson {
+                eye: camera.eye.to_array(),
+                target: camera.target.to_array(),
+                up: camera.up.to_array(),
+                fov_y_deg: camera.fov_y_deg,
+                near: camera.near,
+                far: camera.far,
+            },
+            scene: SceneJson {
+                source: scene.source.clone(),
+                objects: scene.objects.len(),
+                triangles: scene.triangle_count(),
+                spheres: 0,
+                bounds_min: bounds.min.to_array(),
+                bounds_max: bounds.max.to_array(),
+                model: glam::Mat4::IDENTITY.to_cols_array(),
+            },
+            params: serde_json::Map::new(),
+            device: DeviceJson {
+                name: device.name.clone(),
+                driver: device.driver.clone(),
+                api_version: device.api_version.clone(),
+            },
+            passes,
+            coverage: 0.0,
+            target_memory_bytes: 0,
+        }
+    }
+
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("frame.json serialises");
+        write_atomically(path, |tmp| {
+            std::fs::write(tmp, text + "\n").map_err(|source| Error::Io { path: path.to_path_buf(), source })
+        })
+    }
+}

@@ -1,0 +1,7 @@
+//! One struct per pass. Each owns its pipelines and descriptor state and records itself with
+//! `record(&self, cmd, &Inputs)`. Convention: a pass leaves every image it wrote ready to be
+//! sampled by fragment shaders (`Use::FRAGMENT_SAMPLED`).
+
+pub mod nd_buffer;
+
+pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};

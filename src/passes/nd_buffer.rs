@@ -1,0 +1,207 @@
+//! ND-buffer (paper §4.1): two layers of view-space normal and linear depth per pixel.
+//!
+//! The front layer rasterises with back faces culled and keeps the nearest front face; the back
+//! layer culls front faces and keeps the nearest back face, i.e. the hidden far side of the
+//! first occluder along each ray. The image-space AO pass samples both, so the occluder behind a
+//! visible surface is not missed. The front pass also writes albedo for the deferred combine.
+
+use ash::vk;
+use std::sync::Arc;
+
+use crate::error::Result;
+use crate::gpu::barrier::{image_barrier, transition, Use};
+use crate::gpu::descriptors::DescriptorSetLayout;
+use crate::gpu::pipeline::{set_full_viewport, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device};
+use crate::renderer::geometry::{SceneGeometry, Vertex};
+use crate::renderer::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NdLayer {
+    Front,
+    Back,
+}
+
+impl NdLayer {
+    pub fn pass_name(self) -> &'static str {
+        match self {
+            NdLayer::Front => "nd_front",
+            NdLayer::Back => "nd_back",
+        }
+    }
+}
+
+pub struct NdInputs<'a> {
+    pub targets: &'a FrameTargets,
+    pub geometry: &'a SceneGeometry,
+    pub frame_set: vk::DescriptorSet,
+}
+
+pub struct NdBufferPass {
+    device: Arc<Device>,
+    front: GraphicsPipeline,
+    back: GraphicsPipeline,
+}
+
+/// Per-draw push constants of `nd_front.frag`.
+const PUSH_BYTES: u32 = 16;
+
+impl NdBufferPass {
+    pub fn new(device: &Arc<Device>, frame_layout: &DescriptorSetLayout) -> Result<Self> {
+        let set_layouts = [frame_layout.raw];
+        let desc = |name, fragment, cull_mode, color_formats| GraphicsPipelineDesc {
+            name,
+            vertex: &shaders::ND_BUFFER_VERT,
+            fragment,
+            set_layouts: &set_layouts,
+            push_constant_bytes: PUSH_BYTES,
+            vertex_bindings: &Vertex::BINDINGS,
+            vertex_attributes: &Vertex::ATTRIBUTES,
+            cull_mode,
+            color_formats,
+            blend: Blend::Replace,
+            depth_format: Some(DEPTH_FORMAT),
+        };
+        let front = GraphicsPipeline::new(
+            device,
+            &desc("nd_front", &shaders::ND_FRONT_FRAG, vk::CullModeFlags::BACK, &[ND_FORMAT, ALBEDO_FORMAT]),
+        )?;
+        let back = GraphicsPipeline::new(
+            device,
+            &desc("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[ND_FORMAT]),
+        )?;
+        Ok(NdBufferPass { device: device.clone(), front, back })
+    }
+
+    pub fn record(&self, cmd: vk::CommandBuffer, layer: NdLayer, inputs: &NdInputs<'_>) {
+        let device = &*self.device;
+        let targets = inputs.targets;
+        let (pipeline, colors): (_, Vec<_>) = match layer {
+            NdLayer::Front => (&self.front, vec![&targets.nd_front, &targets.albedo]),
+            NdLayer::Back => (&self.back, vec![&targets.nd_back]),
+        };
+
+        let mut barriers: Vec<_> =
+            colors.iter().map(|i| image_barrier(i, Use::DISCARD, Use::COLOR_ATTACHMENT)).collect();
+        barriers.push(image_barrier(&targets.depth, Use::DISCARD, Use::DEPTH_ATTACHMENT));
+        transition(device, cmd, &barriers);
+
+        // Cleared ND texels read as depth 0, which every consumer treats as "no surface".
+        let color_attachments: Vec<_> = colors
+            .iter()
+            .map(|image| {
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(image.view)
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } })
+            })
+            .collect();
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(targets.depth.view)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
+            });
+        let rendering = vk::RenderingInfo::default()
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: targets.extent })
+            .layer_count(1)
+            .color_attachments(&color_attachments)
+            .depth_attachment(&depth_attachment);
+
+        let geometry = inputs.geometry;
+        // SAFETY: cmd is recording; all bound objects outlive the submission (owned by the renderer).
+        unsafe {
+            device.raw.cmd_begin_rendering(cmd, &rendering);
+            device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+            set_full_viewport(device, cmd, targets.extent);
+            device.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.layout,
+                0,
+                &[inputs.frame_set],
+                &[],
+            );
+            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[geometry.vertices.raw], &[0]);
+            device.raw.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
+            for draw in &geometry.draws {
+                device.raw.cmd_push_constants(
+                    cmd,
+                    pipeline.layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytemuck::bytes_of(&draw.albedo),
+                );
+                device.raw.cmd_draw_indexed(
+                    cmd,
+                    draw.index_count,
+                    1,
+                    draw.first_index,
+                    draw.vertex_offset,
+                    0,
+                );
+            }
+            device.raw.cmd_end_rendering(cmd);
+        }
+
+        let done: Vec<_> =
+            colors.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
+        transition(device, cmd, &done);
+    }
+}
+
+/// Decodes one ND texel on the CPU exactly as `glsl/include/nd_encoding.glsl` does:
+/// returns (linear view depth, view-space unit normal); depth 0 means no surface.
+pub fn decode_texel(depth_bits: u32, packed_normal: u32) -> (f32, glam::Vec3) {
+    let snorm = |v: u16| (v as i16 as f32 / 32767.0).clamp(-1.0, 1.0);
+    let e = glam::Vec2::new(snorm(packed_normal as u16), snorm((packed_normal >> 16) as u16));
+    let mut n = glam::Vec3::new(e.x, e.y, 1.0 - e.x.abs() - e.y.abs());
+    if n.z < 0.0 {
+        let sign = |v: f32| if v >= 0.0 { 1.0 } else { -1.0 };
+        let wrapped = glam::Vec2::new((1.0 - n.y.abs()) * sign(n.x), (1.0 - n.x.abs()) * sign(n.y));
+        n.x = wrapped.x;
+        n.y = wrapped.y;
+    }
+    (f32::from_bits(depth_bits), n.normalize_or_zero())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::decode_texel;
+    use glam::Vec3;
+
+    /// CPU copy of the GLSL encoder, to check the decoder inverts it.
+    fn encode(n: Vec3) -> u32 {
+        let n = n / (n.x.abs() + n.y.abs() + n.z.abs());
+        let sign = |v: f32| if v >= 0.0 { 1.0 } else { -1.0 };
+        let e = if n.z >= 0.0 {
+            glam::Vec2::new(n.x, n.y)
+        } else {
+            glam::Vec2::new((1.0 - n.y.abs()) * sign(n.x), (1.0 - n.x.abs()) * sign(n.y))
+        };
+        let q = |v: f32| ((v.clamp(-1.0, 1.0) * 32767.0).round() as i16) as u16 as u32;
+        q(e.x) | (q(e.y) << 16)
+    }
+
+    #[test]
+    fn octahedral_normals_round_trip_within_snorm16_precision() {
+        let mut worst: f32 = 0.0;
+        for i in 0..500 {
+            let t = i as f32 * 0.618_034;
+            let z = 1.0 - 2.0 * ((i as f32 + 0.5) / 500.0);
+            let r = (1.0 - z * z).sqrt();
+            let n =
+                Vec3::new(r * (t * std::f32::consts::TAU).cos(), r * (t * std::f32::consts::TAU).sin(), z);
+            let (depth, back) = decode_texel(7.5f32.to_bits(), encode(n));
+            assert_eq!(depth, 7.5);
+            // Chord length, not angle_between: f32 acos near 1 is far less precise than the encoding.
+            worst = worst.max((n - back).length());
+        }
+        // One snorm16 step is 1/32767 in octahedral space, a few 1e-5 on the sphere.
+        assert!(worst < 1e-4, "worst error {worst}");
+    }
+}

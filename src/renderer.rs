@@ -1,0 +1,209 @@
+//! The frame: which passes run, in which order, on which targets.
+//!
+//! ```text
+//! nd_front  ─► nd_front (normal+depth), albedo        paper §4.1
+//! nd_back   ─► nd_back  (normal+depth of nearest back face)
+//! ```
+//! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
+//! The frame is one command buffer, submitted and waited on; readback happens afterwards.
+
+pub mod geometry;
+pub mod targets;
+pub mod uniforms;
+
+use ash::vk;
+use glam::Vec3;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::gpu::barrier::Use;
+use crate::gpu::descriptors::{write_uniform_buffer, DescriptorPool, DescriptorSetLayout};
+use crate::gpu::readback::read_image;
+use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
+use crate::output::images::FloatImage;
+use crate::passes::nd_buffer::decode_texel;
+use crate::passes::{NdBufferPass, NdInputs, NdLayer};
+use crate::scene::camera::Camera;
+use crate::scene::Scene;
+use geometry::SceneGeometry;
+use targets::FrameTargets;
+use uniforms::FrameUniforms;
+
+/// Timed passes a frame may hold (room for every pass of the method plus extras).
+const MAX_PASSES: u32 = 16;
+
+/// Set 0 of every pass: the frame uniforms.
+struct FrameBindings {
+    uniforms: Buffer,
+    layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    set: vk::DescriptorSet,
+}
+
+impl FrameBindings {
+    fn new(device: &Arc<Device>) -> Result<Self> {
+        let uniforms = Buffer::new(
+            device,
+            "frame uniforms",
+            std::mem::size_of::<FrameUniforms>() as u64,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        let layout = DescriptorSetLayout::new(
+            device,
+            "frame set layout",
+            &[(0, vk::DescriptorType::UNIFORM_BUFFER, stages)],
+        )?;
+        let pool = DescriptorPool::new(
+            device,
+            "frame descriptor pool",
+            1,
+            &[(vk::DescriptorType::UNIFORM_BUFFER, 1)],
+        )?;
+        let set = pool.allocate(&layout, "frame set")?;
+        write_uniform_buffer(device, set, 0, &uniforms);
+        Ok(FrameBindings { uniforms, layout, _pool: pool, set })
+    }
+}
+
+/// What one frame measured.
+#[derive(Debug, Clone)]
+pub struct FrameStats {
+    pub passes: Vec<PassTiming>,
+    /// Host time to record, submit and wait for the frame.
+    pub cpu_ms: f64,
+}
+
+/// One ND layer read back to the host.
+#[derive(Debug, Clone)]
+pub struct NdLayerImage {
+    pub width: u32,
+    pub height: u32,
+    /// Linear view depth; 0 where no surface was hit.
+    pub depth: FloatImage,
+    /// View-space unit normals (zero where no surface was hit).
+    pub normals: Vec<Vec3>,
+}
+
+impl NdLayerImage {
+    pub fn covered(&self, col: u32, row: u32) -> bool {
+        self.depth.at(col, row) > 0.0
+    }
+    pub fn normal(&self, col: u32, row: u32) -> Vec3 {
+        self.normals[(row * self.width + col) as usize]
+    }
+}
+
+pub struct Renderer {
+    // Declaration order is drop order: everything that holds GPU objects goes before `device`,
+    // and Drop waits for the GPU first.
+    nd_pass: NdBufferPass,
+    frame: FrameBindings,
+    geometry: SceneGeometry,
+    targets: FrameTargets,
+    timer: GpuTimer,
+    commands: CommandContext,
+    device: Arc<Device>,
+}
+
+impl Renderer {
+    pub fn new(device: &Arc<Device>, scene: &Scene, width: u32, height: u32) -> Result<Self> {
+        let max = device.info.max_image_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(Error::invalid(
+                "--size",
+                format!("{width}x{height}: this device allows sides of 1..={max}"),
+            ));
+        }
+        let geometry = SceneGeometry::upload(device, scene)?;
+        let frame = FrameBindings::new(device)?;
+        Ok(Renderer {
+            nd_pass: NdBufferPass::new(device, &frame.layout)?,
+            targets: FrameTargets::new(device, vk::Extent2D { width, height })?,
+            timer: GpuTimer::new(device, MAX_PASSES)?,
+            commands: CommandContext::new(device, "frame")?,
+            frame,
+            geometry,
+            device: device.clone(),
+        })
+    }
+
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
+    pub fn targets(&self) -> &FrameTargets {
+        &self.targets
+    }
+
+    pub fn triangles(&self) -> usize {
+        self.geometry.triangles
+    }
+
+    /// Renders one frame and returns its per-pass GPU times (read after the frame's fence).
+    pub fn render(&mut self, camera: &Camera) -> Result<FrameStats> {
+        let extent = self.targets.extent;
+        if (camera.width, camera.height) != (extent.width, extent.height) {
+            return Err(Error::invalid(
+                "camera",
+                format!(
+                    "{}x{} does not match the renderer's {}x{}",
+                    camera.width, camera.height, extent.width, extent.height
+                ),
+            ));
+        }
+        let start = Instant::now();
+        // The previous frame was waited on, so the GPU is not reading the uniforms.
+        self.frame.uniforms.write(0, bytemuck::bytes_of(&FrameUniforms::from_camera(camera)));
+
+        let cmd = self.commands.begin()?;
+        self.timer.reset(cmd);
+        let nd_inputs =
+            NdInputs { targets: &self.targets, geometry: &self.geometry, frame_set: self.frame.set };
+        for layer in [NdLayer::Front, NdLayer::Back] {
+            self.timer.begin_pass(cmd, layer.pass_name())?;
+            self.nd_pass.record(cmd, layer, &nd_inputs);
+            self.timer.end_pass(cmd);
+        }
+        self.commands.submit_and_wait()?;
+        let passes = self.timer.read()?;
+        Ok(FrameStats { passes, cpu_ms: start.elapsed().as_secs_f64() * 1e3 })
+    }
+
+    /// Reads one ND layer of the last frame back to the host and decodes it.
+    pub fn read_nd_layer(&self, layer: NdLayer) -> Result<NdLayerImage> {
+        let image = match layer {
+            NdLayer::Front => &self.targets.nd_front,
+            NdLayer::Back => &self.targets.nd_back,
+        };
+        let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
+        let words: &[u32] = bytemuck::cast_slice(&bytes);
+        let (width, height) = (image.extent.width, image.extent.height);
+        let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
+            .chunks_exact(2)
+            .map(|t| if t[0] == 0 { (0.0, Vec3::ZERO) } else { decode_texel(t[0], t[1]) })
+            .unzip();
+        Ok(NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals })
+    }
+
+    /// Albedo of the last frame as RGBA8 rows.
+    pub fn read_albedo(&self) -> Result<Vec<u8>> {
+        read_image(&self.device, &self.targets.albedo, Use::FRAGMENT_SAMPLED)
+    }
+
+    /// Device memory of all render targets (bytes).
+    pub fn target_memory_bytes(&self) -> u64 {
+        self.targets.memory_bytes()
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // Nothing may be freed while the GPU could still use it (an error mid-frame can leave a
+        // submission in flight). If waiting fails the device is lost and freeing is moot.
+        let _ = self.device.wait_idle();
+    }
+}

@@ -1,0 +1,60 @@
+//! The render targets shared between passes, sized to the output resolution.
+//!
+//! | target      | format        | B/px | written by        | read by                    |
+//! |-------------|---------------|------|-------------------|----------------------------|
+//! | nd_front    | R32G32_UINT   | 8    | nd_front          | image_space, distant, combine |
+//! | nd_back     | R32G32_UINT   | 8    | nd_back           | image_space                |
+//! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
+//! | depth       | D32_SFLOAT    | 4    | nd_front, nd_back | (depth test only)          |
+//!
+//! The two ND layers run one after the other and each clears the depth attachment before its
+//! own depth test, so one depth image serves both (4 B/px saved); the back layer's test sees
+//! back faces only and keeps the nearest one.
+
+use ash::vk;
+use std::sync::Arc;
+
+use crate::error::Result;
+use crate::gpu::{Device, Image};
+
+pub const ND_FORMAT: vk::Format = vk::Format::R32G32_UINT;
+pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+pub struct FrameTargets {
+    pub extent: vk::Extent2D,
+    pub nd_front: Image,
+    pub nd_back: Image,
+    pub albedo: Image,
+    pub depth: Image,
+}
+
+impl FrameTargets {
+    pub fn new(device: &Arc<Device>, extent: vk::Extent2D) -> Result<Self> {
+        let sampled = vk::ImageUsageFlags::COLOR_ATTACHMENT
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::TRANSFER_SRC;
+        Ok(FrameTargets {
+            extent,
+            nd_front: Image::new_2d(device, "nd_front", ND_FORMAT, extent, sampled)?,
+            nd_back: Image::new_2d(device, "nd_back", ND_FORMAT, extent, sampled)?,
+            albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
+            depth: Image::new_2d(
+                device,
+                "depth",
+                DEPTH_FORMAT,
+                extent,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            )?,
+        })
+    }
+
+    pub fn all(&self) -> [&Image; 4] {
+        [&self.nd_front, &self.nd_back, &self.albedo, &self.depth]
+    }
+
+    /// Device memory of all targets, as the driver sized them (includes its padding).
+    pub fn memory_bytes(&self) -> u64 {
+        self.all().iter().map(|i| i.memory_bytes).sum()
+    }
+}
