@@ -1,0 +1,105 @@
+//! ND-buffer of an analytic scene: a unit sphere at the origin seen from +z. Front depth and
+//! normal must match the ray–sphere intersection, the back layer must hold the far side, and
+//! background pixels must be empty in both layers.
+
+mod common;
+
+use glam::Vec3;
+use vkao::passes::NdLayer;
+use vkao::renderer::Renderer;
+use vkao::scene::camera::Camera;
+use vkao::scene::{builtin_scene, uv_sphere_max_deviation};
+
+const SIZE: u32 = 96;
+
+/// Near and far hit distances of a ray from `origin` along unit `dir` with the unit sphere.
+fn ray_unit_sphere(origin: Vec3, dir: Vec3) -> Option<(f32, f32)> {
+    let b = origin.dot(dir);
+    let c = origin.length_squared() - 1.0;
+    let disc = b * b - c;
+    (disc > 0.0).then(|| (-b - disc.sqrt(), -b + disc.sqrt()))
+}
+
+#[test]
+fn sphere_layers_match_the_analytic_intersection() {
+    let device = common::validated_device();
+    let scene = builtin_scene("sphere").unwrap();
+    let camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0, 1.0, 10.0, SIZE, SIZE).unwrap();
+    let mut renderer = Renderer::new(&device, &scene, SIZE, SIZE).unwrap();
+    renderer.render(&camera).unwrap();
+    let front = renderer.read_nd_layer(NdLayer::Front).unwrap();
+    let back = renderer.read_nd_layer(NdLayer::Back).unwrap();
+
+    // The mesh is inscribed in the sphere: its flat triangles lie inside by at most `deviation`,
+    // which along a ray hitting the surface at angle θ to the normal is a depth error of at most
+    // deviation / cosθ. Only pixels with cosθ ≥ 0.5 are checked, hence the factor 2 (plus float
+    // slack). Interpolated vertex normals deviate from the true normal by O(facet angle²);
+    // 2e-3 (chord length) covers that and the snorm16 packing.
+    let deviation = uv_sphere_max_deviation(1.0, 96, 192);
+    let depth_bound = 2.0 * deviation + 1e-5;
+    let normal_bound = 2e-3;
+
+    let rotation = glam::Mat3::from_mat4(camera.view);
+    let (mut checked, mut worst_depth, mut worst_normal) = (0, 0.0f32, 0.0f32);
+    for row in 0..SIZE {
+        for col in 0..SIZE {
+            let ray_view = camera.unproject(col as f32, row as f32, 1.0).normalize();
+            let dir = rotation.transpose() * ray_view; // view -> world (rigid view)
+            let Some((t_near, t_far)) = ray_unit_sphere(camera.eye, dir) else {
+                // Well outside the silhouette both layers must be empty.
+                let distance_to_centre = camera.eye.cross(dir).length();
+                if distance_to_centre > 1.05 {
+                    assert!(!front.covered(col, row) && !back.covered(col, row), "background at {col},{row}");
+                }
+                continue;
+            };
+            let hit_near = camera.eye + dir * t_near;
+            let cos_theta = hit_near.dot(-dir);
+            if cos_theta < 0.5 {
+                continue;
+            }
+            let hit_far = camera.eye + dir * t_far;
+            let view_depth = |p: Vec3| -camera.view.transform_point3(p).z;
+            let view_normal = |p: Vec3| (rotation * p).normalize();
+
+            assert!(front.covered(col, row) && back.covered(col, row), "sphere missing at {col},{row}");
+            let front_error = (front.depth.at(col, row) - view_depth(hit_near)).abs();
+            let back_error = (back.depth.at(col, row) - view_depth(hit_far)).abs();
+            worst_depth = worst_depth.max(front_error).max(back_error);
+            let front_normal_error = (front.normal(col, row) - view_normal(hit_near)).length();
+            let back_normal_error = (back.normal(col, row) - view_normal(hit_far)).length();
+            worst_normal = worst_normal.max(front_normal_error).max(back_normal_error);
+            // The back layer is the far side: behind the front surface, normal facing away.
+            assert!(back.depth.at(col, row) > front.depth.at(col, row) + 0.5);
+            assert!(back.normal(col, row).z < 0.0 && front.normal(col, row).z > 0.0);
+            checked += 1;
+        }
+    }
+    println!("checked {checked} pixels: worst depth error {worst_depth:.2e} (bound {depth_bound:.2e}), worst normal error {worst_normal:.2e}");
+    assert!(checked > 1000, "too few pixels checked: {checked}");
+    assert!(worst_depth <= depth_bound, "depth error {worst_depth} > {depth_bound}");
+    assert!(worst_normal <= normal_bound, "normal error {worst_normal} > {normal_bound}");
+    drop(renderer);
+    common::assert_validation_clean(&device);
+}
+
+#[test]
+fn every_pass_is_timed_in_order() {
+    let device = common::validated_device();
+    let scene = builtin_scene("sphere-on-plane").unwrap();
+    let camera = Camera::framing(&scene.bounds(), 64, 48, 45.0).unwrap();
+    let mut renderer = Renderer::new(&device, &scene, 64, 48).unwrap();
+    for _ in 0..2 {
+        let stats = renderer.render(&camera).unwrap();
+        let names: Vec<&str> = stats.passes.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["nd_front", "nd_back"]);
+        for pass in &stats.passes {
+            assert!(pass.gpu_ms > 0.0 && pass.gpu_ms < 10_000.0, "{}: {} ms", pass.name, pass.gpu_ms);
+            if device.info.pipeline_statistics {
+                assert!(pass.fragment_invocations.unwrap() > 0, "{} ran no fragments", pass.name);
+            }
+        }
+    }
+    drop(renderer);
+    common::assert_validation_clean(&device);
+}
