@@ -64,7 +64,7 @@ pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
     let (width, height) = args.size.unwrap_or(DEFAULT_SIZE);
     let fov = args.fov_y_deg.unwrap_or(DEFAULT_FOV_Y_DEG);
     let bounds = scene.bounds();
-    if args.eye.is_none() && args.target.is_none() {
+    if args.eye.is_none() && args.target.is_none() && args.up.is_none() {
         return Camera::framing(&bounds, width, height, fov);
     }
     let target = args.target.unwrap_or_else(|| bounds.center());

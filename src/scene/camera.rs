@@ -36,6 +36,13 @@ fn check_size(width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
+fn check_fov(fov_y_deg: f32) -> Result<()> {
+    if !(fov_y_deg.is_finite() && fov_y_deg > 0.1 && fov_y_deg < 179.0) {
+        return Err(Error::invalid("--fov-y", format!("{fov_y_deg} degrees: must be in (0.1, 179)")));
+    }
+    Ok(())
+}
+
 fn finite(name: &'static str, v: Vec3) -> Result<Vec3> {
     if v.is_finite() {
         Ok(v)
@@ -70,9 +77,7 @@ impl Camera {
         if up.length() == 0.0 || forward.normalize().cross(up.normalize()).length() < 1e-4 {
             return Err(Error::invalid("--up", format!("{up} is zero or parallel to the view direction")));
         }
-        if !(fov_y_deg.is_finite() && fov_y_deg > 0.1 && fov_y_deg < 179.0) {
-            return Err(Error::invalid("--fov-y", format!("{fov_y_deg} degrees: must be in (0.1, 179)")));
-        }
+        check_fov(fov_y_deg)?;
         if !(near.is_finite() && far.is_finite() && near > 0.0 && far > near) {
             return Err(Error::invalid("near/far", format!("near {near}, far {far}: need 0 < near < far")));
         }
@@ -96,6 +101,7 @@ impl Camera {
     /// (with a 4% margin), so the scene fills the frame rather than its bounding sphere.
     pub fn framing(bounds: &Aabb, width: u32, height: u32, fov_y_deg: f32) -> Result<Self> {
         check_size(width, height)?;
+        check_fov(fov_y_deg)?;
         let aspect = width as f32 / height as f32;
         let tan_y = (0.5 * fov_y_deg.to_radians()).tan();
         let tan_x = tan_y * aspect;

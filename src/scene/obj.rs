@@ -31,16 +31,18 @@ const LOAD_OPTIONS: tobj::LoadOptions =
 /// only needs diffuse colour. File normals are used when every vertex has one; any that
 /// are missing, zero or non-finite are replaced by smooth computed normals.
 pub fn load_obj(path: &Path) -> Result<Scene, SceneError> {
-    let file = open_regular_file(path)?;
-    let mut reader = BufReader::new(file);
+    let bytes = read_regular_file(path)?;
+    check_face_indices(&bytes).map_err(|message| obj_error(path, message))?;
+    let mut reader = BufReader::new(std::io::Cursor::new(bytes));
     let parse = || {
         tobj::load_obj_buf(&mut reader, &LOAD_OPTIONS, |mtl_path| {
             let mtl_path = path.parent().unwrap_or(Path::new("")).join(mtl_path);
             tobj::load_mtl(mtl_path)
         })
     };
-    // tobj checks face indices, but some arithmetic on hostile indices can still
-    // overflow inside it; a panic there must become an error, not abort the program.
+    // Face indices were checked above because tobj's arithmetic on hostile relative indices
+    // can overflow (a panic that prints before it could be caught). This stays as a last guard:
+    // any other panic inside the parser becomes an error, not an abort.
     let (models, materials) = panic::catch_unwind(AssertUnwindSafe(parse))
         .map_err(|_| obj_error(path, "the parser failed on malformed input"))?
         .map_err(|error| obj_error(path, describe_tobj_error(error)))?;
@@ -61,14 +63,54 @@ pub fn load_obj(path: &Path) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
-fn open_regular_file(path: &Path) -> Result<File, SceneError> {
+/// Reads the whole file, refusing anything that is not a regular file *before* opening it
+/// (opening a FIFO would block forever).
+fn read_regular_file(path: &Path) -> Result<Vec<u8>, SceneError> {
     let io_error = |source| SceneError::Io { path: path.to_path_buf(), source };
-    let file = File::open(path).map_err(io_error)?;
-    let metadata = file.metadata().map_err(io_error)?;
+    let metadata = std::fs::metadata(path).map_err(io_error)?;
     if !metadata.is_file() {
         return Err(io_error(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file")));
     }
-    Ok(file)
+    let mut bytes = Vec::with_capacity(metadata.len() as usize);
+    File::open(path).and_then(|mut f| std::io::Read::read_to_end(&mut f, &mut bytes)).map_err(io_error)?;
+    Ok(bytes)
+}
+
+/// Every face index must name an element defined before it: 1..=count, or -count..=-1
+/// relative to the end. Checked here so the message can name the line.
+fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
+    let mut counts = [0i64; 3]; // v, vt, vn defined so far
+    for (line_number, line) in bytes.split(|b| *b == b'\n').enumerate() {
+        let Ok(line) = std::str::from_utf8(line) else { continue };
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => counts[0] += 1,
+            Some("vt") => counts[1] += 1,
+            Some("vn") => counts[2] += 1,
+            Some("f") => {
+                for vertex in words {
+                    for (slot, index) in vertex.split('/').enumerate().take(3) {
+                        if index.is_empty() {
+                            continue;
+                        }
+                        let Ok(index) = index.parse::<i64>() else {
+                            return Err(format!("line {}: face index {index:?} is not an integer", line_number + 1));
+                        };
+                        let count = counts[slot];
+                        if index == 0 || index > count || index < -count {
+                            let kind = ["vertex", "texture coordinate", "normal"][slot];
+                            return Err(format!(
+                                "line {}: face refers to {kind} {index}, but only {count} are defined before it",
+                                line_number + 1
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 fn obj_error(path: &Path, message: impl Into<String>) -> SceneError {

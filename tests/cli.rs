@@ -1,0 +1,341 @@
+//! The `vkao` binary end to end: the output contract of `vkao render`, the `--camera-json`
+//! round trip, one-line errors for bad input, and that a failed run leaves earlier output alone.
+//!
+//! Every render passes `--validation` and a small `--size`, so the suite stays fast on a
+//! software rasteriser (lavapipe) with two cores.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use vkao::output::images::read_exr;
+
+const VKAO: &str = env!("CARGO_BIN_EXE_vkao");
+const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
+const SIZE: &str = "160x120";
+
+/// Files `vkao render` must write (it may write more, e.g. albedo.png).
+const REQUIRED_FILES: &[&str] = &[
+    "frame.json",
+    "mask.png",
+    "nd_front_depth.exr",
+    "nd_back_depth.exr",
+    "nd_front_normal.png",
+    "nd_back_normal.png",
+];
+
+/// Runs the binary from the crate root (so `assets/...` paths resolve as in a checkout).
+fn vkao(args: &[&str]) -> Output {
+    Command::new(VKAO)
+        .args(args)
+        .current_dir(MANIFEST_DIR)
+        // Backtraces would turn one error line into many; the contract is tested without them.
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("run the vkao binary")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn describe(output: &Output) -> String {
+    format!(
+        "status {:?}\n--- stdout\n{}--- stderr\n{}",
+        output.status,
+        text(&output.stdout),
+        text(&output.stderr)
+    )
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().expect("utf-8 temp path")
+}
+
+/// `vkao render --validation --size 160x120 --out OUT EXTRA...`
+fn render(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["render", "--validation", "--size", SIZE, "--out", path_str(out)];
+    args.extend_from_slice(extra);
+    vkao(&args)
+}
+
+/// Renders and asserts success without validation errors.
+fn render_ok(out: &Path, extra: &[&str]) -> Output {
+    let output = render(out, extra);
+    assert!(output.status.success(), "render {extra:?} failed:\n{}", describe(&output));
+    let stderr = text(&output.stderr);
+    assert!(!stderr.contains("validation error"), "{}", describe(&output));
+    output
+}
+
+fn frame_json(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("frame.json")).expect("read frame.json");
+    serde_json::from_str(&text).expect("frame.json is JSON")
+}
+
+/// Every entry of `dir` (names, with the bytes of files), for before/after comparisons.
+fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .expect("read output dir")
+        .map(|entry| {
+            let entry = entry.expect("dir entry");
+            let bytes = std::fs::read(entry.path()).expect("read output file");
+            (entry.file_name().to_string_lossy().into_owned(), bytes)
+        })
+        .collect()
+}
+
+fn write(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, contents).expect("write test input");
+    path
+}
+
+const NAN_OBJ: &str = "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+fn garbage_bytes() -> Vec<u8> {
+    let mut state = 0x9e37_79b9_u32;
+    (0..4096)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state >> 24) as u8
+        })
+        .collect()
+}
+
+/// The CLI's error contract: non-zero exit, nothing on stdout, and stderr exactly one
+/// non-empty line `vkao: error: ...` with no panic.
+fn assert_one_line_error(output: &Output, what: &str) {
+    let stderr = text(&output.stderr);
+    let report = describe(output);
+    assert!(!output.status.success(), "{what}: expected failure\n{report}");
+    assert_eq!(output.status.code(), Some(1), "{what}: library errors exit with 1\n{report}");
+    assert!(!stderr.contains("panicked"), "{what}: panic\n{report}");
+    assert!(output.stdout.is_empty(), "{what}: stdout not empty\n{report}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{what}: stderr must be one line\n{report}");
+    assert!(lines[0].starts_with("vkao: error: "), "{what}\n{report}");
+    assert!(lines[0].len() > "vkao: error: ".len(), "{what}: empty message\n{report}");
+}
+
+// ---------------------------------------------------------------- 1, 2: output contract
+
+#[test]
+fn render_sphere_writes_the_output_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = render_ok(&out, &["--scene", "sphere"]);
+
+    let written = snapshot(&out);
+    for name in REQUIRED_FILES {
+        let bytes = written.get(*name).unwrap_or_else(|| panic!("{name} missing; have {:?}", written.keys()));
+        assert!(!bytes.is_empty(), "{name} is empty");
+    }
+    assert!(
+        written.keys().all(|name| !name.starts_with('.') && !name.ends_with(".partial")),
+        "temporary files left behind: {:?}",
+        written.keys()
+    );
+
+    let stdout = text(&output.stdout);
+    for word in ["nd_front", "nd_back", "device"] {
+        assert!(stdout.contains(word), "stdout lacks {word:?}:\n{stdout}");
+    }
+
+    // 2: frame.json.
+    let frame = frame_json(&out);
+    assert_eq!(frame["width"], 160);
+    assert_eq!(frame["height"], 120);
+    for matrix in ["view", "proj"] {
+        let values = frame[matrix].as_array().unwrap_or_else(|| panic!("{matrix} is not an array"));
+        assert_eq!(values.len(), 16, "{matrix}");
+        assert!(values.iter().all(|v| v.as_f64().is_some_and(f64::is_finite)), "{matrix}: {values:?}");
+    }
+    assert_eq!(frame["depth"], "zero_to_one");
+    let passes = frame["passes"].as_array().expect("passes is an array");
+    let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
+    assert_eq!(names, ["nd_front", "nd_back"]);
+    for pass in passes {
+        let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
+        assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);
+    }
+    assert!(!frame["device"]["name"].as_str().unwrap_or("").is_empty(), "{}", frame["device"]);
+    assert!(frame["scene"]["triangles"].as_u64().unwrap_or(0) > 0, "{}", frame["scene"]);
+    let coverage = frame["coverage"].as_f64().unwrap_or(0.0);
+    assert!(coverage > 0.0 && coverage < 1.0, "coverage {coverage}");
+
+    // The depth EXRs decode and have the frame's size.
+    for name in ["nd_front_depth.exr", "nd_back_depth.exr"] {
+        let image = read_exr(&out.join(name)).expect(name);
+        assert_eq!((image.width, image.height), (160, 120), "{name}");
+        assert!(image.pixels.iter().any(|d| *d > 0.0), "{name} is all background");
+    }
+}
+
+// ---------------------------------------------------------------- 3: camera round trip
+
+#[test]
+fn camera_json_round_trip_reproduces_the_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first");
+    let second = dir.path().join("second");
+    render_ok(&first, &["--scene", "sphere", "--eye", "0,0.5,4", "--target", "0,0,0"]);
+    let camera_json = first.join("frame.json");
+    render_ok(&second, &["--scene", "sphere", "--camera-json", path_str(&camera_json)]);
+
+    let (a, b) = (frame_json(&first), frame_json(&second));
+    assert_eq!(a["view"], b["view"], "view differs");
+    assert_eq!(a["proj"], b["proj"], "proj differs");
+    assert_eq!((&b["width"], &b["height"]), (&a["width"], &a["height"]));
+
+    let depth_a = read_exr(&first.join("nd_front_depth.exr")).expect("first depth");
+    let depth_b = read_exr(&second.join("nd_front_depth.exr")).expect("second depth");
+    assert_eq!((depth_a.width, depth_a.height), (depth_b.width, depth_b.height));
+    assert!(depth_a.pixels.iter().any(|d| *d > 0.0), "the sphere is in view");
+    let differing =
+        depth_a.pixels.iter().zip(&depth_b.pixels).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
+    assert_eq!(differing, 0, "{differing} depth pixels differ between the two renders");
+}
+
+// ---------------------------------------------------------------- 4: one-line errors
+
+#[test]
+fn bad_input_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let garbage = write(dir.path(), "garbage.obj", garbage_bytes());
+    let nan = write(dir.path(), "nan.obj", NAN_OBJ);
+    let out_of_range = write(dir.path(), "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n");
+    let empty = write(dir.path(), "empty.obj", "");
+    let not_json = write(dir.path(), "camera.json", "not json at all");
+    let missing_obj = dir.path().join("missing.obj");
+    let missing_json = dir.path().join("missing.json");
+    let out = dir.path().join("out");
+    let out_str = path_str(&out);
+
+    let cases: Vec<(&str, Vec<&str>)> = vec![
+        ("missing scene file", vec!["--scene", path_str(&missing_obj)]),
+        ("directory as scene", vec!["--scene", path_str(dir.path())]),
+        ("garbage obj", vec!["--scene", path_str(&garbage)]),
+        ("nan obj", vec!["--scene", path_str(&nan)]),
+        ("out-of-range face", vec!["--scene", path_str(&out_of_range)]),
+        ("empty obj", vec!["--scene", path_str(&empty)]),
+        ("unknown extension", vec!["--scene", "x.stl"]),
+        ("size 0x5", vec!["--scene", "sphere", "--size", "0x5"]),
+        ("size 100000x10", vec!["--scene", "sphere", "--size", "100000x10"]),
+        ("eye == target", vec!["--scene", "sphere", "--eye", "1,1,1", "--target", "1,1,1"]),
+        ("fov 0", vec!["--scene", "sphere", "--fov-y", "0"]),
+        ("missing camera json", vec!["--scene", "sphere", "--camera-json", path_str(&missing_json)]),
+        ("camera json not json", vec!["--scene", "sphere", "--camera-json", path_str(&not_json)]),
+        ("unknown device", vec!["--scene", "sphere", "--device", "no-such-gpu"]),
+    ];
+    for (what, extra) in &cases {
+        // clap refuses a repeated --size, so the default goes in only where the case has none.
+        let mut args = vec!["render", "--validation", "--out", out_str];
+        if !extra.contains(&"--size") {
+            args.extend_from_slice(&["--size", SIZE]);
+        }
+        args.extend_from_slice(extra);
+        assert_one_line_error(&vkao(&args), what);
+    }
+    assert!(!out.exists(), "a failed render created its output folder");
+
+    // `vkao devices` with an unknown device is the same kind of error.
+    assert_one_line_error(&vkao(&["devices", "--device", "no-such-gpu"]), "devices --device");
+}
+
+#[test]
+fn malformed_arguments_are_usage_errors() {
+    // clap's own errors: usage text on stderr and exit code 2; only the exit code is checked.
+    for args in [
+        &["render", "--validation", "--size", "abc"][..],
+        &["render", "--validation", "--size", "-1x5"],
+        &["render", "--validation", "--size", "160x120", "--eye", "1,2"],
+        &["render", "--validation", "--size", "160x120", "--eye", "nan,0,0"],
+        &["render", "--validation", "--no-validation"],
+        &["render", "--no-such-flag"],
+        &["no-such-command"],
+    ] {
+        let output = vkao(args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}\n{}", describe(&output));
+        assert!(!text(&output.stderr).contains("panicked"), "{args:?}\n{}", describe(&output));
+    }
+}
+
+#[test]
+fn hostile_obj_indices_are_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let hostile = write(dir.path(), "hostile.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/-5 2/-5 3/-5\n");
+    let output = render(&dir.path().join("out"), &["--scene", path_str(&hostile)]);
+    assert_one_line_error(&output, "hostile relative indices");
+}
+
+// ---------------------------------------------------------------- 5: nothing corrupted
+
+#[test]
+fn failed_render_leaves_existing_output_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    render_ok(&out, &["--scene", "sphere"]);
+    let before = snapshot(&out);
+    assert!(REQUIRED_FILES.iter().all(|name| before.contains_key(*name)), "{:?}", before.keys());
+
+    let nan = write(dir.path(), "nan.obj", NAN_OBJ);
+    let failing: [(&str, Vec<&str>); 3] = [
+        ("nan obj", vec!["render", "--validation", "--size", SIZE, "--scene", path_str(&nan)]),
+        ("size 0x5", vec!["render", "--validation", "--scene", "sphere", "--size", "0x5"]),
+        ("unknown device", vec!["render", "--validation", "--size", SIZE, "--device", "no-such-gpu"]),
+    ];
+    for (what, mut args) in failing {
+        args.extend_from_slice(&["--out", path_str(&out)]);
+        let output = vkao(&args);
+        assert_one_line_error(&output, what);
+        let after = snapshot(&out);
+        assert_eq!(
+            after.keys().collect::<Vec<_>>(),
+            before.keys().collect::<Vec<_>>(),
+            "{what}: the set of files changed"
+        );
+        for (name, bytes) in &before {
+            assert!(after[name] == *bytes, "{what}: {name} changed");
+        }
+    }
+}
+
+// ---------------------------------------------------------------- 6: bundled bunny
+
+#[test]
+fn render_bundled_bunny() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bunny");
+    // Relative to the crate root, as a user in a checkout would type it (vkao() runs there).
+    let output = render_ok(&out, &["--scene", "assets/bunny_lowres.obj"]);
+    let frame = frame_json(&out);
+    let coverage = frame["coverage"].as_f64().unwrap_or(0.0);
+    assert!(coverage > 0.0, "coverage {coverage}\n{}", describe(&output));
+    assert_eq!(frame["scene"]["triangles"], 3_674);
+    assert_eq!(frame["scene"]["source"], "assets/bunny_lowres.obj");
+}
+
+// ---------------------------------------------------------------- 7: devices
+
+#[test]
+fn devices_marks_exactly_one() {
+    let output = vkao(&["devices"]);
+    assert!(output.status.success(), "{}", describe(&output));
+    let stdout = text(&output.stdout);
+    let chosen = stdout.lines().filter(|line| line.starts_with('*')).count();
+    assert_eq!(chosen, 1, "{stdout}");
+
+    // Selecting the listed index works too and marks the same single device.
+    let index = stdout
+        .lines()
+        .find(|line| line.starts_with('*'))
+        .and_then(|line| line[1..].trim().split(':').next())
+        .map(str::to_owned)
+        .expect("device index");
+    let output = vkao(&["devices", "--device", &index]);
+    assert!(output.status.success(), "{}", describe(&output));
+    assert_eq!(text(&output.stdout).lines().filter(|line| line.starts_with('*')).count(), 1);
+}
