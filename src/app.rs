@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::gpu::{Device, DeviceOptions, PassTiming};
 use crate::output::frame_json::FrameJson;
+use crate::output::images::write_png16;
 use crate::output::images::{write_exr, write_png8_grey, write_png8_rgb};
+use crate::params::AoParams;
 use crate::passes::NdLayer;
 use crate::renderer::{NdLayerImage, Renderer};
 use crate::scene::camera::Camera;
@@ -79,6 +81,7 @@ pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
 pub struct RenderJob {
     pub scene: Scene,
     pub camera: Camera,
+    pub params: AoParams,
     pub out_dir: PathBuf,
     pub device: DeviceOptions,
 }
@@ -97,8 +100,9 @@ pub struct RenderReport {
 /// Renders one frame headless and writes the output folder (DESIGN §3).
 pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let device = Device::new(&job.device)?;
-    let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height)?;
+    let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
     let stats = renderer.render(&job.camera)?;
+    let ao_local = renderer.read_ao_local()?;
     let front = renderer.read_nd_layer(NdLayer::Front)?;
     let back = renderer.read_nd_layer(NdLayer::Back)?;
     let albedo = renderer.read_albedo()?;
@@ -106,6 +110,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let mut frame = FrameJson::new(&job.camera, &job.scene, &device.info, stats.passes.clone());
     let covered = front.depth.pixels.iter().filter(|d| **d > 0.0).count();
     frame.coverage = covered as f64 / front.depth.pixels.len() as f64;
+    frame.params = params_json(&job.params);
     frame.target_memory_bytes = renderer.target_memory_bytes();
 
     std::fs::create_dir_all(&job.out_dir)
@@ -124,6 +129,8 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         write_exr(&record(out(&format!("{name}_depth.exr"))), &layer.depth)?;
         write_png8_rgb(&record(out(&format!("{name}_normal.png"))), w, h, normal_preview(layer))?;
     }
+    write_exr(&record(out("ao_local.exr")), &ao_local)?;
+    write_png16(&record(out("ao_local.png")), &ao_local, 0.0, 1.0)?;
     let albedo_rgb: Vec<u8> = albedo.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     write_png8_rgb(&record(out("albedo.png")), w, h, albedo_rgb)?;
     frame.write(&record(out("frame.json")))?;
@@ -139,6 +146,16 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         validation_errors,
         validation_warnings,
     })
+}
+
+/// The `params` object of frame.json: every AO parameter as used, in world units.
+pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Value> {
+    let mut map = match serde_json::to_value(params) {
+        Ok(serde_json::Value::Object(map)) => map,
+        _ => unreachable!("AoParams serialises to an object"),
+    };
+    map.insert("pattern_size".into(), crate::passes::sampling_pattern::PATTERN_SIZE.into());
+    map
 }
 
 /// View-space normals as RGB = n * 0.5 + 0.5; background black.
@@ -168,4 +185,134 @@ pub fn timing_table(device_name: &str, passes: &[PassTiming]) -> String {
     let total: f64 = passes.iter().map(|p| p.gpu_ms).sum();
     table += &format!("{:<12} {:>10.3}\n", "total", total);
     table
+}
+
+pub struct BenchJob {
+    pub scene: Scene,
+    pub camera: Camera,
+    pub params: AoParams,
+    pub device: DeviceOptions,
+    pub settings: crate::bench::BenchSettings,
+    pub show_progress: bool,
+}
+
+/// `config` of one bench run (contract: extend, never rename).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchConfigJson {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub max_samples: u32,
+    pub r_far: f32,
+    pub triangles: usize,
+    pub coverage: f64,
+    pub warmup: u32,
+    pub frames: u32,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchRunJson {
+    pub config: BenchConfigJson,
+    pub passes: Vec<crate::bench::PassReport>,
+    pub cpu_frame_ms: crate::bench::stats::Summary,
+    pub gpu_total_median_ms: f64,
+    /// Device memory of all render targets, bytes.
+    pub memory_bytes: u64,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchJson {
+    pub device: crate::gpu::DeviceInfo,
+    pub runs: Vec<BenchRunJson>,
+}
+
+/// Runs the frame loop of `vkao bench` for one configuration.
+pub fn bench(job: &BenchJob) -> Result<BenchJson> {
+    let device = Device::new(&job.device)?;
+    let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
+    let total = job.settings.warmup + job.settings.frames;
+    let progress = if job.show_progress {
+        indicatif::ProgressBar::new(total as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    progress.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames, eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    progress.set_message(job.scene.source.clone());
+    let report = crate::bench::run_frames(&mut renderer, &job.camera, job.settings, |done, _| {
+        progress.set_position(done as u64)
+    })?;
+    progress.finish_and_clear();
+    let front = renderer.read_nd_layer(NdLayer::Front)?;
+    let coverage =
+        front.depth.pixels.iter().filter(|d| **d > 0.0).count() as f64 / front.depth.pixels.len() as f64;
+    let run = BenchRunJson {
+        config: BenchConfigJson {
+            scene: job.scene.source.clone(),
+            width: job.camera.width,
+            height: job.camera.height,
+            max_samples: job.params.max_samples,
+            r_far: job.params.r_far,
+            triangles: job.scene.triangle_count(),
+            coverage,
+            warmup: job.settings.warmup,
+            frames: job.settings.frames,
+        },
+        passes: report.passes,
+        cpu_frame_ms: report.cpu_frame_ms,
+        gpu_total_median_ms: report.gpu_total_median_ms,
+        memory_bytes: renderer.target_memory_bytes(),
+    };
+    drop(renderer);
+    if let Some(v) = device.validation() {
+        if v.errors() > 0 {
+            return Err(Error::invalid(
+                "frame",
+                format!("{} Vulkan validation error(s) reported", v.errors()),
+            ));
+        }
+    }
+    Ok(BenchJson { device: device.info.clone(), runs: vec![run] })
+}
+
+/// The table `vkao bench` prints.
+pub fn bench_table(report: &BenchJson) -> String {
+    let mut out = format!("device: {} ({})\n", report.device.name, report.device.driver);
+    for run in &report.runs {
+        let c = &run.config;
+        out += &format!(
+            "{} {}x{}, {} triangles, coverage {:.1}%, max_samples {}, {} frames after {} warm-up\n",
+            c.scene,
+            c.width,
+            c.height,
+            c.triangles,
+            c.coverage * 100.0,
+            c.max_samples,
+            c.frames,
+            c.warmup
+        );
+        out += &format!(
+            "{:<12} {:>10} {:>10} {:>10} {:>10} {:>14}\n",
+            "pass", "median ms", "p5 ms", "p95 ms", "min ms", "fragments"
+        );
+        for p in &run.passes {
+            let fragments = p.fragment_invocations.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
+            out += &format!(
+                "{:<12} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14}\n",
+                p.name, p.median_ms, p.p5_ms, p.p95_ms, p.min_ms, fragments
+            );
+        }
+        out += &format!(
+            "{:<12} {:>10.3}   (cpu frame median {:.3} ms; targets {} bytes = {:.1} B/px)\n",
+            "total",
+            run.gpu_total_median_ms,
+            run.cpu_frame_ms.median,
+            run.memory_bytes,
+            run.memory_bytes as f64 / (c.width as f64 * c.height as f64)
+        );
+    }
+    out
 }

@@ -8,9 +8,12 @@
 //! - [`output`] writes the files of the output contract; [`app`] runs the CLI's commands.
 
 pub mod app;
+pub mod bench;
 pub mod error;
 pub mod gpu;
+pub mod occlusion;
 pub mod output;
+pub mod params;
 pub mod passes;
 pub mod renderer;
 pub mod scene;

@@ -5,8 +5,10 @@ use glam::Vec3;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use vkao::app::{self, CameraArgs, RenderJob};
+use vkao::app::{self, BenchJob, CameraArgs, RenderJob};
+use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
+use vkao::params::{AoParams, OccluderLayers};
 
 #[derive(Parser)]
 #[command(
@@ -23,6 +25,8 @@ struct Cli {
 enum Command {
     /// Render one frame headless and write the output folder.
     Render(RenderArgs),
+    /// Time the passes over many frames: median, p5, p95, min per pass.
+    Bench(BenchArgs),
     /// List Vulkan devices; the one vkao would use is marked with '*'.
     Devices(GpuArgs),
 }
@@ -36,14 +40,38 @@ struct GpuArgs {
 
 #[derive(Args)]
 struct RenderArgs {
+    #[command(flatten)]
+    frame: FrameArgs,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    #[command(flatten)]
+    frame: FrameArgs,
+    /// Untimed frames first (lavapipe JIT-compiles each pipeline on its first draw).
+    #[arg(long, default_value_t = 10)]
+    warmup: u32,
+    /// Timed frames.
+    #[arg(long, default_value_t = 50)]
+    frames: u32,
+    /// Also write the results as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+/// What defines a frame: scene, camera, AO parameters, device.
+#[derive(Args)]
+struct FrameArgs {
     /// `default` (embedded scene), another built-in (`sphere`, `sphere-on-plane`) or a path to an .obj file.
     #[arg(long, default_value = "default")]
     scene: String,
     #[command(flatten)]
     camera: CameraOptions,
-    /// Output folder.
-    #[arg(long, default_value = "out")]
-    out: PathBuf,
+    #[command(flatten)]
+    ao: AoOptions,
     #[command(flatten)]
     gpu: GpuArgs,
     /// Enable Vulkan validation (with synchronization validation). On by default in debug builds.
@@ -76,6 +104,43 @@ struct CameraOptions {
     camera_json: Option<PathBuf>,
 }
 
+/// AO parameters; unset ones take scene-derived defaults (recorded in frame.json).
+#[derive(Args)]
+struct AoOptions {
+    /// Far fall-off distance of the image-space pass, world units (default: 4% of the scene diagonal).
+    #[arg(long)]
+    r_far: Option<f32>,
+    /// Most samples per pixel in the image-space pass (1..=256; default 36, as in the paper).
+    #[arg(long)]
+    max_samples: Option<u32>,
+    /// Seed of the jittered sampling pattern (default 1).
+    #[arg(long)]
+    pattern_seed: Option<u64>,
+    /// Push-back of each sample sphere along -n, in sphere radii (default 1: tangent).
+    #[arg(long)]
+    pushback: Option<f32>,
+    /// Scale of each sample sphere's radius (default 1: matches the area the sample stands for).
+    #[arg(long)]
+    sphere_scale: Option<f32>,
+    /// ND layers the image-space pass takes occluders from.
+    #[arg(long, value_enum)]
+    layers: Option<OccluderLayers>,
+}
+
+impl AoOptions {
+    fn resolve(&self, scene: &vkao::scene::Scene) -> AoParams {
+        let defaults = AoParams::defaults_for(scene);
+        AoParams {
+            r_far: self.r_far.unwrap_or(defaults.r_far),
+            max_samples: self.max_samples.unwrap_or(defaults.max_samples),
+            pattern_seed: self.pattern_seed.unwrap_or(defaults.pattern_seed),
+            pushback: self.pushback.unwrap_or(defaults.pushback),
+            sphere_scale: self.sphere_scale.unwrap_or(defaults.sphere_scale),
+            layers: self.layers.unwrap_or(defaults.layers),
+        }
+    }
+}
+
 fn parse_vec3(text: &str) -> Result<Vec3, String> {
     let parts: Vec<&str> = text.split(',').collect();
     if parts.len() != 3 {
@@ -97,6 +162,27 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
+impl FrameArgs {
+    fn resolve(
+        self,
+    ) -> vkao::Result<(vkao::scene::Scene, vkao::scene::camera::Camera, AoParams, DeviceOptions)> {
+        let scene = app::load_scene(&self.scene)?;
+        let camera_args = CameraArgs {
+            eye: self.camera.eye,
+            target: self.camera.target,
+            up: self.camera.up,
+            fov_y_deg: self.camera.fov_y,
+            size: self.camera.size,
+            camera_json: self.camera.camera_json,
+        };
+        let camera = app::resolve_camera(&camera_args, &scene)?;
+        let params = self.ao.resolve(&scene);
+        params.validate()?;
+        let validation = (DeviceOptions::default().validation || self.validation) && !self.no_validation;
+        Ok((scene, camera, params, DeviceOptions { validation, device: self.gpu.device }))
+    }
+}
+
 fn run(cli: Cli) -> vkao::Result<()> {
     match cli.command {
         Command::Devices(args) => {
@@ -107,23 +193,8 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Render(args) => {
-            let scene = app::load_scene(&args.scene)?;
-            let camera_args = CameraArgs {
-                eye: args.camera.eye,
-                target: args.camera.target,
-                up: args.camera.up,
-                fov_y_deg: args.camera.fov_y,
-                size: args.camera.size,
-                camera_json: args.camera.camera_json,
-            };
-            let camera = app::resolve_camera(&camera_args, &scene)?;
-            let validation = (DeviceOptions::default().validation || args.validation) && !args.no_validation;
-            let job = RenderJob {
-                scene,
-                camera,
-                out_dir: args.out,
-                device: DeviceOptions { validation, device: args.gpu.device },
-            };
+            let (scene, camera, params, device) = args.frame.resolve()?;
+            let job = RenderJob { scene, camera, params, out_dir: args.out, device };
             let report = app::render(&job)?;
             print!("{}", app::timing_table(&report.device_name, &report.passes));
             println!(
@@ -140,6 +211,30 @@ fn run(cli: Cli) -> vkao::Result<()> {
                     "frame",
                     format!("{} Vulkan validation error(s) reported (see above)", report.validation_errors),
                 ));
+            }
+            Ok(())
+        }
+        Command::Bench(args) => {
+            if args.frames == 0 {
+                return Err(vkao::Error::invalid("--frames", "must be at least 1"));
+            }
+            let (scene, camera, params, device) = args.frame.resolve()?;
+            let job = BenchJob {
+                scene,
+                camera,
+                params,
+                device,
+                settings: BenchSettings { warmup: args.warmup, frames: args.frames },
+                show_progress: true,
+            };
+            let report = app::bench(&job)?;
+            print!("{}", app::bench_table(&report));
+            if let Some(path) = args.json {
+                let text = serde_json::to_string_pretty(&report).expect("bench JSON serialises");
+                vkao::output::write_atomically(&path, |tmp| {
+                    std::fs::write(tmp, text + "\n")
+                        .map_err(|source| vkao::Error::Io { path: path.clone(), source })
+                })?;
             }
             Ok(())
         }

@@ -3,6 +3,7 @@
 //! ```text
 //! nd_front  ─► nd_front (normal+depth), albedo        paper §4.1
 //! nd_back   ─► nd_back  (normal+depth of nearest back face)
+//! image_space  nd_front, nd_back, sampling pattern ─► ao_local   paper §4.2
 //! ```
 //! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
 //! The frame is one command buffer, submitted and waited on; readback happens afterwards.
@@ -23,8 +24,10 @@ use crate::gpu::descriptors::{write_uniform_buffer, DescriptorPool, DescriptorSe
 use crate::gpu::readback::read_image;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
 use crate::output::images::FloatImage;
+use crate::params::AoParams;
+use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::nd_buffer::decode_texel;
-use crate::passes::{NdBufferPass, NdInputs, NdLayer};
+use crate::passes::{ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer};
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
 use geometry::SceneGeometry;
@@ -101,6 +104,8 @@ pub struct Renderer {
     // Declaration order is drop order: everything that holds GPU objects goes before `device`,
     // and Drop waits for the GPU first.
     nd_pass: NdBufferPass,
+    image_space: ImageSpacePass,
+    params: AoParams,
     frame: FrameBindings,
     geometry: SceneGeometry,
     targets: FrameTargets,
@@ -110,7 +115,14 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    pub fn new(device: &Arc<Device>, scene: &Scene, width: u32, height: u32) -> Result<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        params: &AoParams,
+    ) -> Result<Self> {
+        params.validate()?;
         let max = device.info.max_image_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(Error::invalid(
@@ -120,15 +132,30 @@ impl Renderer {
         }
         let geometry = SceneGeometry::upload(device, scene)?;
         let frame = FrameBindings::new(device)?;
+        let targets = FrameTargets::new(device, vk::Extent2D { width, height })?;
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.layout)?,
-            targets: FrameTargets::new(device, vk::Extent2D { width, height })?,
+            image_space: ImageSpacePass::new(device, &frame.layout, &targets, params.pattern_seed)?,
+            params: params.clone(),
+            targets,
             timer: GpuTimer::new(device, MAX_PASSES)?,
             commands: CommandContext::new(device, "frame")?,
             frame,
             geometry,
             device: device.clone(),
         })
+    }
+
+    /// Changes the AO parameters for the following frames (no pipelines are rebuilt).
+    pub fn set_params(&mut self, params: &AoParams) -> Result<()> {
+        params.validate()?;
+        self.image_space.set_pattern_seed(params.pattern_seed)?;
+        self.params = params.clone();
+        Ok(())
+    }
+
+    pub fn params(&self) -> &AoParams {
+        &self.params
     }
 
     pub fn device(&self) -> &Arc<Device> {
@@ -168,6 +195,18 @@ impl Renderer {
             self.nd_pass.record(cmd, layer, &nd_inputs);
             self.timer.end_pass(cmd);
         }
+
+        self.timer.begin_pass(cmd, "image_space")?;
+        self.image_space.record(
+            cmd,
+            &ImageSpaceInputs {
+                targets: &self.targets,
+                frame_set: self.frame.set,
+                constants: ImageSpaceConstants::new(&self.params, camera),
+            },
+        );
+        self.timer.end_pass(cmd);
+
         self.commands.submit_and_wait()?;
         let passes = self.timer.read()?;
         Ok(FrameStats { passes, cpu_ms: start.elapsed().as_secs_f64() * 1e3 })
@@ -187,6 +226,15 @@ impl Renderer {
             .map(|t| if t[0] == 0 { (0.0, Vec3::ZERO) } else { decode_texel(t[0], t[1]) })
             .unzip();
         Ok(NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals })
+    }
+
+    /// Local (image-space) accessibility of the last frame.
+    pub fn read_ao_local(&self) -> Result<FloatImage> {
+        let image = &self.targets.ao_local;
+        let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
+        let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
+        let pixels = halves.iter().map(|h| h.to_f32()).collect();
+        Ok(FloatImage::new(image.extent.width, image.extent.height, pixels))
     }
 
     /// Albedo of the last frame as RGBA8 rows.

@@ -22,6 +22,8 @@ const REQUIRED_FILES: &[&str] = &[
     "nd_back_depth.exr",
     "nd_front_normal.png",
     "nd_back_normal.png",
+    "ao_local.exr",
+    "ao_local.png",
 ];
 
 /// Runs the binary from the crate root (so `assets/...` paths resolve as in a checkout).
@@ -140,7 +142,7 @@ fn render_sphere_writes_the_output_contract() {
     );
 
     let stdout = text(&output.stdout);
-    for word in ["nd_front", "nd_back", "device"] {
+    for word in ["nd_front", "nd_back", "image_space", "device"] {
         assert!(stdout.contains(word), "stdout lacks {word:?}:\n{stdout}");
     }
 
@@ -156,7 +158,7 @@ fn render_sphere_writes_the_output_contract() {
     assert_eq!(frame["depth"], "zero_to_one");
     let passes = frame["passes"].as_array().expect("passes is an array");
     let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
-    assert_eq!(names, ["nd_front", "nd_back"]);
+    assert_eq!(names, ["nd_front", "nd_back", "image_space"]);
     for pass in passes {
         let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
         assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);
@@ -223,6 +225,10 @@ fn bad_input_is_one_error_line() {
         ("empty obj", vec!["--scene", path_str(&empty)]),
         ("unknown extension", vec!["--scene", "x.stl"]),
         ("size 0x5", vec!["--scene", "sphere", "--size", "0x5"]),
+        ("r_far zero", vec!["--scene", "sphere", "--r-far", "0"]),
+        ("r_far negative", vec!["--scene", "sphere", "--r-far=-1"]),
+        ("max_samples zero", vec!["--scene", "sphere", "--max-samples", "0"]),
+        ("max_samples above the pattern", vec!["--scene", "sphere", "--max-samples", "257"]),
         ("size 100000x10", vec!["--scene", "sphere", "--size", "100000x10"]),
         ("eye == target", vec!["--scene", "sphere", "--eye", "1,1,1", "--target", "1,1,1"]),
         ("fov 0", vec!["--scene", "sphere", "--fov-y", "0"]),

@@ -5,6 +5,7 @@
 mod common;
 
 use glam::Vec3;
+use vkao::params::AoParams;
 use vkao::passes::NdLayer;
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
@@ -24,8 +25,9 @@ fn ray_unit_sphere(origin: Vec3, dir: Vec3) -> Option<(f32, f32)> {
 fn sphere_layers_match_the_analytic_intersection() {
     let device = common::validated_device();
     let scene = builtin_scene("sphere").unwrap();
-    let camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0, 1.0, 10.0, SIZE, SIZE).unwrap();
-    let mut renderer = Renderer::new(&device, &scene, SIZE, SIZE).unwrap();
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0, 1.0, 10.0, SIZE, SIZE).unwrap();
+    let mut renderer = Renderer::new(&device, &scene, SIZE, SIZE, &AoParams::defaults_for(&scene)).unwrap();
     renderer.render(&camera).unwrap();
     let front = renderer.read_nd_layer(NdLayer::Front).unwrap();
     let back = renderer.read_nd_layer(NdLayer::Back).unwrap();
@@ -88,11 +90,11 @@ fn every_pass_is_timed_in_order() {
     let device = common::validated_device();
     let scene = builtin_scene("sphere-on-plane").unwrap();
     let camera = Camera::framing(&scene.bounds(), 64, 48, 45.0).unwrap();
-    let mut renderer = Renderer::new(&device, &scene, 64, 48).unwrap();
+    let mut renderer = Renderer::new(&device, &scene, 64, 48, &AoParams::defaults_for(&scene)).unwrap();
     for _ in 0..2 {
         let stats = renderer.render(&camera).unwrap();
         let names: Vec<&str> = stats.passes.iter().map(|p| p.name.as_str()).collect();
-        assert_eq!(names, ["nd_front", "nd_back"]);
+        assert_eq!(names, ["nd_front", "nd_back", "image_space"]);
         for pass in &stats.passes {
             assert!(pass.gpu_ms > 0.0 && pass.gpu_ms < 10_000.0, "{}: {} ms", pass.name, pass.gpu_ms);
             if device.info.pipeline_statistics {

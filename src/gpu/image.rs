@@ -119,3 +119,56 @@ impl Drop for Image {
         }
     }
 }
+
+impl Image {
+    /// A sampled image filled with `texels` (tightly packed rows) through a staging copy,
+    /// left ready for fragment-shader sampling.
+    pub fn with_data(
+        device: &Arc<Device>,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        texels: &[u8],
+    ) -> Result<Self> {
+        use super::barrier::{image_barrier, transition, Use};
+        use super::{Buffer, CommandContext};
+
+        let image = Image::new_2d(
+            device,
+            name,
+            format,
+            extent,
+            vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        )?;
+        assert_eq!(texels.len(), extent.width as usize * extent.height as usize * image.texel_bytes());
+        let mut staging = Buffer::new(
+            device,
+            &format!("{name} (staging)"),
+            texels.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        staging.write(0, texels);
+        let commands = CommandContext::new(device, &format!("upload {name}"))?;
+        commands.run_once(|cmd| {
+            transition(device, cmd, &[image_barrier(&image, Use::DISCARD, Use::TRANSFER_DST)]);
+            let region = vk::BufferImageCopy::default()
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1),
+                )
+                .image_extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 });
+            // SAFETY: the staging buffer holds exactly the image's texels.
+            unsafe {
+                device.raw.cmd_copy_buffer_to_image(
+                    cmd,
+                    staging.raw,
+                    image.raw,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                )
+            };
+            transition(device, cmd, &[image_barrier(&image, Use::TRANSFER_DST, Use::FRAGMENT_SAMPLED)]);
+        })?;
+        Ok(image)
+    }
+}

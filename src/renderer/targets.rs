@@ -6,6 +6,7 @@
 //! | nd_back     | R32G32_UINT   | 8    | nd_back           | image_space                |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth       | D32_SFLOAT    | 4    | nd_front, nd_back | (depth test only)          |
+//! | ao_local    | R16_SFLOAT    | 2    | image_space       | combine, readback          |
 //!
 //! The two ND layers run one after the other and each clears the depth attachment before its
 //! own depth test, so one depth image serves both (4 B/px saved); the back layer's test sees
@@ -20,6 +21,8 @@ use crate::gpu::{Device, Image};
 pub const ND_FORMAT: vk::Format = vk::Format::R32G32_UINT;
 pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Accessibility in [0, 1]: half floats resolve 2^-11 near 1, far below the method's error.
+pub const AO_LOCAL_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 
 pub struct FrameTargets {
     pub extent: vk::Extent2D,
@@ -27,6 +30,7 @@ pub struct FrameTargets {
     pub nd_back: Image,
     pub albedo: Image,
     pub depth: Image,
+    pub ao_local: Image,
 }
 
 impl FrameTargets {
@@ -46,11 +50,12 @@ impl FrameTargets {
                 extent,
                 vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             )?,
+            ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
         })
     }
 
-    pub fn all(&self) -> [&Image; 4] {
-        [&self.nd_front, &self.nd_back, &self.albedo, &self.depth]
+    pub fn all(&self) -> [&Image; 5] {
+        [&self.nd_front, &self.nd_back, &self.albedo, &self.depth, &self.ao_local]
     }
 
     /// Device memory of all targets, as the driver sized them (includes its padding).

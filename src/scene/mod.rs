@@ -9,6 +9,7 @@ pub mod error;
 pub mod mesh;
 pub mod obj;
 pub mod procedural;
+pub mod sphere;
 
 pub use error::SceneError;
 pub use mesh::{Aabb, Mesh, Scene};
@@ -16,3 +17,4 @@ pub use obj::load_obj;
 pub use procedural::{
     builtin_scene, builtin_scene_names, default_scene, ground_plane, uv_sphere, uv_sphere_max_deviation,
 };
+pub use sphere::Sphere;

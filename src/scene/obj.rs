@@ -94,7 +94,10 @@ fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
                             continue;
                         }
                         let Ok(index) = index.parse::<i64>() else {
-                            return Err(format!("line {}: face index {index:?} is not an integer", line_number + 1));
+                            return Err(format!(
+                                "line {}: face index {index:?} is not an integer",
+                                line_number + 1
+                            ));
                         };
                         let count = counts[slot];
                         if index == 0 || index > count || index < -count {

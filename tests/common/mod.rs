@@ -7,7 +7,8 @@ use vkao::gpu::{Device, DeviceOptions};
 
 /// A validated device on whatever Vulkan implementation is present (lavapipe in CI).
 pub fn validated_device() -> Arc<Device> {
-    Device::new(&DeviceOptions { validation: true, device: None }).expect("a Vulkan 1.3 device with validation layers")
+    Device::new(&DeviceOptions { validation: true, device: None })
+        .expect("a Vulkan 1.3 device with validation layers")
 }
 
 /// Fails the test if the validation layers reported any error or warning so far.

@@ -1,0 +1,114 @@
+#version 460
+// Image-space ambient occlusion (paper §4): local occlusion from screen-space neighbours.
+//
+// For the receiver P (front ND layer) the search disc is the projection of r_far at P's depth;
+// its first m offsets from the M×1 sampling pattern pick neighbour pixels. Each neighbour s of
+// both ND layers is un-projected and stands in as a sphere (paper Fig. 2):
+//   area    A: the surface the sample stands for: its share of the disc's pixels (weighted for
+//              the radius-uniform pattern) times the world area of one pixel at its depth,
+//              divided by its facing cosine to the camera (grazing surface covers more area);
+//   radius  ρ = sqrt(A·cosφ/π), φ the angle between the sample's normal and the direction to
+//              P: the sphere's cross-section equals the patch's area *as seen from P*, so far
+//              away it occludes exactly the patch's form factor A·cosθ·cosφ/(πd²). Surface that
+//              faces away from P (cosφ ≤ 0) is skipped: along a ray from P into a closed object
+//              only the entry point faces P, so counting exits too would count objects twice;
+//              coplanar samples (cosφ = 0) give a flat surface exactly zero self-occlusion;
+//   centre  c = s − n·ρ·pushback: the paper's push-back along −n (Fig. 2d) is a parameter;
+//              1 makes the sphere tangent to the surface, the default 0 measured closer to
+//              integrated AO (see `AoParams::pushback`).
+// Samples farther than r_far from P contribute nothing (eq. 2); the rest add their analytic
+// sphere occlusion. Output: accessibility, 1 − Σ occlusion, clamped to [0, 1].
+//
+// Bytes fetched per covered pixel: 8 (receiver) + m × (8 pattern + 8 front + 8 back);
+// background pixels fetch 8 bytes and exit.
+#include "frame.glsl"
+#include "nd_encoding.glsl"
+#include "sphere_occlusion.glsl"
+
+layout(set = 1, binding = 0) uniform usampler2D nd_front;
+layout(set = 1, binding = 1) uniform usampler2D nd_back;
+layout(set = 1, binding = 2) uniform sampler2D sampling_pattern;
+
+// Mirrors `ImageSpaceConstants` in src/passes/image_space.rs.
+layout(push_constant) uniform ImageSpaceConstants {
+    vec4 unproject;       // xy: 1/P00, 1/P11; zw: P20, P21 (view xy = (ndc + zw) * xy * depth)
+    float r_far;
+    float pixel_focal;    // pixels per world unit at view depth 1 (P11 * height / 2)
+    float pushback;
+    float sphere_scale;
+    uint max_samples;
+    uint use_back_layer;
+    uint pad0;
+    uint pad1;
+} params;
+
+layout(location = 0) out float out_accessibility;
+
+// A grazing sample still stands for a bounded area (the facing cosine is clamped here).
+const float MIN_FACING = 0.2;
+
+vec3 view_position(ivec2 pixel, float depth) {
+    vec2 ndc = (vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0;
+    return vec3((ndc + params.unproject.zw) * params.unproject.xy * depth, -depth);
+}
+
+float sample_occlusion(uvec2 texel, ivec2 pixel, vec3 p, vec3 n, float pixels_per_sample) {
+    float depth = nd_depth(texel);
+    if (depth <= 0.0) return 0.0;
+    vec3 s = view_position(pixel, depth);
+    vec3 to_receiver = p - s;
+    float distance2 = dot(to_receiver, to_receiver);
+    if (distance2 > params.r_far * params.r_far) return 0.0;
+    vec3 ns = nd_normal(texel);
+    // Only surface that faces P occludes it: along any ray from P into a closed object, the
+    // entry point faces P and the exit point faces away, so counting both would count the
+    // object twice (this is what makes the back layer safe to add).
+    float toward_receiver = dot(ns, to_receiver) * inversesqrt(distance2);
+    if (toward_receiver <= 0.0) return 0.0;
+    float facing_camera = max(abs(dot(ns, s)) * inversesqrt(dot(s, s)), MIN_FACING);
+    float pixel_size = depth / params.pixel_focal;
+    float area = pixels_per_sample * pixel_size * pixel_size / facing_camera;
+    float radius = params.sphere_scale * sqrt(area * toward_receiver / VKAO_PI);
+    vec3 c = s - ns * (radius * params.pushback);
+    // A receiver inside a sample's sphere lies on a surface curved tighter than the sphere:
+    // the sphere no longer stands for an occluder of P, so it is skipped, not counted as 1.
+    vec3 to_centre = c - p;
+    if (dot(to_centre, to_centre) <= radius * radius) return 0.0;
+    return sphere_occlusion(p, n, c, radius);
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    uvec2 receiver = texelFetch(nd_front, pixel, 0).xy;
+    float depth = nd_depth(receiver);
+    if (depth <= 0.0) {
+        out_accessibility = 1.0;
+        return;
+    }
+    vec3 p = view_position(pixel, depth);
+    vec3 n = nd_normal(receiver);
+
+    // Sample count from depth: the disc of r_far spans radius_px pixels here; using more samples
+    // than the disc has pixels would only fetch the same pixels again.
+    float radius_px = params.r_far * params.pixel_focal / depth;
+    float disc_pixels = VKAO_PI * radius_px * radius_px;
+    uint m = uint(min(ceil(disc_pixels), float(params.max_samples)));
+    float pixels_per_sample = disc_pixels / float(max(m, 1u));
+    ivec2 size = ivec2(frame.viewport.xy);
+
+    float occlusion = 0.0;
+    for (uint i = 0u; i < m; ++i) {
+        vec2 unit_offset = texelFetch(sampling_pattern, ivec2(i, 0), 0).xy;
+        ivec2 q = pixel + ivec2(round(unit_offset * radius_px));
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
+        // Radius-uniform pattern: this sample stands for 2|offset| times an even share.
+        float sample_pixels = pixels_per_sample * 2.0 * length(unit_offset);
+        if (q != pixel) {
+            occlusion += sample_occlusion(texelFetch(nd_front, q, 0).xy, q, p, n, sample_pixels);
+        }
+        if (params.use_back_layer != 0u) {
+            occlusion += sample_occlusion(texelFetch(nd_back, q, 0).xy, q, p, n, sample_pixels);
+        }
+    }
+    out_accessibility = clamp(1.0 - occlusion, 0.0, 1.0);
+}

@@ -1,0 +1,87 @@
+//! The benchmark loop behind `vkao bench` and `cargo bench`: warm-up frames (lavapipe compiles
+//! a pipeline on its first draw), then timed frames; per pass the GPU-time distribution from
+//! timestamps, plus host time per frame.
+
+pub mod stats;
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::renderer::Renderer;
+use crate::scene::camera::Camera;
+use stats::Summary;
+
+#[derive(Debug, Clone, Copy)]
+pub struct BenchSettings {
+    pub warmup: u32,
+    pub frames: u32,
+}
+
+/// One pass over the timed frames.
+#[derive(Debug, Clone, Serialize)]
+pub struct PassReport {
+    pub name: String,
+    pub median_ms: f64,
+    pub p5_ms: f64,
+    pub p95_ms: f64,
+    pub min_ms: f64,
+    /// From the last frame (the count does not change between frames of one configuration).
+    pub fragment_invocations: Option<u64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameLoopReport {
+    pub passes: Vec<PassReport>,
+    /// Host time to record, submit and wait for a frame.
+    pub cpu_frame_ms: Summary,
+    /// Sum of the per-pass medians.
+    pub gpu_total_median_ms: f64,
+}
+
+/// Renders `warmup + frames` frames and summarises the last `frames`.
+/// `on_frame(done, total)` is called after every frame (progress bars).
+pub fn run_frames(
+    renderer: &mut Renderer,
+    camera: &Camera,
+    settings: BenchSettings,
+    mut on_frame: impl FnMut(u32, u32),
+) -> Result<FrameLoopReport> {
+    let total = settings.warmup + settings.frames.max(1);
+    let mut per_pass: Vec<(String, Vec<f64>, Option<u64>)> = Vec::new();
+    let mut cpu = Vec::new();
+    for frame in 0..total {
+        let stats = renderer.render(camera)?;
+        on_frame(frame + 1, total);
+        if frame < settings.warmup {
+            continue;
+        }
+        cpu.push(stats.cpu_ms);
+        for (i, pass) in stats.passes.into_iter().enumerate() {
+            if per_pass.len() <= i {
+                per_pass.push((pass.name.clone(), Vec::new(), None));
+            }
+            per_pass[i].1.push(pass.gpu_ms);
+            per_pass[i].2 = pass.fragment_invocations;
+        }
+    }
+    let passes: Vec<PassReport> = per_pass
+        .into_iter()
+        .map(|(name, samples, fragments)| {
+            let s = Summary::of(&samples).expect("at least one timed frame");
+            PassReport {
+                name,
+                median_ms: s.median,
+                p5_ms: s.p5,
+                p95_ms: s.p95,
+                min_ms: s.min,
+                fragment_invocations: fragments,
+            }
+        })
+        .collect();
+    let gpu_total_median_ms = passes.iter().map(|p| p.median_ms).sum();
+    Ok(FrameLoopReport {
+        passes,
+        cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),
+        gpu_total_median_ms,
+    })
+}

@@ -1,0 +1,108 @@
+//! Analytic sphere occlusion (DESIGN §1), the CPU twin of `glsl/include/sphere_occlusion.glsl`.
+//!
+//! AO convention (paper eq. 1): A(p, n) = (1/π) ∫ V(ω) max(n·ω, 0) dω is the *accessibility*;
+//! the occlusion a sphere causes is the cosine-weighted fraction of the hemisphere it hides.
+//! Both GPU passes evaluate the GLSL version; this one exists so that tests can check the maths
+//! against numerical integration and against the GPU output.
+
+use glam::Vec3;
+
+/// Occlusion of the sphere (`c`, `r`) at receiver `p` with unit normal `n`, in [0, 1].
+/// Same branches and constants as the GLSL function, in f32.
+pub fn sphere_occlusion(p: Vec3, n: Vec3, c: Vec3, r: f32) -> f32 {
+    let to_centre = c - p;
+    let d2 = to_centre.dot(to_centre);
+    let r2 = r * r;
+    if d2 <= r2 {
+        return 1.0;
+    }
+    let h2 = d2 / r2;
+    let cos_theta = n.dot(to_centre) / d2.sqrt();
+    let k2 = 1.0 - h2 * cos_theta * cos_theta;
+    if k2 <= 0.0 {
+        return cos_theta.max(0.0) / h2;
+    }
+    let sin_theta2 = (1.0 - cos_theta * cos_theta).max(1e-12);
+    let h2m1 = h2 - 1.0;
+    let clipped =
+        cos_theta * (-cos_theta * (h2m1 / sin_theta2).sqrt()).clamp(-1.0, 1.0).acos() - (k2 * h2m1).sqrt();
+    ((clipped / h2 + (k2 / h2m1).sqrt().atan()) / std::f32::consts::PI).clamp(0.0, 1.0)
+}
+
+/// d_far of a sphere of radius `r`: where a sphere straight above the receiver occludes exactly
+/// `epsilon` (cosθ (r/d)² = ε ⇒ d = r/√ε). Beyond it the sphere is ignored (paper §5).
+pub fn influence_radius(r: f32, epsilon: f32) -> f32 {
+    r / epsilon.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// (1/π)∫ V cos over the hemisphere by a fine midpoint rule in (cos²θ, φ), which is
+    /// cosine-weighted: equal cells carry equal weight. V = ray hits the sphere.
+    fn integrated(p: Vec3, n: Vec3, c: Vec3, r: f32) -> f64 {
+        let (tangent, bitangent) = n.any_orthonormal_pair();
+        let cells = 1000;
+        let mut hit = 0u64;
+        for i in 0..cells {
+            let u = (i as f64 + 0.5) / cells as f64;
+            let sin_t = u.sqrt();
+            let cos_t = (1.0 - u).sqrt();
+            for j in 0..cells {
+                let phi = (j as f64 + 0.5) / cells as f64 * std::f64::consts::TAU;
+                let dir = (tangent.as_dvec3() * (sin_t * phi.cos())
+                    + bitangent.as_dvec3() * (sin_t * phi.sin())
+                    + n.as_dvec3() * cos_t)
+                    .normalize();
+                let oc = (p - c).as_dvec3();
+                let b = oc.dot(dir);
+                let disc = b * b - (oc.length_squared() - (r as f64).powi(2));
+                if disc >= 0.0 && -b + disc.sqrt() > 0.0 {
+                    hit += 1;
+                }
+            }
+        }
+        hit as f64 / (cells * cells) as f64
+    }
+
+    #[test]
+    fn matches_numerical_integration_above_across_and_below_the_horizon() {
+        let p = Vec3::ZERO;
+        let n = Vec3::Y;
+        let r = 0.5;
+        let mut worst: f64 = 0.0;
+        // Elevation of the centre from +60° down to -40°: wholly above, straddling, wholly below.
+        for elevation_deg in [60.0f32, 35.0, 20.0, 10.0, 0.0, -5.0, -15.0, -25.0, -40.0] {
+            for distance in [0.8f32, 1.5, 3.0] {
+                let e = elevation_deg.to_radians();
+                let c = Vec3::new(e.cos(), e.sin(), 0.0) * distance;
+                let analytic = sphere_occlusion(p, n, c, r) as f64;
+                let numeric = integrated(p, n, c, r);
+                worst = worst.max((analytic - numeric).abs());
+                assert!(
+                    (analytic - numeric).abs() < 2e-4,
+                    "elevation {elevation_deg}°, d {distance}: analytic {analytic}, numeric {numeric}"
+                );
+            }
+        }
+        println!("worst |analytic - numeric| = {worst:.2e}");
+    }
+
+    #[test]
+    fn closed_forms_at_the_ends() {
+        // Straight above: (r/d)².
+        let occ = sphere_occlusion(Vec3::ZERO, Vec3::Y, Vec3::new(0.0, 4.0, 0.0), 1.0);
+        assert!((occ - 1.0 / 16.0).abs() < 1e-7);
+        // Tangent to the horizon plane from below: exactly zero (no self-occlusion of flat
+        // surfaces by pushed-back samples depends on this).
+        let (d, r) = (3.0f32, 0.6f32);
+        let below = -(r / d).asin();
+        let tangent_centre = Vec3::new(below.cos(), below.sin(), 0.0) * d;
+        assert!(sphere_occlusion(Vec3::ZERO, Vec3::Y, tangent_centre, r * 0.999) == 0.0);
+        assert!(sphere_occlusion(Vec3::ZERO, Vec3::Y, tangent_centre, r * 1.01) > 0.0);
+        // Inside: fully occluded.
+        assert_eq!(sphere_occlusion(Vec3::ZERO, Vec3::Y, Vec3::new(0.1, 0.0, 0.0), 1.0), 1.0);
+        assert!((influence_radius(1.0, 1.0 / 256.0) - 16.0).abs() < 1e-5);
+    }
+}

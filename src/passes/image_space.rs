@@ -1,0 +1,168 @@
+//! Image-space AO pass (paper §4.2): a full-screen triangle whose fragment shader gathers
+//! local occlusion from screen-space neighbours in both ND layers, using the M×1 sampling
+//! pattern. The maths and the choice of sphere size and push-back are documented in
+//! `glsl/image_space.frag`.
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use std::sync::Arc;
+
+use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::sampling_pattern::{sampling_pattern, PATTERN_SIZE};
+use crate::error::Result;
+use crate::gpu::descriptors::{write_sampled_image, DescriptorPool, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device, Image};
+use crate::params::{AoParams, OccluderLayers};
+use crate::renderer::targets::{FrameTargets, AO_LOCAL_FORMAT};
+use crate::scene::camera::Camera;
+
+/// Mirrors the push-constant block of `glsl/image_space.frag` (std430 scalars, 48 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ImageSpaceConstants {
+    pub unproject: [f32; 4],
+    pub r_far: f32,
+    pub pixel_focal: f32,
+    pub pushback: f32,
+    pub sphere_scale: f32,
+    pub max_samples: u32,
+    pub use_back_layer: u32,
+    pub pad: [u32; 2],
+}
+
+impl ImageSpaceConstants {
+    pub fn new(params: &AoParams, camera: &Camera) -> Self {
+        let proj = camera.proj;
+        ImageSpaceConstants {
+            // For a perspective projection with w = −z: view.xy / depth = (ndc + P2.xy) / diag.
+            unproject: [1.0 / proj.x_axis.x, 1.0 / proj.y_axis.y, proj.z_axis.x, proj.z_axis.y],
+            r_far: params.r_far,
+            pixel_focal: proj.y_axis.y.abs() * camera.height as f32 * 0.5,
+            pushback: params.pushback,
+            sphere_scale: params.sphere_scale,
+            max_samples: params.max_samples,
+            use_back_layer: (params.layers == OccluderLayers::Both) as u32,
+            pad: [0; 2],
+        }
+    }
+}
+
+pub struct ImageSpaceInputs<'a> {
+    pub targets: &'a FrameTargets,
+    pub frame_set: vk::DescriptorSet,
+    pub constants: ImageSpaceConstants,
+}
+
+pub struct ImageSpacePass {
+    device: Arc<Device>,
+    pipeline: GraphicsPipeline,
+    _set_layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    set: vk::DescriptorSet,
+    sampler: Sampler,
+    pattern: Image,
+    pattern_seed: u64,
+}
+
+fn upload_pattern(device: &Arc<Device>, seed: u64) -> Result<Image> {
+    let texels = sampling_pattern(seed);
+    Image::with_data(
+        device,
+        "sampling pattern",
+        vk::Format::R32G32_SFLOAT,
+        vk::Extent2D { width: PATTERN_SIZE, height: 1 },
+        bytemuck::cast_slice(&texels),
+    )
+}
+
+impl ImageSpacePass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+        pattern_seed: u64,
+    ) -> Result<Self> {
+        let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+        let fragment = vk::ShaderStageFlags::FRAGMENT;
+        let set_layout = DescriptorSetLayout::new(
+            device,
+            "image_space set layout",
+            &[(0, sampled, fragment), (1, sampled, fragment), (2, sampled, fragment)],
+        )?;
+        let pool = DescriptorPool::new(device, "image_space descriptor pool", 1, &[(sampled, 3)])?;
+        let set = pool.allocate(&set_layout, "image_space set")?;
+        let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
+        let pattern = upload_pattern(device, pattern_seed)?;
+        write_sampled_image(device, set, 0, targets.nd_front.view, &sampler);
+        write_sampled_image(device, set, 1, targets.nd_back.view, &sampler);
+        write_sampled_image(device, set, 2, pattern.view, &sampler);
+
+        let pipeline = GraphicsPipeline::new(
+            device,
+            &GraphicsPipelineDesc {
+                name: "image_space",
+                vertex: &shaders::FULLSCREEN_VERT,
+                fragment: &shaders::IMAGE_SPACE_FRAG,
+                set_layouts: &[frame_layout.raw, set_layout.raw],
+                push_constant_bytes: std::mem::size_of::<ImageSpaceConstants>() as u32,
+                vertex_bindings: &[],
+                vertex_attributes: &[],
+                cull_mode: vk::CullModeFlags::NONE,
+                color_formats: &[AO_LOCAL_FORMAT],
+                blend: Blend::Replace,
+                depth_format: None,
+            },
+        )?;
+        Ok(ImageSpacePass {
+            device: device.clone(),
+            pipeline,
+            _set_layout: set_layout,
+            _pool: pool,
+            set,
+            sampler,
+            pattern,
+            pattern_seed,
+        })
+    }
+
+    /// Regenerates the sampling pattern when the seed changed. The GPU must not be using the
+    /// pass (the renderer calls this between frames, after the frame's fence).
+    pub fn set_pattern_seed(&mut self, seed: u64) -> Result<()> {
+        if seed != self.pattern_seed {
+            self.pattern = upload_pattern(&self.device, seed)?;
+            self.pattern_seed = seed;
+            write_sampled_image(&self.device, self.set, 2, self.pattern.view, &self.sampler);
+        }
+        Ok(())
+    }
+
+    pub fn record(&self, cmd: vk::CommandBuffer, inputs: &ImageSpaceInputs<'_>) {
+        record_fullscreen(
+            &self.device,
+            cmd,
+            &self.pipeline,
+            &[inputs.frame_set, self.set],
+            bytemuck::bytes_of(&inputs.constants),
+            FullscreenTarget { image: &inputs.targets.ao_local, clear: None },
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_constants_match_image_space_frag() {
+        assert_eq!(offset_of!(ImageSpaceConstants, unproject), 0);
+        assert_eq!(offset_of!(ImageSpaceConstants, r_far), 16);
+        assert_eq!(offset_of!(ImageSpaceConstants, pixel_focal), 20);
+        assert_eq!(offset_of!(ImageSpaceConstants, pushback), 24);
+        assert_eq!(offset_of!(ImageSpaceConstants, sphere_scale), 28);
+        assert_eq!(offset_of!(ImageSpaceConstants, max_samples), 32);
+        assert_eq!(offset_of!(ImageSpaceConstants, use_back_layer), 36);
+        assert_eq!(size_of::<ImageSpaceConstants>(), 48);
+    }
+}

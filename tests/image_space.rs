@@ -1,0 +1,225 @@
+//! Image-space AO pass (paper §4) against analytic and numerically integrated ground truth.
+
+mod common;
+
+use glam::Vec3;
+use vkao::output::images::FloatImage;
+use vkao::params::{AoParams, OccluderLayers};
+use vkao::renderer::Renderer;
+use vkao::scene::camera::Camera;
+use vkao::scene::{builtin_scene, Mesh, Scene};
+
+/// A flat grid from `origin` spanned by `u` and `v`, facing `u × v` (counter-clockwise).
+fn grid(name: &str, origin: Vec3, u: Vec3, v: Vec3, cells: u32) -> Mesh {
+    let normal = u.cross(v).normalize();
+    let side = cells + 1;
+    let mut positions = Vec::new();
+    for j in 0..side {
+        for i in 0..side {
+            positions.push(origin + u * (i as f32 / cells as f32) + v * (j as f32 / cells as f32));
+        }
+    }
+    let mut indices = Vec::new();
+    for j in 0..cells {
+        for i in 0..cells {
+            let a = j * side + i;
+            indices.extend([a, a + 1, a + side, a + 1, a + side + 1, a + side]);
+        }
+    }
+    Mesh {
+        name: name.into(),
+        normals: vec![normal; positions.len()],
+        positions,
+        indices,
+        albedo: Vec3::splat(0.8),
+    }
+}
+
+/// Local accessibility and front-layer depth.
+fn render_ao_and_depth(scene: &Scene, camera: &Camera, params: &AoParams) -> (FloatImage, FloatImage) {
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, params).unwrap();
+    renderer.render(camera).unwrap();
+    let ao = renderer.read_ao_local().unwrap();
+    let depth = renderer.read_nd_layer(vkao::passes::NdLayer::Front).unwrap().depth;
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    (ao, depth)
+}
+
+fn render_ao(scene: &Scene, camera: &Camera, params: &AoParams) -> FloatImage {
+    render_ao_and_depth(scene, camera, params).0
+}
+
+fn params_with(scene: &Scene, r_far: f32) -> AoParams {
+    AoParams { r_far, ..AoParams::defaults_for(scene) }
+}
+
+#[test]
+fn flat_plane_does_not_occlude_itself() {
+    let scene = Scene {
+        source: "plane".into(),
+        objects: vec![grid("floor", Vec3::new(-8.0, 0.0, 8.0), Vec3::X * 16.0, Vec3::NEG_Z * 16.0, 16)],
+    };
+    // Looking down at an angle, so depth varies across the image.
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 50.0, 0.1, 50.0, 128, 96).unwrap();
+    // Both placements of the sample spheres: on the surface (default) and tangent (paper).
+    for pushback in [0.0, 1.0] {
+        let ao = render_ao(&scene, &camera, &AoParams { pushback, ..params_with(&scene, 1.0) });
+        let mut worst: f32 = 1.0;
+        for row in 4..92 {
+            for col in 4..124 {
+                worst = worst.min(ao.at(col, row));
+            }
+        }
+        println!("flat plane, pushback {pushback}: lowest accessibility {worst}");
+        assert!(worst >= 0.99, "a flat plane occluded itself: {worst}");
+    }
+}
+
+/// Capped AO on a floor at distance `x` from an infinite wall: with cosine-weighted
+/// directions projected to the unit disc (uniform), a ray reaches the wall within `r_far` iff
+/// its component toward the wall is ≥ x / r_far, a circular segment of the disc.
+fn crease_occlusion(x: f32, r_far: f32) -> f32 {
+    let a = (x / r_far).min(1.0);
+    (a.acos() - a * (1.0 - a * a).sqrt()) / std::f32::consts::PI
+}
+
+#[test]
+fn floor_wall_crease_matches_integrated_ao() {
+    // Floor y = 0 for x in [0, 6]; wall x = 0 facing +x, 6 high; both 12 deep in z.
+    let floor = grid("floor", Vec3::new(0.0, 0.0, 6.0), Vec3::X * 6.0, Vec3::NEG_Z * 12.0, 24);
+    let wall = grid("wall", Vec3::new(0.0, 0.0, -6.0), Vec3::Y * 6.0, Vec3::Z * 12.0, 24);
+    let scene = Scene { source: "crease".into(), objects: vec![floor, wall] };
+    let r_far = 0.5;
+    let (w, h) = (256, 192);
+    let camera =
+        Camera::look_at(Vec3::new(2.2, 1.6, 0.0), Vec3::new(0.3, 0.0, 0.0), Vec3::Y, 50.0, 0.05, 30.0, w, h)
+            .unwrap();
+    let ao = render_ao(&scene, &camera, &params_with(&scene, r_far));
+
+    let mut errors = Vec::new();
+    for i in 0..24 {
+        let x = 0.02 + i as f32 * 0.03; // 0.02 .. 0.71: across r_far and beyond
+        let (col, row, _) = camera.project(Vec3::new(x, 0.0, 0.0));
+        let gpu = ao.at(col as u32, row as u32);
+        let truth = 1.0 - crease_occlusion(x, r_far);
+        println!("x {x:.2}: gpu {gpu:.3} integrated {truth:.3}");
+        errors.push((gpu - truth).abs());
+    }
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let max = errors.iter().cloned().fold(0.0, f32::max);
+    println!("crease: mean |error| {mean:.3}, max {max:.3}");
+    // Measured on lavapipe with the defaults (36 samples, pushback 0): mean 0.019, max 0.133,
+    // the max at the crease itself, where 36 samples resolve the nearest wall coarsely (256
+    // samples: mean 0.006, max 0.036). The output is deterministic for a seed, so the bounds,
+    // twice the measurement, catch model regressions rather than noise.
+    assert!(mean < 0.04, "mean error {mean}");
+    assert!(max < 0.27, "max error {max}");
+}
+
+/// Capped AO of a plane point under a sphere, by cosine-weighted ray casting on a fine grid.
+fn plane_point_ao(p: Vec3, centre: Vec3, radius: f32, r_far: f32) -> f32 {
+    let cells = 200;
+    let mut visible = 0;
+    for i in 0..cells {
+        for j in 0..cells {
+            let (u, v) = ((i as f32 + 0.5) / cells as f32, (j as f32 + 0.5) / cells as f32);
+            let (r, phi) = (u.sqrt(), v * std::f32::consts::TAU);
+            let dir = Vec3::new(r * phi.cos(), (1.0 - u).sqrt(), r * phi.sin());
+            let oc = p - centre;
+            let b = oc.dot(dir);
+            let disc = b * b - (oc.length_squared() - radius * radius);
+            let hit = disc >= 0.0 && {
+                let t = -b - disc.sqrt();
+                t > 0.0 && t <= r_far
+            };
+            visible += (!hit) as u32;
+        }
+    }
+    visible as f32 / (cells * cells) as f32
+}
+
+#[test]
+fn back_layer_reduces_error_under_a_sphere() {
+    let scene = builtin_scene("sphere-on-plane").unwrap();
+    let r_far = 1.0;
+    let (w, h) = (160, 120);
+    // Oblique view: much of the sphere's underside, which occludes the plane, is hidden.
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 2.2, 4.5), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 45.0, 0.1, 30.0, w, h)
+            .unwrap();
+    let base = params_with(&scene, r_far);
+    let (both, depth) = render_ao_and_depth(&scene, &camera, &base);
+    let front = render_ao(&scene, &camera, &AoParams { layers: OccluderLayers::Front, ..base.clone() });
+
+    // Plane points on a ring around the contact point, on the camera's side and beside it.
+    let (mut err_both, mut err_front, mut n) = (0.0, 0.0, 0);
+    for k in 0..24 {
+        let angle = k as f32 / 24.0 * std::f32::consts::PI; // the half facing the camera
+        for radius in [0.5f32, 0.7, 0.9, 1.1] {
+            let p = Vec3::new(radius * angle.cos(), 0.0, radius * angle.sin());
+            let (col, row, view_depth) = camera.project(p);
+            let (col, row) = (col as u32, row as u32);
+            // Only plane points the camera sees (not hidden behind the sphere).
+            if col >= w || row >= h || (depth.at(col, row) - view_depth).abs() > 0.02 {
+                continue;
+            }
+            let truth = plane_point_ao(p, Vec3::Y, 1.0, r_far);
+            err_both += (both.at(col, row) - truth).abs();
+            err_front += (front.at(col, row) - truth).abs();
+            n += 1;
+        }
+    }
+    let (err_both, err_front) = (err_both / n as f32, err_front / n as f32);
+    println!(
+        "sphere on plane, {n} points: mean |error| both layers {err_both:.3}, front only {err_front:.3}"
+    );
+    assert!(n > 30, "too few visible plane points: {n}");
+    assert!(err_both < err_front, "the back layer did not help: {err_both} vs {err_front}");
+}
+
+#[test]
+fn more_samples_converge_monotonically_and_seeds_reproduce() {
+    let scene = builtin_scene("sphere-on-plane").unwrap();
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 2.2, 4.5),
+        Vec3::new(0.0, 0.5, 0.0),
+        Vec3::Y,
+        45.0,
+        0.1,
+        30.0,
+        128,
+        96,
+    )
+    .unwrap();
+    let device = common::validated_device();
+    let base = params_with(&scene, 1.0);
+    let mut renderer = Renderer::new(&device, &scene, 128, 96, &base).unwrap();
+    let mut render = |params: &AoParams| {
+        renderer.set_params(params).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_ao_local().unwrap()
+    };
+    let converged = render(&AoParams { max_samples: 256, ..base.clone() });
+    let mut previous = f32::INFINITY;
+    for m in [4, 8, 16, 36, 64, 128] {
+        let ao = render(&AoParams { max_samples: m, ..base.clone() });
+        let mae = ao.pixels.iter().zip(&converged.pixels).map(|(a, b)| (a - b).abs()).sum::<f32>()
+            / ao.pixels.len() as f32;
+        println!("max_samples {m}: MAE to 256 samples {mae:.4}");
+        assert!(mae < previous, "max_samples {m}: error {mae} did not decrease from {previous}");
+        previous = mae;
+    }
+    let first = render(&AoParams { pattern_seed: 42, ..base.clone() });
+    let again = render(&AoParams { pattern_seed: 42, ..base.clone() });
+    let other = render(&AoParams { pattern_seed: 43, ..base.clone() });
+    assert!(
+        first.pixels.iter().zip(&again.pixels).all(|(a, b)| a.to_bits() == b.to_bits()),
+        "same seed, different image"
+    );
+    assert_ne!(first.pixels, other.pixels, "the seed changed nothing");
+    drop(renderer);
+    common::assert_validation_clean(&device);
+}
