@@ -15,6 +15,7 @@ pub mod occlusion;
 pub mod output;
 pub mod params;
 pub mod passes;
+pub mod reference;
 pub mod renderer;
 pub mod scene;
 
