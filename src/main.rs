@@ -27,6 +27,10 @@ enum Command {
     Render(RenderArgs),
     /// Time the passes over many frames: median, p5, p95, min per pass.
     Bench(BenchArgs),
+    /// CPU ray-traced ground-truth AO of the same scene and camera.
+    Reference(ReferenceArgs),
+    /// Compare two AO images: MAE, RMSE, PSNR, SSIM over their masks.
+    Compare(CompareArgs),
     /// List Vulkan devices; the one vkao would use is marked with '*'.
     Devices(GpuArgs),
 }
@@ -60,6 +64,53 @@ struct BenchArgs {
     /// Also write the results as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct ReferenceArgs {
+    /// As for `render`.
+    #[arg(long, default_value = "default")]
+    scene: String,
+    #[command(flatten)]
+    camera: CameraOptions,
+    /// Hemisphere rays per pixel (cosine-weighted, stratified).
+    #[arg(long, default_value_t = 256)]
+    rays: u32,
+    /// Cap ray length (world units); default: uncapped.
+    #[arg(long)]
+    r_far: Option<f32>,
+    /// Seed of the per-pixel ray streams.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Normal the hemisphere is built around.
+    #[arg(long, default_value = "interpolated")]
+    normals: vkao::reference::NormalMode,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// First image (single-channel EXR, e.g. out/ao_local.exr).
+    a: PathBuf,
+    /// Second image, usually the reference (e.g. ref/ao.exr).
+    b: PathBuf,
+    /// Mask PNG of A (255 = surface); pixels outside it are ignored.
+    #[arg(long)]
+    mask: Option<PathBuf>,
+    /// Mask PNG of B, intersected with --mask.
+    #[arg(long)]
+    mask_b: Option<PathBuf>,
+    /// Drop pixels within N pixels of a mask edge (silhouettes).
+    #[arg(long, default_value_t = 0)]
+    erode: u32,
+    /// Write a signed false-colour error image (red: A > B, blue: A < B).
+    #[arg(long)]
+    diff: Option<PathBuf>,
+    /// Print the metrics as JSON instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 /// What defines a frame: scene, camera, AO parameters, device.
@@ -162,20 +213,25 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
+impl CameraOptions {
+    fn to_camera_args(&self) -> CameraArgs {
+        CameraArgs {
+            eye: self.eye,
+            target: self.target,
+            up: self.up,
+            fov_y_deg: self.fov_y,
+            size: self.size,
+            camera_json: self.camera_json.clone(),
+        }
+    }
+}
+
 impl FrameArgs {
     fn resolve(
         self,
     ) -> vkao::Result<(vkao::scene::Scene, vkao::scene::camera::Camera, AoParams, DeviceOptions)> {
         let scene = app::load_scene(&self.scene)?;
-        let camera_args = CameraArgs {
-            eye: self.camera.eye,
-            target: self.camera.target,
-            up: self.camera.up,
-            fov_y_deg: self.camera.fov_y,
-            size: self.camera.size,
-            camera_json: self.camera.camera_json,
-        };
-        let camera = app::resolve_camera(&camera_args, &scene)?;
+        let camera = app::resolve_camera(&self.camera.to_camera_args(), &scene)?;
         let params = self.ao.resolve(&scene);
         params.validate()?;
         let validation = (DeviceOptions::default().validation || self.validation) && !self.no_validation;
@@ -211,6 +267,46 @@ fn run(cli: Cli) -> vkao::Result<()> {
                     "frame",
                     format!("{} Vulkan validation error(s) reported (see above)", report.validation_errors),
                 ));
+            }
+            Ok(())
+        }
+        Command::Reference(args) => {
+            let scene = app::load_scene(&args.scene)?;
+            let camera = app::resolve_camera(&args.camera.to_camera_args(), &scene)?;
+            let settings = vkao::reference::ReferenceSettings {
+                rays: args.rays,
+                r_far: args.r_far,
+                seed: args.seed,
+                normals: args.normals,
+                progress: true,
+            };
+            let report = app::reference(&scene, &camera, &settings, &args.out)?;
+            println!(
+                "reference: {} rays per pixel, {} covered pixels, {:.2} s; wrote {} files to {}",
+                settings.rays,
+                report.covered,
+                report.seconds,
+                report.written.len(),
+                args.out.display()
+            );
+            Ok(())
+        }
+        Command::Compare(args) => {
+            let metrics = vkao::reference::compare_files(
+                &args.a,
+                &args.b,
+                args.mask.as_deref(),
+                args.mask_b.as_deref(),
+                args.erode,
+                args.diff.as_deref(),
+            )?;
+            if args.json {
+                println!("{}", serde_json::to_string_pretty(&metrics).expect("metrics serialise"));
+            } else {
+                println!(
+                    "pixels {}  MAE {:.5}  RMSE {:.5}  PSNR {:.2} dB  SSIM {:.4}  max |d| {:.4}  mean signed {:+.5}",
+                    metrics.pixels, metrics.mae, metrics.rmse, metrics.psnr, metrics.ssim, metrics.max_abs, metrics.mean_signed
+                );
             }
             Ok(())
         }

@@ -43,6 +43,24 @@ pub struct DeviceInfo {
     pub validation: bool,
 }
 
+impl DeviceInfo {
+    /// Stands in for a device in files written by the CPU reference.
+    pub fn cpu_reference() -> Self {
+        DeviceInfo {
+            name: "vkao CPU reference (ray tracer)".into(),
+            driver: format!("vkao {}", env!("CARGO_PKG_VERSION")),
+            api_version: "n/a".into(),
+            device_type: "cpu",
+            timestamp_period_ns: 0.0,
+            timestamp_valid_bits: 0,
+            pipeline_statistics: false,
+            device_local_bytes: 0,
+            max_image_dimension_2d: 0,
+            validation: false,
+        }
+    }
+}
+
 /// Formats the renderer's targets need, with the usage each must support.
 pub const REQUIRED_FORMATS: &[(vk::Format, vk::FormatFeatureFlags, &str)] = &[
     (
