@@ -1,1 +1,45 @@
-fn main() {}
+//! `cargo bench`: the fixed per-pass suite. Renders each scene for 10 warm-up and 50 timed
+//! frames at 1024×768 with the default parameters and prints the `vkao bench` table; the JSON
+//! of all runs goes to `target/vkao-bench.json`. Scenes: the embedded default scene, the
+//! bundled low-resolution bunny, and the full Stanford bunny when a checkout of the development
+//! models sits beside the project (`../shared/models/bunny.obj`).
+
+use std::path::Path;
+
+use vkao::app::{self, BenchJob, BenchJson, CameraArgs};
+use vkao::bench::BenchSettings;
+use vkao::gpu::DeviceOptions;
+use vkao::params::AoParams;
+
+fn main() -> anyhow::Result<()> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut scenes = vec!["default".to_string(), root.join("assets/bunny_lowres.obj").display().to_string()];
+    let full_bunny = root.join("../shared/models/bunny.obj");
+    if full_bunny.exists() {
+        scenes.push(full_bunny.display().to_string());
+    }
+    let mut all: Option<BenchJson> = None;
+    for spec in scenes {
+        let scene = app::load_scene(&spec)?;
+        let camera =
+            app::resolve_camera(&CameraArgs { size: Some((1024, 768)), ..Default::default() }, &scene)?;
+        let job = BenchJob {
+            params: AoParams::defaults_for(&scene),
+            scene,
+            camera,
+            device: DeviceOptions { validation: false, device: None },
+            settings: BenchSettings { warmup: 10, frames: 50 },
+            show_progress: false,
+        };
+        let report = app::bench(&job)?;
+        print!("{}", app::bench_table(&report));
+        match &mut all {
+            Some(all) => all.runs.extend(report.runs),
+            None => all = Some(report),
+        }
+    }
+    let path = root.join("target/vkao-bench.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&all)? + "\n")?;
+    println!("wrote {}", path.display());
+    Ok(())
+}

@@ -19,28 +19,17 @@
 // Samples farther than r_far from P contribute nothing (eq. 2); the rest add their analytic
 // sphere occlusion. Output: accessibility, 1 − Σ occlusion, clamped to [0, 1].
 //
-// Bytes fetched per covered pixel: 8 (receiver) + m × (8 pattern + 8 front + 8 back);
-// background pixels fetch 8 bytes and exit.
+// Fetches per covered pixel: 1 receiver texel + m × (1 pattern texel + 1 ND texel holding both
+// layers): 16 + 24m bytes; background pixels fetch 16 bytes and exit.
 #include "frame.glsl"
 #include "nd_encoding.glsl"
 #include "sphere_occlusion.glsl"
 
-layout(set = 1, binding = 0) uniform usampler2D nd_front;
-layout(set = 1, binding = 1) uniform usampler2D nd_back;
-layout(set = 1, binding = 2) uniform sampler2D sampling_pattern;
+layout(set = 1, binding = 0) uniform usampler2D nd_layers;  // .xy front, .zw back
+layout(set = 1, binding = 1) uniform sampler2D sampling_pattern;
 
-// Mirrors `ImageSpaceConstants` in src/passes/image_space.rs.
-layout(push_constant) uniform ImageSpaceConstants {
-    vec4 unproject;       // xy: 1/P00, 1/P11; zw: P20, P21 (view xy = (ndc + zw) * xy * depth)
-    float r_far;
-    float pixel_focal;    // pixels per world unit at view depth 1 (P11 * height / 2)
-    float pushback;
-    float sphere_scale;
-    uint max_samples;
-    uint use_back_layer;
-    uint pad0;
-    uint pad1;
-} params;
+#include "image_space_constants.glsl"
+#include "image_space_taps.glsl"
 
 layout(location = 0) out float out_accessibility;
 
@@ -79,7 +68,7 @@ float sample_occlusion(uvec2 texel, ivec2 pixel, vec3 p, vec3 n, float pixels_pe
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    uvec2 receiver = texelFetch(nd_front, pixel, 0).xy;
+    uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
     float depth = nd_depth(receiver);
     if (depth <= 0.0) {
         out_accessibility = 1.0;
@@ -88,26 +77,18 @@ void main() {
     vec3 p = view_position(pixel, depth);
     vec3 n = nd_normal(receiver);
 
-    // Sample count from depth: the disc of r_far spans radius_px pixels here; using more samples
-    // than the disc has pixels would only fetch the same pixels again.
-    float radius_px = params.r_far * params.pixel_focal / depth;
-    float disc_pixels = VKAO_PI * radius_px * radius_px;
-    uint m = uint(min(ceil(disc_pixels), float(params.max_samples)));
-    float pixels_per_sample = disc_pixels / float(max(m, 1u));
-    ivec2 size = ivec2(frame.viewport.xy);
-
+    SearchDisc disc = search_disc(depth);
     float occlusion = 0.0;
-    for (uint i = 0u; i < m; ++i) {
-        vec2 unit_offset = texelFetch(sampling_pattern, ivec2(i, 0), 0).xy;
-        ivec2 q = pixel + ivec2(round(unit_offset * radius_px));
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
-        // Radius-uniform pattern: this sample stands for 2|offset| times an even share.
-        float sample_pixels = pixels_per_sample * 2.0 * length(unit_offset);
+    for (uint i = 0u; i < disc.samples; ++i) {
+        ivec2 q;
+        float sample_pixels;
+        if (!sample_tap(pixel, i, disc, q, sample_pixels)) continue;
+        uvec4 layers = texelFetch(nd_layers, q, 0);
         if (q != pixel) {
-            occlusion += sample_occlusion(texelFetch(nd_front, q, 0).xy, q, p, n, sample_pixels);
+            occlusion += sample_occlusion(layers.xy, q, p, n, sample_pixels);
         }
         if (params.use_back_layer != 0u) {
-            occlusion += sample_occlusion(texelFetch(nd_back, q, 0).xy, q, p, n, sample_pixels);
+            occlusion += sample_occlusion(layers.zw, q, p, n, sample_pixels);
         }
     }
     out_accessibility = clamp(1.0 - occlusion, 0.0, 1.0);

@@ -4,5 +4,5 @@
 #include "nd_layer.glsl"
 
 void main() {
-    out_nd = nd_texel();
+    out_nd = uvec4(0u, 0u, nd_texel());
 }

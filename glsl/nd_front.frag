@@ -9,6 +9,6 @@ layout(push_constant) uniform Draw {
 layout(location = 1) out vec4 out_albedo;
 
 void main() {
-    out_nd = nd_texel();
+    out_nd = uvec4(nd_texel(), 0u, 0u);
     out_albedo = vec4(draw.albedo.rgb, 1.0);
 }

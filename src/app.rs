@@ -214,6 +214,8 @@ pub struct BenchConfigJson {
 pub struct BenchRunJson {
     pub config: BenchConfigJson,
     pub passes: Vec<crate::bench::PassReport>,
+    /// Median of the image-space pass's fetch-only probe at this run's size and sample count.
+    pub fetch_probe_ms: Option<f64>,
     pub cpu_frame_ms: crate::bench::stats::Summary,
     pub gpu_total_median_ms: f64,
     /// Device memory of all render targets, bytes.
@@ -230,6 +232,7 @@ pub struct BenchJson {
 pub fn bench(job: &BenchJob) -> Result<BenchJson> {
     let device = Device::new(&job.device)?;
     let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
+    renderer.set_fetch_probe(true);
     let total = job.settings.warmup + job.settings.frames;
     let progress = if job.show_progress {
         indicatif::ProgressBar::new(total as u64)
@@ -261,6 +264,7 @@ pub fn bench(job: &BenchJob) -> Result<BenchJson> {
             warmup: job.settings.warmup,
             frames: job.settings.frames,
         },
+        fetch_probe_ms: report.passes.iter().find(|p| p.name == "fetch_probe").map(|p| p.median_ms),
         passes: report.passes,
         cpu_frame_ms: report.cpu_frame_ms,
         gpu_total_median_ms: report.gpu_total_median_ms,
@@ -304,6 +308,10 @@ pub fn bench_table(report: &BenchJson) -> String {
                 "{:<12} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14}\n",
                 p.name, p.median_ms, p.p5_ms, p.p95_ms, p.min_ms, fragments
             );
+        }
+        let image_space = run.passes.iter().find(|p| p.name == "image_space");
+        if let (Some(probe), Some(pass)) = (run.fetch_probe_ms, image_space) {
+            out += &format!("image_space / fetch_probe = {:.2}\n", pass.median_ms / probe);
         }
         out += &format!(
             "{:<12} {:>10.3}   (cpu frame median {:.3} ms; targets {} bytes = {:.1} B/px)\n",

@@ -1,9 +1,9 @@
 //! The frame: which passes run, in which order, on which targets.
 //!
 //! ```text
-//! nd_front  ─► nd_front (normal+depth), albedo        paper §4.1
-//! nd_back   ─► nd_back  (normal+depth of nearest back face)
-//! image_space  nd_front, nd_back, sampling pattern ─► ao_local   paper §4.2
+//! nd_front     ─► nd_layers.xy (normal+depth), albedo              paper §4.1
+//! nd_back      ─► nd_layers.zw (normal+depth of nearest back face)
+//! image_space  nd_layers, sampling pattern ─► ao_local               paper §4.2
 //! ```
 //! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
 //! The frame is one command buffer, submitted and waited on; readback happens afterwards.
@@ -106,6 +106,8 @@ pub struct Renderer {
     nd_pass: NdBufferPass,
     image_space: ImageSpacePass,
     params: AoParams,
+    /// Benchmarks time the image-space pass's fetch-only probe in every frame.
+    fetch_probe: bool,
     frame: FrameBindings,
     geometry: SceneGeometry,
     targets: FrameTargets,
@@ -137,6 +139,7 @@ impl Renderer {
             nd_pass: NdBufferPass::new(device, &frame.layout)?,
             image_space: ImageSpacePass::new(device, &frame.layout, &targets, params.pattern_seed)?,
             params: params.clone(),
+            fetch_probe: false,
             targets,
             timer: GpuTimer::new(device, MAX_PASSES)?,
             commands: CommandContext::new(device, "frame")?,
@@ -152,6 +155,12 @@ impl Renderer {
         self.image_space.set_pattern_seed(params.pattern_seed)?;
         self.params = params.clone();
         Ok(())
+    }
+
+    /// Adds the pass `fetch_probe` (the image-space taps without the AO maths) to every frame,
+    /// before `image_space`, so a benchmark measures both in the same frames.
+    pub fn set_fetch_probe(&mut self, enabled: bool) {
+        self.fetch_probe = enabled;
     }
 
     pub fn params(&self) -> &AoParams {
@@ -196,15 +205,18 @@ impl Renderer {
             self.timer.end_pass(cmd);
         }
 
+        let image_space_inputs = ImageSpaceInputs {
+            targets: &self.targets,
+            frame_set: self.frame.set,
+            constants: ImageSpaceConstants::new(&self.params, camera),
+        };
+        if self.fetch_probe {
+            self.timer.begin_pass(cmd, "fetch_probe")?;
+            self.image_space.record_fetch_probe(cmd, &image_space_inputs);
+            self.timer.end_pass(cmd);
+        }
         self.timer.begin_pass(cmd, "image_space")?;
-        self.image_space.record(
-            cmd,
-            &ImageSpaceInputs {
-                targets: &self.targets,
-                frame_set: self.frame.set,
-                constants: ImageSpaceConstants::new(&self.params, camera),
-            },
-        );
+        self.image_space.record(cmd, &image_space_inputs);
         self.timer.end_pass(cmd);
 
         self.commands.submit_and_wait()?;
@@ -214,16 +226,18 @@ impl Renderer {
 
     /// Reads one ND layer of the last frame back to the host and decodes it.
     pub fn read_nd_layer(&self, layer: NdLayer) -> Result<NdLayerImage> {
-        let image = match layer {
-            NdLayer::Front => &self.targets.nd_front,
-            NdLayer::Back => &self.targets.nd_back,
-        };
+        let image = &self.targets.nd_layers;
         let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
         let words: &[u32] = bytemuck::cast_slice(&bytes);
         let (width, height) = (image.extent.width, image.extent.height);
+        let half = match layer {
+            NdLayer::Front => 0,
+            NdLayer::Back => 2,
+        };
         let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
-            .chunks_exact(2)
-            .map(|t| if t[0] == 0 { (0.0, Vec3::ZERO) } else { decode_texel(t[0], t[1]) })
+            .chunks_exact(4)
+            .map(|t| (t[half], t[half + 1]))
+            .map(|(d, n)| if d == 0 { (0.0, Vec3::ZERO) } else { decode_texel(d, n) })
             .unzip();
         Ok(NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals })
     }

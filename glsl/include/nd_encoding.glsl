@@ -1,7 +1,8 @@
-// ND-buffer texel encoding (paper §4.1): one R32G32_UINT texel per pixel and layer.
-//   .x = linear view depth (positive distance along -Z), as float bits; 0 means "no surface"
-//   .y = view-space unit normal, octahedral-mapped and packed as two snorm16
-// 8 bytes per tap: the image-space pass gets position and normal of a sample in one fetch,
+// ND-buffer texel encoding (paper §4.1): both layers in one R32G32B32A32_UINT texel per pixel,
+// front layer in .xy, back layer in .zw; per layer:
+//   x = linear view depth (positive distance along -Z), as float bits; 0 means "no surface"
+//   y = view-space unit normal, octahedral-mapped and packed as two snorm16
+// One 16-byte fetch gives the image-space pass position and normal of a sample in both layers,
 // with full float precision where it matters (depth drives the un-projection).
 #ifndef VKAO_ND_ENCODING_GLSL
 #define VKAO_ND_ENCODING_GLSL

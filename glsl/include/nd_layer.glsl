@@ -6,7 +6,8 @@
 layout(location = 0) in vec3 v_view_normal;
 layout(location = 1) in float v_view_depth;
 
-layout(location = 0) out uvec2 out_nd;
+// The pipeline's colour write mask keeps only this layer's half (.xy front, .zw back).
+layout(location = 0) out uvec4 out_nd;
 
 // The interpolated normal is renormalised; a degenerate one (zero-area or bad input normals)
 // falls back to facing the camera rather than producing NaNs downstream.

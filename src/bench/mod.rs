@@ -34,7 +34,7 @@ pub struct FrameLoopReport {
     pub passes: Vec<PassReport>,
     /// Host time to record, submit and wait for a frame.
     pub cpu_frame_ms: Summary,
-    /// Sum of the per-pass medians.
+    /// Sum of the per-pass medians of the frame's passes (probes excluded).
     pub gpu_total_median_ms: f64,
 }
 
@@ -78,7 +78,9 @@ pub fn run_frames(
             }
         })
         .collect();
-    let gpu_total_median_ms = passes.iter().map(|p| p.median_ms).sum();
+    // Probes are measurements of the device, not part of the frame.
+    let gpu_total_median_ms =
+        passes.iter().filter(|p| !p.name.ends_with("_probe")).map(|p| p.median_ms).sum();
     Ok(FrameLoopReport {
         passes,
         cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),

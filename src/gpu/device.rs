@@ -1,8 +1,8 @@
 //! Physical-device choice, the logical device with its one graphics queue, and the allocator.
 //!
 //! Required (checked, with a clear error when missing): Vulkan 1.3, dynamic rendering,
-//! synchronization2, a graphics queue with timestamp support, and the render-target formats of
-//! `renderer::targets`. Optional: pipeline-statistics queries (fragment-shader invocations).
+//! synchronization2, independent blend (per-attachment write masks), a graphics queue with
+//! timestamp support, and the render-target formats of `renderer::targets`. Optional: pipeline-statistics queries (fragment-shader invocations).
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
@@ -64,12 +64,12 @@ impl DeviceInfo {
 /// Formats the renderer's targets need, with the usage each must support.
 pub const REQUIRED_FORMATS: &[(vk::Format, vk::FormatFeatureFlags, &str)] = &[
     (
-        vk::Format::R32G32_UINT,
+        vk::Format::R32G32B32A32_UINT,
         vk::FormatFeatureFlags::from_raw(
             vk::FormatFeatureFlags::COLOR_ATTACHMENT.as_raw()
                 | vk::FormatFeatureFlags::SAMPLED_IMAGE.as_raw(),
         ),
-        "R32G32_UINT colour attachment + sampled (ND layers)",
+        "R32G32B32A32_UINT colour attachment + sampled (ND layers)",
     ),
     (
         vk::Format::R8G8B8A8_UNORM,
@@ -112,6 +112,11 @@ impl Device {
         let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
         unsafe { raw_instance.get_physical_device_features2(physical, &mut features2) };
         let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
+        // The front ND pass writes half of the ND texel and all of albedo: per-attachment write
+        // masks need independentBlend (universal on desktop GPUs and in lavapipe).
+        if features2.features.independent_blend != vk::TRUE {
+            return Err(missing("independentBlend"));
+        }
         if features13.dynamic_rendering != vk::TRUE {
             return Err(missing("dynamicRendering"));
         }
@@ -160,7 +165,9 @@ impl Device {
             .queue_priorities(&priorities)];
         let mut enable13 =
             vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
-        let enable10 = vk::PhysicalDeviceFeatures::default().pipeline_statistics_query(pipeline_statistics);
+        let enable10 = vk::PhysicalDeviceFeatures::default()
+            .pipeline_statistics_query(pipeline_statistics)
+            .independent_blend(true);
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_features(&enable10)

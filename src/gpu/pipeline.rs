@@ -27,6 +27,8 @@ pub struct GraphicsPipelineDesc<'a> {
     pub cull_mode: vk::CullModeFlags,
     pub color_formats: &'a [vk::Format],
     pub blend: Blend,
+    /// Per colour attachment; empty means all channels of every attachment.
+    pub write_masks: &'a [vk::ColorComponentFlags],
     pub depth_format: Option<vk::Format>,
 }
 
@@ -116,7 +118,12 @@ impl GraphicsPipeline {
                 .alpha_blend_op(vk::BlendOp::ADD)
                 .color_write_mask(vk::ColorComponentFlags::RGBA),
         };
-        let blends = vec![attachment_blend; desc.color_formats.len()];
+        let blends: Vec<_> = (0..desc.color_formats.len())
+            .map(|i| {
+                let mask = desc.write_masks.get(i).copied().unwrap_or(vk::ColorComponentFlags::RGBA);
+                attachment_blend.color_write_mask(mask)
+            })
+            .collect();
         let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blends);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);

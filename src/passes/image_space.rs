@@ -2,6 +2,9 @@
 //! local occlusion from screen-space neighbours in both ND layers, using the M×1 sampling
 //! pattern. The maths and the choice of sphere size and push-back are documented in
 //! `glsl/image_space.frag`.
+//!
+//! The pass also owns its fetch-only probe (`glsl/fetch_probe.frag`): the same taps through the
+//! same descriptor set without the AO maths, timed by benchmarks as the pass's roofline.
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
@@ -57,6 +60,7 @@ pub struct ImageSpaceInputs<'a> {
 pub struct ImageSpacePass {
     device: Arc<Device>,
     pipeline: GraphicsPipeline,
+    probe: GraphicsPipeline,
     _set_layout: DescriptorSetLayout,
     _pool: DescriptorPool,
     set: vk::DescriptorSet,
@@ -88,35 +92,36 @@ impl ImageSpacePass {
         let set_layout = DescriptorSetLayout::new(
             device,
             "image_space set layout",
-            &[(0, sampled, fragment), (1, sampled, fragment), (2, sampled, fragment)],
+            &[(0, sampled, fragment), (1, sampled, fragment)],
         )?;
-        let pool = DescriptorPool::new(device, "image_space descriptor pool", 1, &[(sampled, 3)])?;
+        let pool = DescriptorPool::new(device, "image_space descriptor pool", 1, &[(sampled, 2)])?;
         let set = pool.allocate(&set_layout, "image_space set")?;
         let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
         let pattern = upload_pattern(device, pattern_seed)?;
-        write_sampled_image(device, set, 0, targets.nd_front.view, &sampler);
-        write_sampled_image(device, set, 1, targets.nd_back.view, &sampler);
-        write_sampled_image(device, set, 2, pattern.view, &sampler);
+        write_sampled_image(device, set, 0, targets.nd_layers.view, &sampler);
+        write_sampled_image(device, set, 1, pattern.view, &sampler);
 
-        let pipeline = GraphicsPipeline::new(
-            device,
-            &GraphicsPipelineDesc {
-                name: "image_space",
-                vertex: &shaders::FULLSCREEN_VERT,
-                fragment: &shaders::IMAGE_SPACE_FRAG,
-                set_layouts: &[frame_layout.raw, set_layout.raw],
-                push_constant_bytes: std::mem::size_of::<ImageSpaceConstants>() as u32,
-                vertex_bindings: &[],
-                vertex_attributes: &[],
-                cull_mode: vk::CullModeFlags::NONE,
-                color_formats: &[AO_LOCAL_FORMAT],
-                blend: Blend::Replace,
-                depth_format: None,
-            },
-        )?;
+        let set_layouts = [frame_layout.raw, set_layout.raw];
+        let desc = |name, fragment| GraphicsPipelineDesc {
+            name,
+            vertex: &shaders::FULLSCREEN_VERT,
+            fragment,
+            set_layouts: &set_layouts,
+            push_constant_bytes: std::mem::size_of::<ImageSpaceConstants>() as u32,
+            vertex_bindings: &[],
+            vertex_attributes: &[],
+            cull_mode: vk::CullModeFlags::NONE,
+            color_formats: &[AO_LOCAL_FORMAT],
+            blend: Blend::Replace,
+            write_masks: &[],
+            depth_format: None,
+        };
+        let pipeline = GraphicsPipeline::new(device, &desc("image_space", &shaders::IMAGE_SPACE_FRAG))?;
+        let probe = GraphicsPipeline::new(device, &desc("fetch_probe", &shaders::FETCH_PROBE_FRAG))?;
         Ok(ImageSpacePass {
             device: device.clone(),
             pipeline,
+            probe,
             _set_layout: set_layout,
             _pool: pool,
             set,
@@ -132,16 +137,31 @@ impl ImageSpacePass {
         if seed != self.pattern_seed {
             self.pattern = upload_pattern(&self.device, seed)?;
             self.pattern_seed = seed;
-            write_sampled_image(&self.device, self.set, 2, self.pattern.view, &self.sampler);
+            write_sampled_image(&self.device, self.set, 1, self.pattern.view, &self.sampler);
         }
         Ok(())
     }
 
     pub fn record(&self, cmd: vk::CommandBuffer, inputs: &ImageSpaceInputs<'_>) {
+        self.record_with(&self.pipeline, cmd, inputs);
+    }
+
+    /// Records the fetch-only probe into the same target (the real pass, recorded after it,
+    /// overwrites the probe's output).
+    pub fn record_fetch_probe(&self, cmd: vk::CommandBuffer, inputs: &ImageSpaceInputs<'_>) {
+        self.record_with(&self.probe, cmd, inputs);
+    }
+
+    fn record_with(
+        &self,
+        pipeline: &GraphicsPipeline,
+        cmd: vk::CommandBuffer,
+        inputs: &ImageSpaceInputs<'_>,
+    ) {
         record_fullscreen(
             &self.device,
             cmd,
-            &self.pipeline,
+            pipeline,
             &[inputs.frame_set, self.set],
             bytemuck::bytes_of(&inputs.constants),
             FullscreenTarget { image: &inputs.targets.ao_local, clear: None },

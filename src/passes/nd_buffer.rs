@@ -4,6 +4,9 @@
 //! layer culls front faces and keeps the nearest back face, i.e. the hidden far side of the
 //! first occluder along each ray. The image-space AO pass samples both, so the occluder behind a
 //! visible surface is not missed. The front pass also writes albedo for the deferred combine.
+//!
+//! Both layers share one `R32G32B32A32_UINT` image: the front pass clears it and writes .xy,
+//! the back pass loads it and writes .zw (colour write masks), so one fetch reads both layers.
 
 use ash::vk;
 use std::sync::Arc;
@@ -49,7 +52,7 @@ const PUSH_BYTES: u32 = 16;
 impl NdBufferPass {
     pub fn new(device: &Arc<Device>, frame_layout: &DescriptorSetLayout) -> Result<Self> {
         let set_layouts = [frame_layout.raw];
-        let desc = |name, fragment, cull_mode, color_formats| GraphicsPipelineDesc {
+        let desc = |name, fragment, cull_mode, color_formats, write_masks| GraphicsPipelineDesc {
             name,
             vertex: &shaders::ND_BUFFER_VERT,
             fragment,
@@ -60,15 +63,25 @@ impl NdBufferPass {
             cull_mode,
             color_formats,
             blend: Blend::Replace,
+            write_masks,
             depth_format: Some(DEPTH_FORMAT),
         };
+        let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
+        let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
+        let front_masks = [front_half, vk::ColorComponentFlags::RGBA];
         let front = GraphicsPipeline::new(
             device,
-            &desc("nd_front", &shaders::ND_FRONT_FRAG, vk::CullModeFlags::BACK, &[ND_FORMAT, ALBEDO_FORMAT]),
+            &desc(
+                "nd_front",
+                &shaders::ND_FRONT_FRAG,
+                vk::CullModeFlags::BACK,
+                &[ND_FORMAT, ALBEDO_FORMAT],
+                &front_masks,
+            ),
         )?;
         let back = GraphicsPipeline::new(
             device,
-            &desc("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[ND_FORMAT]),
+            &desc("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[ND_FORMAT], &[back_half]),
         )?;
         Ok(NdBufferPass { device: device.clone(), front, back })
     }
@@ -76,24 +89,30 @@ impl NdBufferPass {
     pub fn record(&self, cmd: vk::CommandBuffer, layer: NdLayer, inputs: &NdInputs<'_>) {
         let device = &*self.device;
         let targets = inputs.targets;
-        let (pipeline, colors): (_, Vec<_>) = match layer {
-            NdLayer::Front => (&self.front, vec![&targets.nd_front, &targets.albedo]),
-            NdLayer::Back => (&self.back, vec![&targets.nd_back]),
+        let nd = &targets.nd_layers;
+        // Front: starts the frame's ND image (cleared; depth 0 reads as "no surface") and albedo.
+        // Back: adds its half to what the front pass wrote, so the image is loaded, not cleared.
+        let (pipeline, colors, nd_from, nd_load): (_, Vec<_>, _, _) = match layer {
+            NdLayer::Front => {
+                (&self.front, vec![nd, &targets.albedo], Use::DISCARD, vk::AttachmentLoadOp::CLEAR)
+            }
+            NdLayer::Back => (&self.back, vec![nd], Use::COLOR_ATTACHMENT, vk::AttachmentLoadOp::LOAD),
         };
-
-        let mut barriers: Vec<_> =
-            colors.iter().map(|i| image_barrier(i, Use::DISCARD, Use::COLOR_ATTACHMENT)).collect();
+        let mut barriers = vec![image_barrier(nd, nd_from, Use::COLOR_ATTACHMENT)];
+        if layer == NdLayer::Front {
+            barriers.push(image_barrier(&targets.albedo, Use::DISCARD, Use::COLOR_ATTACHMENT));
+        }
         barriers.push(image_barrier(&targets.depth, Use::DISCARD, Use::DEPTH_ATTACHMENT));
         transition(device, cmd, &barriers);
 
-        // Cleared ND texels read as depth 0, which every consumer treats as "no surface".
         let color_attachments: Vec<_> = colors
             .iter()
-            .map(|image| {
+            .enumerate()
+            .map(|(i, image)| {
                 vk::RenderingAttachmentInfo::default()
                     .image_view(image.view)
                     .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .load_op(if i == 0 { nd_load } else { vk::AttachmentLoadOp::CLEAR })
                     .store_op(vk::AttachmentStoreOp::STORE)
                     .clear_value(vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } })
             })
@@ -148,8 +167,13 @@ impl NdBufferPass {
             device.raw.cmd_end_rendering(cmd);
         }
 
-        let done: Vec<_> =
-            colors.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
+        // The ND image is complete (and sampled by later passes) only after the back layer.
+        let done: Vec<_> = match layer {
+            NdLayer::Front => {
+                vec![image_barrier(&targets.albedo, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]
+            }
+            NdLayer::Back => vec![image_barrier(nd, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)],
+        };
         transition(device, cmd, &done);
     }
 }

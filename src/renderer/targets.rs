@@ -2,12 +2,13 @@
 //!
 //! | target      | format        | B/px | written by        | read by                    |
 //! |-------------|---------------|------|-------------------|----------------------------|
-//! | nd_front    | R32G32_UINT   | 8    | nd_front          | image_space, distant, combine |
-//! | nd_back     | R32G32_UINT   | 8    | nd_back           | image_space                |
+//! | nd_layers   | R32G32B32A32_UINT | 16 | nd_front (.xy), nd_back (.zw) | image_space, distant, combine |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth       | D32_SFLOAT    | 4    | nd_front, nd_back | (depth test only)          |
 //! | ao_local    | R16_SFLOAT    | 2    | image_space       | combine, readback          |
 //!
+//! Both ND layers live in one texel (front .xy, back .zw, see `glsl/include/nd_encoding.glsl`),
+//! so a sample of both layers is one 16-byte fetch instead of two.
 //! The two ND layers run one after the other and each clears the depth attachment before its
 //! own depth test, so one depth image serves both (4 B/px saved); the back layer's test sees
 //! back faces only and keeps the nearest one.
@@ -18,7 +19,7 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::{Device, Image};
 
-pub const ND_FORMAT: vk::Format = vk::Format::R32G32_UINT;
+pub const ND_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
 pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Accessibility in [0, 1]: half floats resolve 2^-11 near 1, far below the method's error.
@@ -26,8 +27,8 @@ pub const AO_LOCAL_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 
 pub struct FrameTargets {
     pub extent: vk::Extent2D,
-    pub nd_front: Image,
-    pub nd_back: Image,
+    /// Front layer in .xy, back layer in .zw.
+    pub nd_layers: Image,
     pub albedo: Image,
     pub depth: Image,
     pub ao_local: Image,
@@ -40,8 +41,7 @@ impl FrameTargets {
             | vk::ImageUsageFlags::TRANSFER_SRC;
         Ok(FrameTargets {
             extent,
-            nd_front: Image::new_2d(device, "nd_front", ND_FORMAT, extent, sampled)?,
-            nd_back: Image::new_2d(device, "nd_back", ND_FORMAT, extent, sampled)?,
+            nd_layers: Image::new_2d(device, "nd_layers", ND_FORMAT, extent, sampled)?,
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
             depth: Image::new_2d(
                 device,
@@ -54,8 +54,8 @@ impl FrameTargets {
         })
     }
 
-    pub fn all(&self) -> [&Image; 5] {
-        [&self.nd_front, &self.nd_back, &self.albedo, &self.depth, &self.ao_local]
+    pub fn all(&self) -> [&Image; 4] {
+        [&self.nd_layers, &self.albedo, &self.depth, &self.ao_local]
     }
 
     /// Device memory of all targets, as the driver sized them (includes its padding).

@@ -31,6 +31,20 @@ pub enum SceneError {
     Empty { source: String },
     /// The scene exceeds a sanity limit on its size.
     TooLarge { triangles: usize, limit: usize },
+    /// A PDB ATOM/HETATM record that cannot be read. `source` names the file, `line` is 1-based.
+    Pdb { source: String, line: usize, message: String },
+    /// A PDB file (or its first model) without any ATOM or HETATM record.
+    NoAtoms { source: String },
+    /// A line of a sphere file that is not `x y z r` with finite values and `r > 0` (1-based).
+    SpheresFile { path: PathBuf, line: usize, message: String },
+    /// A sphere file without any sphere in it.
+    NoSpheres { path: PathBuf },
+    /// No sphere set can be fitted to this object (no enclosed volume, `k` = 0, ...).
+    SphereSet { object: String, message: String },
+    /// A sphere binding applied to vertices or spheres other than those it was built for.
+    BindingMismatch { what: &'static str, expected: usize, actual: usize },
+    /// A deformation name other than those of `Deformation::NAMES`.
+    UnknownDeformation { name: String },
 }
 
 impl fmt::Display for SceneError {
@@ -58,6 +72,23 @@ impl fmt::Display for SceneError {
             Self::Empty { source } => write!(f, "{source}: contains no triangles to render"),
             Self::TooLarge { triangles, limit } => {
                 write!(f, "scene has {triangles} triangles, more than the limit of {limit}")
+            }
+            Self::Pdb { source, line, message } => {
+                write!(f, "{source}:{line}: malformed pdb atom record: {message}")
+            }
+            Self::NoAtoms { source } => write!(f, "{source}: contains no ATOM or HETATM records"),
+            Self::SpheresFile { path, line, message } => {
+                write!(f, "{}:{line}: not a valid sphere line: {message}", path.display())
+            }
+            Self::NoSpheres { path } => write!(f, "{}: contains no spheres", path.display()),
+            Self::SphereSet { object, message } => {
+                write!(f, "cannot fit a sphere set to object '{object}': {message}")
+            }
+            Self::BindingMismatch { what, expected, actual } => {
+                write!(f, "sphere binding was built for {expected} {what} but was given {actual}")
+            }
+            Self::UnknownDeformation { name } => {
+                write!(f, "unknown deformation '{name}' (expected twist, bend or wave)")
             }
         }
     }
@@ -90,6 +121,21 @@ mod tests {
             SceneError::NormalCountMismatch { object: "body".into(), normals: 2, positions: 3 },
             SceneError::Empty { source: "empty.obj".into() },
             SceneError::TooLarge { triangles: 10, limit: 5 },
+            SceneError::Pdb {
+                source: "a.pdb".into(),
+                line: 7,
+                message: "x coordinate 'abc' is not a number".into(),
+            },
+            SceneError::NoAtoms { source: "empty.pdb".into() },
+            SceneError::SpheresFile {
+                path: "s.txt".into(),
+                line: 3,
+                message: "radius must be positive".into(),
+            },
+            SceneError::NoSpheres { path: "s.txt".into() },
+            SceneError::SphereSet { object: "flat".into(), message: "it encloses no volume".into() },
+            SceneError::BindingMismatch { what: "vertices", expected: 3, actual: 2 },
+            SceneError::UnknownDeformation { name: "spin".into() },
         ];
         for error in &errors {
             let message = error.to_string();

@@ -4,17 +4,30 @@
 //! Whatever the source, a [`Scene`] handed to the renderer has passed
 //! [`Scene::validate`], so later stages may index and normalise without re-checking.
 
+pub mod animation;
+pub mod binding;
 pub mod camera;
 pub mod error;
+pub mod lloyd;
 pub mod mesh;
 pub mod obj;
+pub mod pdb;
 pub mod procedural;
 pub mod sphere;
+pub mod sphere_file;
+pub mod sphere_set;
+mod text_file;
+pub mod voxel;
 
+pub use animation::{deform_mesh, Deformation};
+pub use binding::{reposition_spheres, BoundSphere, SphereBinding};
 pub use error::SceneError;
 pub use mesh::{Aabb, Mesh, Scene};
 pub use obj::load_obj;
+pub use pdb::{load_pdb, parse_pdb, Atom, Molecule};
 pub use procedural::{
     builtin_scene, builtin_scene_names, default_scene, ground_plane, uv_sphere, uv_sphere_max_deviation,
 };
 pub use sphere::Sphere;
+pub use sphere_file::{load_spheres_file, parse_spheres, write_spheres_obj};
+pub use sphere_set::{build_sphere_set, default_sphere_count, SphereSet, SphereSetOptions, SphereSetQuality};

@@ -1,0 +1,157 @@
+//! Sphere sets as files: reading a hand-made or external set (`x y z r` per line), and
+//! writing any set as an OBJ of small icospheres so it can be inspected in a mesh viewer
+//! (the paper's Fig. 7 view of the occluders).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use glam::Vec3;
+
+use super::text_file::read_text_file;
+use super::{SceneError, Sphere};
+
+/// Reads a sphere file: one sphere per line as `x y z r`, separated by whitespace.
+/// Everything after `#` is a comment; blank lines are ignored. Every value must be
+/// finite and every radius positive.
+pub fn load_spheres_file(path: &Path) -> Result<Vec<Sphere>, SceneError> {
+    parse_spheres(&read_text_file(path)?, path)
+}
+
+/// Parses the text of a sphere file; `path` names it in errors.
+pub fn parse_spheres(text: &str, path: &Path) -> Result<Vec<Sphere>, SceneError> {
+    let mut spheres = Vec::new();
+    for (index, line) in text.lines().enumerate() {
+        let data = line.split('#').next().unwrap_or_default();
+        if data.trim().is_empty() {
+            continue;
+        }
+        let sphere = parse_line(data).map_err(|message| SceneError::SpheresFile {
+            path: path.to_path_buf(),
+            line: index + 1,
+            message,
+        })?;
+        spheres.push(sphere);
+    }
+    if spheres.is_empty() {
+        return Err(SceneError::NoSpheres { path: path.to_path_buf() });
+    }
+    Ok(spheres)
+}
+
+fn parse_line(data: &str) -> Result<Sphere, String> {
+    let fields: Vec<&str> = data.split_whitespace().collect();
+    if fields.len() != 4 {
+        return Err(format!("expected 4 values 'x y z r', found {}", fields.len()));
+    }
+    let mut values = [0f32; 4];
+    for (value, (field, what)) in values.iter_mut().zip(fields.iter().zip(["x", "y", "z", "r"])) {
+        *value = field.parse::<f32>().map_err(|_| format!("{what} value '{field}' is not a number"))?;
+        if !value.is_finite() {
+            return Err(format!("{what} value '{field}' is not finite"));
+        }
+    }
+    if values[3] <= 0.0 {
+        return Err(format!("radius {} is not positive", values[3]));
+    }
+    Ok(Sphere::new(Vec3::new(values[0], values[1], values[2]), values[3]))
+}
+
+/// Writes the spheres as one OBJ object per sphere (`sphere_0`, `sphere_1`, ...), each an
+/// icosphere of 80 triangles with counter-clockwise faces seen from outside.
+pub fn write_spheres_obj(spheres: &[Sphere], path: &Path) -> Result<(), SceneError> {
+    let io_error = |source| SceneError::Io { path: path.to_path_buf(), source };
+    let (directions, triangles) = icosphere();
+    let mut out = BufWriter::new(File::create(path).map_err(io_error)?);
+    let mut write = || -> std::io::Result<()> {
+        writeln!(out, "# {} spheres written by vkao: one icosphere of 80 triangles each", spheres.len())?;
+        for (i, sphere) in spheres.iter().enumerate() {
+            writeln!(out, "o sphere_{i}")?;
+            for &d in &directions {
+                let p = sphere.center() + sphere.radius * d;
+                writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+            }
+            let base = i * directions.len() + 1; // OBJ indices are 1-based and global.
+            for t in &triangles {
+                writeln!(out, "f {} {} {}", base + t[0], base + t[1], base + t[2])?;
+            }
+        }
+        out.flush()
+    };
+    write().map_err(io_error)
+}
+
+/// Unit icosahedron subdivided once: 42 unit directions and 80 outward-facing triangles.
+fn icosphere() -> (Vec<Vec3>, Vec<[usize; 3]>) {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut vertices: Vec<Vec3> = [
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|&p| Vec3::from_array(p).normalize())
+    .collect();
+    let faces: [[usize; 3]; 20] = [
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    let mut midpoints = std::collections::HashMap::new();
+    let mut midpoint = |a: usize, b: usize, vertices: &mut Vec<Vec3>| {
+        *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            vertices.push((vertices[a] + vertices[b]).normalize());
+            vertices.len() - 1
+        })
+    };
+    let mut triangles = Vec::with_capacity(80);
+    for [a, b, c] in faces {
+        let ab = midpoint(a, b, &mut vertices);
+        let bc = midpoint(b, c, &mut vertices);
+        let ca = midpoint(c, a, &mut vertices);
+        triangles.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+    }
+    (vertices, triangles)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn icosphere_is_closed_unit_and_faces_outward() {
+        let (vertices, triangles) = icosphere();
+        assert_eq!((vertices.len(), triangles.len()), (42, 80));
+        assert!(vertices.iter().all(|v| (v.length() - 1.0).abs() < 1e-6));
+        for t in &triangles {
+            let [a, b, c] = t.map(|i| vertices[i]);
+            assert!((b - a).cross(c - a).dot(a + b + c) > 0.0, "{t:?} faces inward");
+        }
+    }
+}
