@@ -36,15 +36,18 @@ layout(location = 0) out float out_accessibility;
 // A grazing sample still stands for a bounded area (the facing cosine is clamped here).
 const float MIN_FACING = 0.2;
 
-vec3 view_position(ivec2 pixel, float depth) {
+// View-space ray through the centre of `pixel`, scaled to depth 1: position = ray · depth.
+vec3 pixel_ray(ivec2 pixel) {
     vec2 ndc = (vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0;
-    return vec3((ndc + params.unproject.zw) * params.unproject.xy * depth, -depth);
+    return vec3((ndc + params.unproject.zw) * params.unproject.xy, -1.0);
 }
 
-float sample_occlusion(uvec2 texel, ivec2 pixel, vec3 p, vec3 n, float pixels_per_sample) {
+// Occlusion of P by the sample of one layer at a pixel whose ray is `ray` (|ray|⁻¹ given).
+// `area_scale` · depth² is the sample's area per unit of facing: sample pixels × pixel area.
+float sample_occlusion(uvec2 texel, vec3 ray, float ray_inv_length, vec3 p, vec3 n, float area_scale) {
     float depth = nd_depth(texel);
     if (depth <= 0.0) return 0.0;
-    vec3 s = view_position(pixel, depth);
+    vec3 s = ray * depth;
     vec3 to_receiver = p - s;
     float distance2 = dot(to_receiver, to_receiver);
     if (distance2 > params.r_far * params.r_far) return 0.0;
@@ -52,18 +55,25 @@ float sample_occlusion(uvec2 texel, ivec2 pixel, vec3 p, vec3 n, float pixels_pe
     // Only surface that faces P occludes it: along any ray from P into a closed object, the
     // entry point faces P and the exit point faces away, so counting both would count the
     // object twice (this is what makes the back layer safe to add).
-    float toward_receiver = dot(ns, to_receiver) * inversesqrt(distance2);
+    float inv_distance = inversesqrt(distance2);
+    float toward_receiver = dot(ns, to_receiver) * inv_distance;
     if (toward_receiver <= 0.0) return 0.0;
-    float facing_camera = max(abs(dot(ns, s)) * inversesqrt(dot(s, s)), MIN_FACING);
-    float pixel_size = depth / params.pixel_focal;
-    float area = pixels_per_sample * pixel_size * pixel_size / facing_camera;
-    float radius = params.sphere_scale * sqrt(area * toward_receiver / VKAO_PI);
-    vec3 c = s - ns * (radius * params.pushback);
+    float facing_camera = max(abs(dot(ns, ray)) * ray_inv_length, MIN_FACING);
+    // r² = A·cosφ/π with A = area_scale·depth²/facing (π is folded into area_scale).
+    float radius2 = area_scale * depth * depth * toward_receiver / facing_camera;
+    vec3 to_centre = -to_receiver;
+    float centre_distance2 = distance2;
+    float inv_centre_distance = inv_distance;
+    if (params.pushback != 0.0) {
+        to_centre -= ns * (sqrt(radius2) * params.pushback);
+        centre_distance2 = dot(to_centre, to_centre);
+        inv_centre_distance = inversesqrt(centre_distance2);
+    }
     // A receiver inside a sample's sphere lies on a surface curved tighter than the sphere:
     // the sphere no longer stands for an occluder of P, so it is skipped, not counted as 1.
-    vec3 to_centre = c - p;
-    if (dot(to_centre, to_centre) <= radius * radius) return 0.0;
-    return sphere_occlusion(p, n, c, radius);
+    if (centre_distance2 <= radius2) return 0.0;
+    float cos_theta = dot(n, to_centre) * inv_centre_distance;
+    return sphere_cap_occlusion(cos_theta, radius2 * inv_centre_distance * inv_centre_distance);
 }
 
 void main() {
@@ -74,8 +84,10 @@ void main() {
         out_accessibility = 1.0;
         return;
     }
-    vec3 p = view_position(pixel, depth);
+    vec3 p = pixel_ray(pixel) * depth;
     vec3 n = nd_normal(receiver);
+    // World area of one pixel at depth 1, with sphere_scale² and 1/π folded in.
+    float area_per_pixel = params.sphere_scale * params.sphere_scale / (VKAO_PI * params.pixel_focal * params.pixel_focal);
 
     SearchDisc disc = search_disc(depth);
     float occlusion = 0.0;
@@ -84,11 +96,14 @@ void main() {
         float sample_pixels;
         if (!sample_tap(pixel, i, disc, q, sample_pixels)) continue;
         uvec4 layers = texelFetch(nd_layers, q, 0);
+        vec3 ray = pixel_ray(q);
+        float ray_inv_length = inversesqrt(dot(ray, ray));
+        float area_scale = sample_pixels * area_per_pixel;
         if (q != pixel) {
-            occlusion += sample_occlusion(layers.xy, q, p, n, sample_pixels);
+            occlusion += sample_occlusion(layers.xy, ray, ray_inv_length, p, n, area_scale);
         }
         if (params.use_back_layer != 0u) {
-            occlusion += sample_occlusion(layers.zw, q, p, n, sample_pixels);
+            occlusion += sample_occlusion(layers.zw, ray, ray_inv_length, p, n, area_scale);
         }
     }
     out_accessibility = clamp(1.0 - occlusion, 0.0, 1.0);

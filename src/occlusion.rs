@@ -7,8 +7,55 @@
 
 use glam::Vec3;
 
+/// sin²(20°): below it, straddling spheres use the small-sphere quartic (see the GLSL).
+pub const SMALL_SPHERE_SIN2: f32 = 0.116_977_78;
+
+/// Abramowitz & Stegun 4.4.45, |error| ≤ 6.7e-5 rad (as in the GLSL).
+pub fn fast_acos(x: f32) -> f32 {
+    let ax = x.abs();
+    let r = (1.0 - ax).sqrt() * (1.570_728_8 + ax * (-0.212_114_4 + ax * (0.074_261 - 0.018_729_3 * ax)));
+    if x >= 0.0 {
+        r
+    } else {
+        std::f32::consts::PI - r
+    }
+}
+
+/// Abramowitz & Stegun 4.4.49 on [0, 1], reflected above 1; |error| ≤ 1e-5 rad.
+pub fn fast_atan_nonnegative(x: f32) -> f32 {
+    let t = if x > 1.0 { 1.0 / x } else { x };
+    let t2 = t * t;
+    let a = t * (0.999_866 + t2 * (-0.330_299_5 + t2 * (0.180_141 + t2 * (-0.085_133 + t2 * 0.020_835_1))));
+    if x > 1.0 {
+        std::f32::consts::FRAC_PI_2 - a
+    } else {
+        a
+    }
+}
+
+/// Occlusion of a sphere seen from outside it, from cosθ (centre direction vs normal) and
+/// sin²α = r²/d². Same branches and constants as the GLSL function, in f32.
+pub fn sphere_cap_occlusion(cos_theta: f32, sin_alpha2: f32) -> f32 {
+    let cos2 = cos_theta * cos_theta;
+    if cos2 >= sin_alpha2 {
+        return cos_theta.max(0.0) * sin_alpha2;
+    }
+    if sin_alpha2 < SMALL_SPHERE_SIN2 {
+        let sin_alpha = sin_alpha2.sqrt();
+        let u = 0.5 * (cos_theta / sin_alpha + 1.0);
+        let f = u * u * (0.383_300_78 + u * (1.233_398_4 - 0.616_699_2 * u));
+        return sin_alpha2 * sin_alpha * f;
+    }
+    let h2 = 1.0 / sin_alpha2;
+    let k2 = 1.0 - h2 * cos2;
+    let sin_theta2 = (1.0 - cos2).max(1e-12);
+    let h2m1 = h2 - 1.0;
+    let clipped = cos_theta * fast_acos((-cos_theta * (h2m1 / sin_theta2).sqrt()).clamp(-1.0, 1.0))
+        - (k2 * h2m1).sqrt();
+    ((clipped / h2 + fast_atan_nonnegative((k2 / h2m1).sqrt())) / std::f32::consts::PI).clamp(0.0, 1.0)
+}
+
 /// Occlusion of the sphere (`c`, `r`) at receiver `p` with unit normal `n`, in [0, 1].
-/// Same branches and constants as the GLSL function, in f32.
 pub fn sphere_occlusion(p: Vec3, n: Vec3, c: Vec3, r: f32) -> f32 {
     let to_centre = c - p;
     let d2 = to_centre.dot(to_centre);
@@ -16,17 +63,8 @@ pub fn sphere_occlusion(p: Vec3, n: Vec3, c: Vec3, r: f32) -> f32 {
     if d2 <= r2 {
         return 1.0;
     }
-    let h2 = d2 / r2;
-    let cos_theta = n.dot(to_centre) / d2.sqrt();
-    let k2 = 1.0 - h2 * cos_theta * cos_theta;
-    if k2 <= 0.0 {
-        return cos_theta.max(0.0) / h2;
-    }
-    let sin_theta2 = (1.0 - cos_theta * cos_theta).max(1e-12);
-    let h2m1 = h2 - 1.0;
-    let clipped =
-        cos_theta * (-cos_theta * (h2m1 / sin_theta2).sqrt()).clamp(-1.0, 1.0).acos() - (k2 * h2m1).sqrt();
-    ((clipped / h2 + (k2 / h2m1).sqrt().atan()) / std::f32::consts::PI).clamp(0.0, 1.0)
+    let inv_d = 1.0 / d2.sqrt();
+    sphere_cap_occlusion(n.dot(to_centre) * inv_d, r2 * inv_d * inv_d)
 }
 
 /// d_far of a sphere of radius `r`: where a sphere straight above the receiver occludes exactly
@@ -72,21 +110,64 @@ mod tests {
         let n = Vec3::Y;
         let r = 0.5;
         let mut worst: f64 = 0.0;
-        // Elevation of the centre from +60° down to -40°: wholly above, straddling, wholly below.
-        for elevation_deg in [60.0f32, 35.0, 20.0, 10.0, 0.0, -5.0, -15.0, -25.0, -40.0] {
-            for distance in [0.8f32, 1.5, 3.0] {
+        // Elevation of the centre from +60° down to -40°: wholly above, straddling, wholly below;
+        // the distances give angular radii from 3.8° (small-sphere quartic) to 39° (exact).
+        for elevation_deg in [60.0f32, 35.0, 20.0, 10.0, 4.0, 1.0, 0.0, -2.0, -5.0, -15.0, -25.0, -40.0] {
+            for distance in [0.8f32, 1.5, 3.0, 7.5] {
                 let e = elevation_deg.to_radians();
                 let c = Vec3::new(e.cos(), e.sin(), 0.0) * distance;
                 let analytic = sphere_occlusion(p, n, c, r) as f64;
                 let numeric = integrated(p, n, c, r);
                 worst = worst.max((analytic - numeric).abs());
+                // 3.5e-4 is the quartic's largest deviation from the exact form factor (at
+                // α = 20°); the integration grid adds a few 1e-5.
                 assert!(
-                    (analytic - numeric).abs() < 2e-4,
+                    (analytic - numeric).abs() < 4e-4,
                     "elevation {elevation_deg}°, d {distance}: analytic {analytic}, numeric {numeric}"
                 );
             }
         }
         println!("worst |analytic - numeric| = {worst:.2e}");
+    }
+
+    /// The exact clipped-cap form factor (the branch used for large spheres), in f64.
+    fn exact_cap(cos_theta: f64, sin_alpha2: f64) -> f64 {
+        let h2 = 1.0 / sin_alpha2;
+        let k2 = 1.0 - h2 * cos_theta * cos_theta;
+        if k2 <= 0.0 {
+            return cos_theta.max(0.0) / h2;
+        }
+        let h2m1 = h2 - 1.0;
+        let st2 = (1.0 - cos_theta * cos_theta).max(1e-300);
+        let clipped =
+            cos_theta * (-cos_theta * (h2m1 / st2).sqrt()).clamp(-1.0, 1.0).acos() - (k2 * h2m1).sqrt();
+        (clipped / h2 + (k2 / h2m1).sqrt().atan()) / std::f64::consts::PI
+    }
+
+    #[test]
+    fn polynomial_acos_and_atan_are_within_their_stated_errors() {
+        for i in 0..=2000 {
+            let x = -1.0 + i as f32 / 1000.0;
+            assert!((fast_acos(x) - x.acos()).abs() < 7e-5, "acos({x})");
+            let y = i as f32 / 100.0;
+            assert!((fast_atan_nonnegative(y) - y.atan()).abs() < 1.2e-5, "atan({y})");
+        }
+    }
+
+    #[test]
+    fn approximations_stay_within_their_stated_bound() {
+        let mut worst: f64 = 0.0;
+        // Up to α = 80°: closer to touching, f32 rounding of 1/sin²α - 1 dominates (9e-4 at 89°).
+        for alpha_tenths in (1..800).step_by(3) {
+            let sin_alpha = (alpha_tenths as f64 * 0.1).to_radians().sin();
+            for i in 0..=400 {
+                let cos_theta = sin_alpha * (-1.0 + 2.0 * i as f64 / 400.0);
+                let approx = sphere_cap_occlusion(cos_theta as f32, (sin_alpha * sin_alpha) as f32) as f64;
+                worst = worst.max((approx - exact_cap(cos_theta, sin_alpha * sin_alpha)).abs());
+            }
+        }
+        println!("worst deviation from the exact form factor (quartic, fast acos/atan): {worst:.2e}");
+        assert!(worst < 3.6e-4, "{worst}");
     }
 
     #[test]
