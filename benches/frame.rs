@@ -1,8 +1,8 @@
 //! `cargo bench`: the fixed per-pass suite. Renders each scene for 10 warm-up and 50 timed
 //! frames at 1024×768 with the default parameters and prints the `vkao bench` table; the JSON
 //! of all runs goes to `target/vkao-bench.json`. Scenes: the embedded default scene, the
-//! bundled low-resolution bunny, and the full Stanford bunny when a checkout of the development
-//! models sits beside the project (`../shared/models/bunny.obj`).
+//! bundled low-resolution bunny, and the full Stanford bunny and the 52K-atom `rho.pdb` when a
+//! checkout of the development models sits beside the project (`../shared/models/`).
 
 use std::path::Path;
 
@@ -14,18 +14,21 @@ use vkao::params::AoParams;
 fn main() -> anyhow::Result<()> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut scenes = vec!["default".to_string(), root.join("assets/bunny_lowres.obj").display().to_string()];
-    let full_bunny = root.join("../shared/models/bunny.obj");
-    if full_bunny.exists() {
-        scenes.push(full_bunny.display().to_string());
+    for name in ["bunny.obj", "rho.pdb"] {
+        let path = root.join("../shared/models").join(name);
+        if path.exists() {
+            scenes.push(path.display().to_string());
+        }
     }
     let mut all: Option<BenchJson> = None;
     for spec in scenes {
-        let scene = app::load_scene(&spec)?;
+        let (scene, occluders) = app::load_scene_with_occluders(&spec, &Default::default())?;
         let camera =
             app::resolve_camera(&CameraArgs { size: Some((1024, 768)), ..Default::default() }, &scene)?;
         let job = BenchJob {
             params: AoParams::defaults_for(&scene),
             scene,
+            occluders,
             camera,
             device: DeviceOptions { validation: false, device: None },
             settings: BenchSettings { warmup: 10, frames: 50 },

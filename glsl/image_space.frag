@@ -36,12 +36,6 @@ layout(location = 0) out float out_accessibility;
 // A grazing sample still stands for a bounded area (the facing cosine is clamped here).
 const float MIN_FACING = 0.2;
 
-// View-space ray through the centre of `pixel`, scaled to depth 1: position = ray · depth.
-vec3 pixel_ray(ivec2 pixel) {
-    vec2 ndc = (vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0;
-    return vec3((ndc + params.unproject.zw) * params.unproject.xy, -1.0);
-}
-
 // Occlusion of P by the sample of one layer at a pixel whose ray is `ray` (|ray|⁻¹ given).
 // `area_scale` · depth² is the sample's area per unit of facing: sample pixels × pixel area.
 float sample_occlusion(uvec2 texel, vec3 ray, float ray_inv_length, vec3 p, vec3 n, float area_scale) {
@@ -84,7 +78,7 @@ void main() {
         out_accessibility = 1.0;
         return;
     }
-    vec3 p = pixel_ray(pixel) * depth;
+    vec3 p = frame_pixel_ray(pixel) * depth;
     vec3 n = nd_normal(receiver);
     // World area of one pixel at depth 1, with sphere_scale² and 1/π folded in.
     float area_per_pixel = params.sphere_scale * params.sphere_scale / (VKAO_PI * params.pixel_focal * params.pixel_focal);
@@ -96,7 +90,7 @@ void main() {
         float sample_pixels;
         if (!sample_tap(pixel, i, disc, q, sample_pixels)) continue;
         uvec4 layers = texelFetch(nd_layers, q, 0);
-        vec3 ray = pixel_ray(q);
+        vec3 ray = frame_pixel_ray(q);
         float ray_inv_length = inversesqrt(dot(ray, ray));
         float area_scale = sample_pixels * area_per_pixel;
         if (q != pixel) {

@@ -12,7 +12,7 @@ use crate::params::AoParams;
 use crate::passes::NdLayer;
 use crate::renderer::{NdLayerImage, Renderer};
 use crate::scene::camera::Camera;
-use crate::scene::{builtin_scene, builtin_scene_names, load_obj, Scene};
+use crate::scene::{builtin_scene, builtin_scene_names, load_obj, Scene, Sphere};
 
 /// Loads `--scene`: a built-in name (`default`, ...) or a path to an `.obj` file.
 pub fn load_scene(spec: &str) -> Result<Scene> {
@@ -31,6 +31,118 @@ pub fn load_scene(spec: &str) -> Result<Scene> {
             ),
         )),
     }
+}
+
+/// Where the distant pass's spheres come from.
+#[derive(Debug, Clone, Default)]
+pub struct OccluderArgs {
+    /// Spheres per mesh object (Lloyd clustering); default: derived from each object.
+    pub spheres_per_object: Option<usize>,
+    /// A file of `x y z r` lines instead.
+    pub spheres_file: Option<PathBuf>,
+}
+
+/// The distant occluders of a scene and how they were obtained (recorded in frame.json).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Occluders {
+    #[serde(skip)]
+    pub spheres: Vec<Sphere>,
+    pub count: usize,
+    /// "atoms", "lloyd" or "file".
+    pub source: String,
+    pub build_seconds: f64,
+    /// Per mesh object: name, spheres, volume coverage of the sphere set (lloyd only).
+    pub objects: Vec<OccluderObject>,
+    pub radius_min: f32,
+    pub radius_max: f32,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OccluderObject {
+    pub name: String,
+    pub spheres: usize,
+    pub volume_coverage: f32,
+    /// Why the object has no spheres, when it has none (e.g. a flat ground plane has no volume).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skipped: Option<String>,
+}
+
+impl Occluders {
+    fn from_spheres(
+        spheres: Vec<Sphere>,
+        source: &str,
+        build_seconds: f64,
+        objects: Vec<OccluderObject>,
+    ) -> Self {
+        let radius_min = spheres.iter().map(|s| s.radius).fold(f32::INFINITY, f32::min);
+        let radius_max = spheres.iter().map(|s| s.radius).fold(0.0, f32::max);
+        Occluders {
+            count: spheres.len(),
+            spheres,
+            source: source.into(),
+            build_seconds,
+            objects,
+            radius_min: if radius_min.is_finite() { radius_min } else { 0.0 },
+            radius_max,
+        }
+    }
+}
+
+/// Loads `--scene` with its distant occluders: a PDB molecule is rendered as one icosphere per
+/// atom and occludes with its exact atom spheres; a mesh gets a sphere set per object (or the
+/// spheres of `--spheres-file`).
+pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Scene, Occluders)> {
+    let is_pdb =
+        Path::new(spec).extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("pdb"));
+    if is_pdb {
+        let molecule = crate::scene::load_pdb(Path::new(spec))?;
+        let mesh = crate::scene::spheres_mesh("atoms", &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
+        let scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
+        let occluders = match &args.spheres_file {
+            Some(path) => {
+                Occluders::from_spheres(crate::scene::load_spheres_file(path)?, "file", 0.0, Vec::new())
+            }
+            None => Occluders::from_spheres(molecule.spheres, "atoms", 0.0, Vec::new()),
+        };
+        return Ok((scene, occluders));
+    }
+    let scene = load_scene(spec)?;
+    if let Some(path) = &args.spheres_file {
+        return Ok((
+            scene,
+            Occluders::from_spheres(crate::scene::load_spheres_file(path)?, "file", 0.0, Vec::new()),
+        ));
+    }
+    if args.spheres_per_object == Some(0) || args.spheres_per_object.is_some_and(|k| k > 100_000) {
+        return Err(Error::invalid("--spheres", "must be 1..=100000 spheres per object"));
+    }
+    let start = std::time::Instant::now();
+    let options = crate::scene::SphereSetOptions::default();
+    let mut spheres = Vec::new();
+    let mut objects = Vec::new();
+    for mesh in &scene.objects {
+        let k = args.spheres_per_object.unwrap_or_else(|| crate::scene::default_sphere_count(mesh));
+        match crate::scene::build_sphere_set(mesh, k, &options) {
+            Ok(set) => {
+                objects.push(OccluderObject {
+                    name: mesh.name.clone(),
+                    spheres: set.spheres.len(),
+                    volume_coverage: set.quality.volume_coverage,
+                    skipped: None,
+                });
+                spheres.extend(set.spheres);
+            }
+            // Objects without volume (a ground plane) cannot be approximated by spheres; the
+            // image-space pass still sees them as occluders.
+            Err(e) => objects.push(OccluderObject {
+                name: mesh.name.clone(),
+                spheres: 0,
+                volume_coverage: 0.0,
+                skipped: Some(e.to_string()),
+            }),
+        }
+    }
+    Ok((scene, Occluders::from_spheres(spheres, "lloyd", start.elapsed().as_secs_f64(), objects)))
 }
 
 /// Camera options as given on the command line; anything missing is derived from the scene.
@@ -80,6 +192,7 @@ pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
 
 pub struct RenderJob {
     pub scene: Scene,
+    pub occluders: Occluders,
     pub camera: Camera,
     pub params: AoParams,
     pub out_dir: PathBuf,
@@ -101,8 +214,10 @@ pub struct RenderReport {
 pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let device = Device::new(&job.device)?;
     let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
+    renderer.set_spheres(&job.occluders.spheres)?;
     let stats = renderer.render(&job.camera)?;
     let ao_local = renderer.read_ao_local()?;
+    let ao_distant = renderer.read_ao_distant()?;
     let front = renderer.read_nd_layer(NdLayer::Front)?;
     let back = renderer.read_nd_layer(NdLayer::Back)?;
     let albedo = renderer.read_albedo()?;
@@ -111,6 +226,8 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let covered = front.depth.pixels.iter().filter(|d| **d > 0.0).count();
     frame.coverage = covered as f64 / front.depth.pixels.len() as f64;
     frame.params = params_json(&job.params);
+    frame.scene.spheres = job.occluders.count;
+    frame.occluders = Some(job.occluders.clone());
     frame.target_memory_bytes = renderer.target_memory_bytes();
 
     std::fs::create_dir_all(&job.out_dir)
@@ -131,6 +248,8 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     }
     write_exr(&record(out("ao_local.exr")), &ao_local)?;
     write_png16(&record(out("ao_local.png")), &ao_local, 0.0, 1.0)?;
+    write_exr(&record(out("ao_distant.exr")), &ao_distant)?;
+    write_png16(&record(out("ao_distant.png")), &ao_distant, 0.0, 1.0)?;
     let albedo_rgb: Vec<u8> = albedo.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     write_png8_rgb(&record(out("albedo.png")), w, h, albedo_rgb)?;
     frame.write(&record(out("frame.json")))?;
@@ -155,6 +274,7 @@ pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Val
         _ => unreachable!("AoParams serialises to an object"),
     };
     map.insert("pattern_size".into(), crate::passes::sampling_pattern::PATTERN_SIZE.into());
+    map.insert("d_far_over_r".into(), (1.0 / params.epsilon.sqrt()).into());
     map
 }
 
@@ -189,6 +309,7 @@ pub fn timing_table(device_name: &str, passes: &[PassTiming]) -> String {
 
 pub struct BenchJob {
     pub scene: Scene,
+    pub occluders: Occluders,
     pub camera: Camera,
     pub params: AoParams,
     pub device: DeviceOptions,
@@ -204,6 +325,8 @@ pub struct BenchConfigJson {
     pub height: u32,
     pub max_samples: u32,
     pub r_far: f32,
+    pub spheres: usize,
+    pub distant: crate::passes::DistantMode,
     pub triangles: usize,
     pub coverage: f64,
     pub warmup: u32,
@@ -233,6 +356,7 @@ pub fn bench(job: &BenchJob) -> Result<BenchJson> {
     let device = Device::new(&job.device)?;
     let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
     renderer.set_fetch_probe(true);
+    renderer.set_spheres(&job.occluders.spheres)?;
     let total = job.settings.warmup + job.settings.frames;
     let progress = if job.show_progress {
         indicatif::ProgressBar::new(total as u64)
@@ -259,6 +383,8 @@ pub fn bench(job: &BenchJob) -> Result<BenchJson> {
             height: job.camera.height,
             max_samples: job.params.max_samples,
             r_far: job.params.r_far,
+            spheres: job.occluders.count,
+            distant: job.params.distant,
             triangles: job.scene.triangle_count(),
             coverage,
             warmup: job.settings.warmup,
@@ -288,13 +414,15 @@ pub fn bench_table(report: &BenchJson) -> String {
     for run in &report.runs {
         let c = &run.config;
         out += &format!(
-            "{} {}x{}, {} triangles, coverage {:.1}%, max_samples {}, {} frames after {} warm-up\n",
+            "{} {}x{}, {} triangles, coverage {:.1}%, max_samples {}, {} spheres ({:?}), {} frames after {} warm-up\n",
             c.scene,
             c.width,
             c.height,
             c.triangles,
             c.coverage * 100.0,
             c.max_samples,
+            c.spheres,
+            c.distant,
             c.frames,
             c.warmup
         );

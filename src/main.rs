@@ -9,6 +9,7 @@ use vkao::app::{self, BenchJob, CameraArgs, RenderJob};
 use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
 use vkao::params::{AoParams, OccluderLayers};
+use vkao::passes::DistantMode;
 
 #[derive(Parser)]
 #[command(
@@ -176,6 +177,18 @@ struct AoOptions {
     /// ND layers the image-space pass takes occluders from.
     #[arg(long, value_enum)]
     layers: Option<OccluderLayers>,
+    /// Distant pass: billboards (the paper's scatter), the gather baseline, or off.
+    #[arg(long, value_enum)]
+    distant: Option<DistantMode>,
+    /// A distant sphere is ignored where it occludes less than this: d_far = r/sqrt(epsilon) (default 1/255).
+    #[arg(long)]
+    epsilon: Option<f32>,
+    /// Distant spheres per mesh object, fitted by Lloyd clustering (default: from each object's size).
+    #[arg(long)]
+    spheres: Option<usize>,
+    /// Distant spheres from a file of `x y z r` lines instead.
+    #[arg(long)]
+    spheres_file: Option<PathBuf>,
 }
 
 impl AoOptions {
@@ -188,6 +201,8 @@ impl AoOptions {
             pushback: self.pushback.unwrap_or(defaults.pushback),
             sphere_scale: self.sphere_scale.unwrap_or(defaults.sphere_scale),
             layers: self.layers.unwrap_or(defaults.layers),
+            epsilon: self.epsilon.unwrap_or(defaults.epsilon),
+            distant: self.distant.unwrap_or(defaults.distant),
         }
     }
 }
@@ -213,6 +228,15 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
+/// A frame's inputs, resolved from the command line.
+struct Resolved {
+    scene: vkao::scene::Scene,
+    occluders: app::Occluders,
+    camera: vkao::scene::camera::Camera,
+    params: AoParams,
+    device: DeviceOptions,
+}
+
 impl CameraOptions {
     fn to_camera_args(&self) -> CameraArgs {
         CameraArgs {
@@ -227,15 +251,23 @@ impl CameraOptions {
 }
 
 impl FrameArgs {
-    fn resolve(
-        self,
-    ) -> vkao::Result<(vkao::scene::Scene, vkao::scene::camera::Camera, AoParams, DeviceOptions)> {
-        let scene = app::load_scene(&self.scene)?;
+    fn resolve(self) -> vkao::Result<Resolved> {
+        let occluder_args = app::OccluderArgs {
+            spheres_per_object: self.ao.spheres,
+            spheres_file: self.ao.spheres_file.clone(),
+        };
+        let (scene, occluders) = app::load_scene_with_occluders(&self.scene, &occluder_args)?;
         let camera = app::resolve_camera(&self.camera.to_camera_args(), &scene)?;
         let params = self.ao.resolve(&scene);
         params.validate()?;
         let validation = (DeviceOptions::default().validation || self.validation) && !self.no_validation;
-        Ok((scene, camera, params, DeviceOptions { validation, device: self.gpu.device }))
+        Ok(Resolved {
+            scene,
+            occluders,
+            camera,
+            params,
+            device: DeviceOptions { validation, device: self.gpu.device },
+        })
     }
 }
 
@@ -249,8 +281,8 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Render(args) => {
-            let (scene, camera, params, device) = args.frame.resolve()?;
-            let job = RenderJob { scene, camera, params, out_dir: args.out, device };
+            let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
+            let job = RenderJob { scene, occluders, camera, params, out_dir: args.out, device };
             let report = app::render(&job)?;
             print!("{}", app::timing_table(&report.device_name, &report.passes));
             println!(
@@ -314,9 +346,10 @@ fn run(cli: Cli) -> vkao::Result<()> {
             if args.frames == 0 {
                 return Err(vkao::Error::invalid("--frames", "must be at least 1"));
             }
-            let (scene, camera, params, device) = args.frame.resolve()?;
+            let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
             let job = BenchJob {
                 scene,
+                occluders,
                 camera,
                 params,
                 device,

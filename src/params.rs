@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::passes::sampling_pattern::PATTERN_SIZE;
+use crate::passes::DistantMode;
 use crate::scene::Scene;
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -34,12 +35,18 @@ pub struct AoParams {
     /// Multiplies the radius of every sample sphere (1 = the area the sample stands for).
     pub sphere_scale: f32,
     pub layers: OccluderLayers,
+    /// Occlusion below which a distant sphere is ignored: d_far = r/√ε (paper §5).
+    pub epsilon: f32,
+    pub distant: DistantMode,
 }
 
 /// `r_far` default as a fraction of the scene's bounding-box diagonal: local detail, not the
 /// whole scene (distant occluders are the other pass's job).
 pub const R_FAR_FRACTION_OF_DIAGONAL: f32 = 0.04;
 pub const DEFAULT_MAX_SAMPLES: u32 = 36;
+/// 1/255: a sphere is dropped only where its occlusion is below one step of an 8-bit output
+/// (d_far ≈ 16 r).
+pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
 
 impl AoParams {
     pub fn defaults_for(scene: &Scene) -> Self {
@@ -51,6 +58,8 @@ impl AoParams {
             pushback: 0.0,
             sphere_scale: 1.0,
             layers: OccluderLayers::Both,
+            epsilon: DEFAULT_EPSILON,
+            distant: DistantMode::Scatter,
         }
     }
 
@@ -74,6 +83,12 @@ impl AoParams {
             return Err(Error::invalid(
                 "--sphere-scale",
                 format!("{}: must be in (0, 16]", self.sphere_scale),
+            ));
+        }
+        if !(self.epsilon.is_finite() && self.epsilon >= 1e-6 && self.epsilon < 1.0) {
+            return Err(Error::invalid(
+                "--epsilon",
+                format!("{}: must be in [1e-6, 1) (d_far = r/sqrt(epsilon))", self.epsilon),
             ));
         }
         Ok(())

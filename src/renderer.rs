@@ -4,6 +4,7 @@
 //! nd_front     ─► nd_layers.xy (normal+depth), albedo              paper §4.1
 //! nd_back      ─► nd_layers.zw (normal+depth of nearest back face)
 //! image_space  nd_layers, sampling pattern ─► ao_local               paper §4.2
+//! distant      nd_layers, spheres ─► ao_distant (scatter or gather)  paper §5
 //! ```
 //! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
 //! The frame is one command buffer, submitted and waited on; readback happens afterwards.
@@ -27,9 +28,13 @@ use crate::output::images::FloatImage;
 use crate::params::AoParams;
 use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::nd_buffer::decode_texel;
-use crate::passes::{ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer};
+use crate::passes::{
+    DistantInputs, DistantMode, DistantPass, ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs,
+    NdLayer,
+};
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
+use crate::scene::Sphere;
 use geometry::SceneGeometry;
 use targets::FrameTargets;
 use uniforms::FrameUniforms;
@@ -105,6 +110,7 @@ pub struct Renderer {
     // and Drop waits for the GPU first.
     nd_pass: NdBufferPass,
     image_space: ImageSpacePass,
+    distant: DistantPass,
     params: AoParams,
     /// Benchmarks time the image-space pass's fetch-only probe in every frame.
     fetch_probe: bool,
@@ -138,6 +144,7 @@ impl Renderer {
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.layout)?,
             image_space: ImageSpacePass::new(device, &frame.layout, &targets, params.pattern_seed)?,
+            distant: DistantPass::new(device, &frame.layout, &targets)?,
             params: params.clone(),
             fetch_probe: false,
             targets,
@@ -155,6 +162,16 @@ impl Renderer {
         self.image_space.set_pattern_seed(params.pattern_seed)?;
         self.params = params.clone();
         Ok(())
+    }
+
+    /// The distant occluders (world space) for the following frames; may change every frame
+    /// (deforming models) without reallocating unless the count grows.
+    pub fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
+        self.distant.set_spheres(spheres)
+    }
+
+    pub fn sphere_count(&self) -> u32 {
+        self.distant.sphere_count()
     }
 
     /// Adds the pass `fetch_probe` (the image-space taps without the AO maths) to every frame,
@@ -219,6 +236,21 @@ impl Renderer {
         self.image_space.record(cmd, &image_space_inputs);
         self.timer.end_pass(cmd);
 
+        // With the pass off, the accumulator is still cleared, so ao_distant reads as open.
+        let distant_inputs = DistantInputs {
+            targets: &self.targets,
+            frame_set: self.frame.set,
+            epsilon: self.params.epsilon,
+            mode: self.params.distant,
+        };
+        if self.params.distant == DistantMode::Off {
+            self.distant.record(cmd, &distant_inputs);
+        } else {
+            self.timer.begin_pass(cmd, "distant")?;
+            self.distant.record(cmd, &distant_inputs);
+            self.timer.end_pass(cmd);
+        }
+
         self.commands.submit_and_wait()?;
         let passes = self.timer.read()?;
         Ok(FrameStats { passes, cpu_ms: start.elapsed().as_secs_f64() * 1e3 })
@@ -248,6 +280,21 @@ impl Renderer {
         let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
         let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
         let pixels = halves.iter().map(|h| h.to_f32()).collect();
+        Ok(FloatImage::new(image.extent.width, image.extent.height, pixels))
+    }
+
+    /// Distant-occluder accessibility of the last frame: 1 − clamp(Σ occlusion, 0, 1).
+    pub fn read_ao_distant(&self) -> Result<FloatImage> {
+        let occlusion = self.read_distant_occlusion()?;
+        let pixels = occlusion.pixels.iter().map(|o| 1.0 - o.clamp(0.0, 1.0)).collect();
+        Ok(FloatImage::new(occlusion.width, occlusion.height, pixels))
+    }
+
+    /// The distant pass's raw accumulator: summed occlusion, unclamped (scatter vs gather tests).
+    pub fn read_distant_occlusion(&self) -> Result<FloatImage> {
+        let image = &self.targets.ao_distant;
+        let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
+        let pixels: Vec<f32> = bytemuck::cast_slice(&bytes).to_vec();
         Ok(FloatImage::new(image.extent.width, image.extent.height, pixels))
     }
 

@@ -24,6 +24,8 @@ const REQUIRED_FILES: &[&str] = &[
     "nd_back_normal.png",
     "ao_local.exr",
     "ao_local.png",
+    "ao_distant.exr",
+    "ao_distant.png",
 ];
 
 /// Runs the binary from the crate root (so `assets/...` paths resolve as in a checkout).
@@ -158,7 +160,7 @@ fn render_sphere_writes_the_output_contract() {
     assert_eq!(frame["depth"], "zero_to_one");
     let passes = frame["passes"].as_array().expect("passes is an array");
     let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
-    assert_eq!(names, ["nd_front", "nd_back", "image_space"]);
+    assert_eq!(names, ["nd_front", "nd_back", "image_space", "distant"]);
     for pass in passes {
         let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
         assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);
@@ -229,6 +231,8 @@ fn bad_input_is_one_error_line() {
         ("r_far negative", vec!["--scene", "sphere", "--r-far=-1"]),
         ("max_samples zero", vec!["--scene", "sphere", "--max-samples", "0"]),
         ("max_samples above the pattern", vec!["--scene", "sphere", "--max-samples", "257"]),
+        ("epsilon zero", vec!["--scene", "sphere", "--epsilon", "0"]),
+        ("zero spheres", vec!["--scene", "sphere", "--spheres", "0"]),
         ("size 100000x10", vec!["--scene", "sphere", "--size", "100000x10"]),
         ("eye == target", vec!["--scene", "sphere", "--eye", "1,1,1", "--target", "1,1,1"]),
         ("fov 0", vec!["--scene", "sphere", "--fov-y", "0"]),

@@ -91,10 +91,11 @@ fn every_pass_is_timed_in_order() {
     let scene = builtin_scene("sphere-on-plane").unwrap();
     let camera = Camera::framing(&scene.bounds(), 64, 48, 45.0).unwrap();
     let mut renderer = Renderer::new(&device, &scene, 64, 48, &AoParams::defaults_for(&scene)).unwrap();
+    renderer.set_spheres(&[vkao::scene::Sphere::new(glam::Vec3::new(1.5, 0.5, 0.0), 0.5)]).unwrap();
     for _ in 0..2 {
         let stats = renderer.render(&camera).unwrap();
         let names: Vec<&str> = stats.passes.iter().map(|p| p.name.as_str()).collect();
-        assert_eq!(names, ["nd_front", "nd_back", "image_space"]);
+        assert_eq!(names, ["nd_front", "nd_back", "image_space", "distant"]);
         for pass in &stats.passes {
             assert!(pass.gpu_ms > 0.0 && pass.gpu_ms < 10_000.0, "{}: {} ms", pass.name, pass.gpu_ms);
             if device.info.pipeline_statistics {

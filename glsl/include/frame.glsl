@@ -8,8 +8,16 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     mat4 proj;         // view -> Vulkan clip space (y down, depth 0..1)
     mat4 inv_proj;     // clip -> view, to un-project ND samples
     mat4 normal_view;  // inverse-transpose of view's 3x3 (in a mat4 for std140)
+    mat4 inv_view;     // view -> world
     vec4 viewport;     // width, height, 1/width, 1/height (pixels)
     vec4 clip;         // near, far, unused, unused
+    vec4 unproject;    // xy: 1/P00, 1/P11; zw: P20, P21 (perspective: view xy = (ndc + zw) * xy * depth)
 } frame;
+
+// View-space ray through the centre of `pixel`, scaled to linear depth 1: position = ray · depth.
+vec3 frame_pixel_ray(ivec2 pixel) {
+    vec2 ndc = (vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0;
+    return vec3((ndc + frame.unproject.zw) * frame.unproject.xy, -1.0);
+}
 
 #endif

@@ -4,15 +4,12 @@
 #define VKAO_IMAGE_SPACE_CONSTANTS_GLSL
 
 layout(push_constant) uniform ImageSpaceConstants {
-    vec4 unproject;       // xy: 1/P00, 1/P11; zw: P20, P21 (view xy = (ndc + zw) * xy * depth)
     float r_far;
     float pixel_focal;    // pixels per world unit at view depth 1 (P11 * height / 2)
     float pushback;
     float sphere_scale;
     uint max_samples;
     uint use_back_layer;
-    uint pad0;
-    uint pad1;
 } params;
 
 #endif

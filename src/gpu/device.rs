@@ -76,6 +76,14 @@ pub const REQUIRED_FORMATS: &[(vk::Format, vk::FormatFeatureFlags, &str)] = &[
         vk::FormatFeatureFlags::COLOR_ATTACHMENT,
         "R8G8B8A8_UNORM colour attachment (albedo)",
     ),
+    (
+        vk::Format::R32_SFLOAT,
+        vk::FormatFeatureFlags::from_raw(
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT.as_raw()
+                | vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND.as_raw(),
+        ),
+        "R32_SFLOAT colour attachment with blending (distant AO accumulation)",
+    ),
     (vk::Format::D32_SFLOAT, vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT, "D32_SFLOAT depth attachment"),
 ];
 

@@ -24,6 +24,7 @@ pub struct GraphicsPipelineDesc<'a> {
     pub push_constant_bytes: u32,
     pub vertex_bindings: &'a [vk::VertexInputBindingDescription],
     pub vertex_attributes: &'a [vk::VertexInputAttributeDescription],
+    pub topology: vk::PrimitiveTopology,
     pub cull_mode: vk::CullModeFlags,
     pub color_formats: &'a [vk::Format],
     pub blend: Blend,
@@ -89,8 +90,7 @@ impl GraphicsPipeline {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(desc.vertex_bindings)
             .vertex_attribute_descriptions(desc.vertex_attributes);
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(desc.topology);
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         // The projection flips y (Vulkan clip space is y-down), so a triangle that is
         // counter-clockwise in a y-up world seen from outside stays counter-clockwise on screen.

@@ -27,6 +27,9 @@ pub struct FrameJson {
     pub coverage: f64,
     /// Device memory of all render targets, bytes.
     pub target_memory_bytes: u64,
+    /// The distant pass's spheres: source, count, radii, per-object quality.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occluders: Option<crate::app::Occluders>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -94,6 +97,7 @@ impl FrameJson {
             passes,
             coverage: 0.0,
             target_memory_bytes: 0,
+            occluders: None,
         }
     }
 

@@ -20,33 +20,28 @@ use crate::params::{AoParams, OccluderLayers};
 use crate::renderer::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 
-/// Mirrors the push-constant block of `glsl/image_space.frag` (std430 scalars, 48 bytes).
+/// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 24 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ImageSpaceConstants {
-    pub unproject: [f32; 4],
     pub r_far: f32,
     pub pixel_focal: f32,
     pub pushback: f32,
     pub sphere_scale: f32,
     pub max_samples: u32,
     pub use_back_layer: u32,
-    pub pad: [u32; 2],
 }
 
 impl ImageSpaceConstants {
     pub fn new(params: &AoParams, camera: &Camera) -> Self {
         let proj = camera.proj;
         ImageSpaceConstants {
-            // For a perspective projection with w = −z: view.xy / depth = (ndc + P2.xy) / diag.
-            unproject: [1.0 / proj.x_axis.x, 1.0 / proj.y_axis.y, proj.z_axis.x, proj.z_axis.y],
             r_far: params.r_far,
             pixel_focal: proj.y_axis.y.abs() * camera.height as f32 * 0.5,
             pushback: params.pushback,
             sphere_scale: params.sphere_scale,
             max_samples: params.max_samples,
             use_back_layer: (params.layers == OccluderLayers::Both) as u32,
-            pad: [0; 2],
         }
     }
 }
@@ -110,6 +105,7 @@ impl ImageSpacePass {
             push_constant_bytes: std::mem::size_of::<ImageSpaceConstants>() as u32,
             vertex_bindings: &[],
             vertex_attributes: &[],
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
             cull_mode: vk::CullModeFlags::NONE,
             color_formats: &[AO_LOCAL_FORMAT],
             blend: Blend::Replace,
@@ -176,13 +172,12 @@ mod tests {
 
     #[test]
     fn push_constants_match_image_space_frag() {
-        assert_eq!(offset_of!(ImageSpaceConstants, unproject), 0);
-        assert_eq!(offset_of!(ImageSpaceConstants, r_far), 16);
-        assert_eq!(offset_of!(ImageSpaceConstants, pixel_focal), 20);
-        assert_eq!(offset_of!(ImageSpaceConstants, pushback), 24);
-        assert_eq!(offset_of!(ImageSpaceConstants, sphere_scale), 28);
-        assert_eq!(offset_of!(ImageSpaceConstants, max_samples), 32);
-        assert_eq!(offset_of!(ImageSpaceConstants, use_back_layer), 36);
-        assert_eq!(size_of::<ImageSpaceConstants>(), 48);
+        assert_eq!(offset_of!(ImageSpaceConstants, r_far), 0);
+        assert_eq!(offset_of!(ImageSpaceConstants, pixel_focal), 4);
+        assert_eq!(offset_of!(ImageSpaceConstants, pushback), 8);
+        assert_eq!(offset_of!(ImageSpaceConstants, sphere_scale), 12);
+        assert_eq!(offset_of!(ImageSpaceConstants, max_samples), 16);
+        assert_eq!(offset_of!(ImageSpaceConstants, use_back_layer), 20);
+        assert_eq!(size_of::<ImageSpaceConstants>(), 24);
     }
 }

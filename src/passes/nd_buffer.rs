@@ -60,6 +60,7 @@ impl NdBufferPass {
             push_constant_bytes: PUSH_BYTES,
             vertex_bindings: &Vertex::BINDINGS,
             vertex_attributes: &Vertex::ATTRIBUTES,
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
             cull_mode,
             color_formats,
             blend: Blend::Replace,

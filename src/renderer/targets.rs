@@ -6,6 +6,7 @@
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth       | D32_SFLOAT    | 4    | nd_front, nd_back | (depth test only)          |
 //! | ao_local    | R16_SFLOAT    | 2    | image_space       | combine, readback          |
+//! | ao_distant  | R32_SFLOAT    | 4    | distant (additive blend) | combine, readback   |
 //!
 //! Both ND layers live in one texel (front .xy, back .zw, see `glsl/include/nd_encoding.glsl`),
 //! so a sample of both layers is one 16-byte fetch instead of two.
@@ -24,6 +25,9 @@ pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Accessibility in [0, 1]: half floats resolve 2^-11 near 1, far below the method's error.
 pub const AO_LOCAL_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
+/// Occlusion summed by the blend unit over many spheres: 32-bit floats, so thousands of tiny
+/// contributions (each ≥ ε) do not vanish below half-float resolution.
+pub const AO_DISTANT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
 pub struct FrameTargets {
     pub extent: vk::Extent2D,
@@ -32,6 +36,8 @@ pub struct FrameTargets {
     pub albedo: Image,
     pub depth: Image,
     pub ao_local: Image,
+    /// Occlusion (not accessibility): the distant pass accumulates it additively.
+    pub ao_distant: Image,
 }
 
 impl FrameTargets {
@@ -51,11 +57,12 @@ impl FrameTargets {
                 vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             )?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
+            ao_distant: Image::new_2d(device, "ao_distant", AO_DISTANT_FORMAT, extent, sampled)?,
         })
     }
 
-    pub fn all(&self) -> [&Image; 4] {
-        [&self.nd_layers, &self.albedo, &self.depth, &self.ao_local]
+    pub fn all(&self) -> [&Image; 5] {
+        [&self.nd_layers, &self.albedo, &self.depth, &self.ao_local, &self.ao_distant]
     }
 
     /// Device memory of all targets, as the driver sized them (includes its padding).

@@ -13,10 +13,14 @@ pub struct FrameUniforms {
     pub proj: [f32; 16],
     pub inv_proj: [f32; 16],
     pub normal_view: [f32; 16],
+    pub inv_view: [f32; 16],
     /// width, height, 1/width, 1/height
     pub viewport: [f32; 4],
     /// near, far, 0, 0
     pub clip: [f32; 4],
+    /// 1/P00, 1/P11, P20, P21: for a perspective projection with w = −z,
+    /// view.xy / depth = (ndc + zw) · xy.
+    pub unproject: [f32; 4],
 }
 
 impl FrameUniforms {
@@ -30,8 +34,15 @@ impl FrameUniforms {
             proj: camera.proj.to_cols_array(),
             inv_proj: camera.proj.inverse().to_cols_array(),
             normal_view: normal_view.to_cols_array(),
+            inv_view: camera.view.inverse().to_cols_array(),
             viewport: [w, h, 1.0 / w, 1.0 / h],
             clip: [camera.near, camera.far, 0.0, 0.0],
+            unproject: [
+                1.0 / camera.proj.x_axis.x,
+                1.0 / camera.proj.y_axis.y,
+                camera.proj.z_axis.x,
+                camera.proj.z_axis.y,
+            ],
         }
     }
 }
@@ -47,8 +58,10 @@ mod tests {
         assert_eq!(offset_of!(FrameUniforms, proj), 64);
         assert_eq!(offset_of!(FrameUniforms, inv_proj), 128);
         assert_eq!(offset_of!(FrameUniforms, normal_view), 192);
-        assert_eq!(offset_of!(FrameUniforms, viewport), 256);
-        assert_eq!(offset_of!(FrameUniforms, clip), 272);
-        assert_eq!(size_of::<FrameUniforms>(), 288);
+        assert_eq!(offset_of!(FrameUniforms, inv_view), 256);
+        assert_eq!(offset_of!(FrameUniforms, viewport), 320);
+        assert_eq!(offset_of!(FrameUniforms, clip), 336);
+        assert_eq!(offset_of!(FrameUniforms, unproject), 352);
+        assert_eq!(size_of::<FrameUniforms>(), 368);
     }
 }

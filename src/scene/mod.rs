@@ -29,5 +29,5 @@ pub use procedural::{
     builtin_scene, builtin_scene_names, default_scene, ground_plane, uv_sphere, uv_sphere_max_deviation,
 };
 pub use sphere::Sphere;
-pub use sphere_file::{load_spheres_file, parse_spheres, write_spheres_obj};
+pub use sphere_file::{load_spheres_file, parse_spheres, spheres_mesh, write_spheres_obj};
 pub use sphere_set::{build_sphere_set, default_sphere_count, SphereSet, SphereSetOptions, SphereSetQuality};

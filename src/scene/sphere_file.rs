@@ -140,6 +140,26 @@ fn icosphere() -> (Vec<Vec3>, Vec<[usize; 3]>) {
     (vertices, triangles)
 }
 
+/// A triangle mesh of `spheres` (one 80-triangle icosphere each, exact radial normals), so
+/// that molecules go through the same ND-buffer passes as meshes. The flat facets lie inside
+/// the true sphere by at most 5% of its radius (the image-space pass sees this; the distant
+/// pass uses the exact spheres).
+pub fn spheres_mesh(name: &str, spheres: &[Sphere], albedo: Vec3) -> crate::scene::Mesh {
+    let (directions, triangles) = icosphere();
+    let mut positions = Vec::with_capacity(spheres.len() * directions.len());
+    let mut normals = Vec::with_capacity(positions.capacity());
+    let mut indices = Vec::with_capacity(spheres.len() * triangles.len() * 3);
+    for sphere in spheres {
+        let base = positions.len() as u32;
+        for d in &directions {
+            positions.push(sphere.center() + *d * sphere.radius);
+            normals.push(*d);
+        }
+        indices.extend(triangles.iter().flat_map(|t| t.iter().map(|&i| base + i as u32)));
+    }
+    crate::scene::Mesh { name: name.to_string(), positions, normals, indices, albedo }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,22 @@
+// What one distant occluder contributes at a receiver, shared by the scatter and gather versions
+// of the distant pass (paper §5), so that they agree per pixel.
+#ifndef VKAO_DISTANT_OCCLUSION_GLSL
+#define VKAO_DISTANT_OCCLUSION_GLSL
+#include "sphere_occlusion.glsl"
+
+// Receiver p (unit normal n) and sphere (c, r) in the same space; d_far = r/sqrt(ε) is the
+// radius of the sphere of influence.
+//   - beyond d_far the sphere occludes less than ε and is ignored (that is what bounds the
+//     billboards);
+//   - a receiver inside or on a sphere lies on the surface the sphere stands for (an atom's own
+//     surface, or the skin of a clustered solid): the sphere is not an occluder of it.
+float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far) {
+    vec3 to_centre = c - p;
+    float d2 = dot(to_centre, to_centre);
+    float r2 = r * r;
+    if (d2 >= d_far * d_far || d2 <= r2 * 1.0001) return 0.0;
+    float inv_d = inversesqrt(d2);
+    return sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
+}
+
+#endif

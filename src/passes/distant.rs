@@ -1,0 +1,270 @@
+//! Distant-occluder AO pass (paper §5): the occlusion of a set of spheres at every receiver of
+//! the front ND layer, accumulated in `ao_distant` (as occlusion; readback converts it to
+//! accessibility).
+//!
+//! - **Scatter** (the paper's method): one instanced draw of a unit quad per sphere; the vertex
+//!   shader bounds the sphere of influence `S(C, d_far)`, `d_far = r/√ε`, on screen, the fragment
+//!   shader evaluates the sphere at the receiver and the blend unit adds the spheres up.
+//! - **Gather** (baseline): one full-screen pass looping over all spheres per pixel, with the
+//!   same function (`glsl/include/distant_occlusion.glsl`), to measure scatter against.
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use gpu_allocator::MemoryLocation;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use crate::error::Result;
+use crate::gpu::barrier::{image_barrier, transition, Use};
+use crate::gpu::descriptors::{write_sampled_image, DescriptorPool, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{set_full_viewport, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Buffer, Device};
+use crate::renderer::targets::{FrameTargets, AO_DISTANT_FORMAT};
+use crate::scene::Sphere;
+
+/// How the distant pass runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DistantMode {
+    /// Instanced sphere-of-influence billboards with additive blending (paper §5).
+    Scatter,
+    /// One full-screen pass looping over every sphere (baseline).
+    Gather,
+    /// No distant pass.
+    Off,
+}
+
+/// Mirrors `glsl/include/distant_constants.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DistantConstants {
+    pub inv_sqrt_epsilon: f32,
+    pub sphere_count: u32,
+}
+
+pub struct DistantInputs<'a> {
+    pub targets: &'a FrameTargets,
+    pub frame_set: vk::DescriptorSet,
+    pub epsilon: f32,
+    pub mode: DistantMode,
+}
+
+pub struct DistantPass {
+    device: Arc<Device>,
+    scatter: GraphicsPipeline,
+    gather: GraphicsPipeline,
+    _set_layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    set: vk::DescriptorSet,
+    _sampler: Sampler,
+    /// World-space spheres; host-visible so deforming models can move them every frame
+    /// without a reallocation (it grows only when the count exceeds its capacity).
+    spheres: Buffer,
+    sphere_count: u32,
+}
+
+const SPHERE_BYTES: u64 = std::mem::size_of::<Sphere>() as u64;
+
+fn sphere_buffer(device: &Arc<Device>, capacity: u64) -> Result<Buffer> {
+    Buffer::new(
+        device,
+        "distant spheres",
+        capacity.max(1) * SPHERE_BYTES,
+        vk::BufferUsageFlags::STORAGE_BUFFER,
+        MemoryLocation::CpuToGpu,
+    )
+}
+
+impl DistantPass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
+        let set_layout = DescriptorSetLayout::new(
+            device,
+            "distant set layout",
+            &[
+                (0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT),
+                (
+                    1,
+                    vk::DescriptorType::STORAGE_BUFFER,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                ),
+            ],
+        )?;
+        let pool = DescriptorPool::new(
+            device,
+            "distant descriptor pool",
+            1,
+            &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1), (vk::DescriptorType::STORAGE_BUFFER, 1)],
+        )?;
+        let set = pool.allocate(&set_layout, "distant set")?;
+        let sampler = Sampler::nearest_clamp(device, "distant nearest sampler")?;
+        write_sampled_image(device, set, 0, targets.nd_layers.view, &sampler);
+        let spheres = sphere_buffer(device, 1)?;
+        write_storage_buffer(device, set, 1, &spheres);
+
+        let set_layouts = [frame_layout.raw, set_layout.raw];
+        let desc = |name, vertex, fragment, topology, blend| GraphicsPipelineDesc {
+            name,
+            vertex,
+            fragment,
+            set_layouts: &set_layouts,
+            push_constant_bytes: std::mem::size_of::<DistantConstants>() as u32,
+            vertex_bindings: &[],
+            vertex_attributes: &[],
+            topology,
+            cull_mode: vk::CullModeFlags::NONE,
+            color_formats: &[AO_DISTANT_FORMAT],
+            blend,
+            write_masks: &[],
+            depth_format: None,
+        };
+        let scatter = GraphicsPipeline::new(
+            device,
+            &desc(
+                "distant scatter",
+                &shaders::DISTANT_SCATTER_VERT,
+                &shaders::DISTANT_SCATTER_FRAG,
+                vk::PrimitiveTopology::TRIANGLE_STRIP,
+                Blend::Additive,
+            ),
+        )?;
+        let gather = GraphicsPipeline::new(
+            device,
+            &desc(
+                "distant gather",
+                &shaders::FULLSCREEN_VERT,
+                &shaders::DISTANT_GATHER_FRAG,
+                vk::PrimitiveTopology::TRIANGLE_LIST,
+                Blend::Replace,
+            ),
+        )?;
+        Ok(DistantPass {
+            device: device.clone(),
+            scatter,
+            gather,
+            _set_layout: set_layout,
+            _pool: pool,
+            set,
+            _sampler: sampler,
+            spheres,
+            sphere_count: 0,
+        })
+    }
+
+    pub fn sphere_count(&self) -> u32 {
+        self.sphere_count
+    }
+
+    /// Replaces the spheres (world space). Call between frames: the GPU must not be reading them.
+    pub fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
+        let needed = spheres.len() as u64 * SPHERE_BYTES;
+        if needed > self.spheres.size {
+            self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
+            write_storage_buffer(&self.device, self.set, 1, &self.spheres);
+        }
+        self.spheres.write(0, bytemuck::cast_slice(spheres));
+        self.sphere_count = spheres.len() as u32;
+        Ok(())
+    }
+
+    pub fn record(&self, cmd: vk::CommandBuffer, inputs: &DistantInputs<'_>) {
+        let constants = DistantConstants {
+            inv_sqrt_epsilon: 1.0 / inputs.epsilon.sqrt(),
+            sphere_count: self.sphere_count,
+        };
+        let sets = [inputs.frame_set, self.set];
+        let target = &inputs.targets.ao_distant;
+        match inputs.mode {
+            DistantMode::Gather => record_fullscreen(
+                &self.device,
+                cmd,
+                &self.gather,
+                &sets,
+                bytemuck::bytes_of(&constants),
+                FullscreenTarget { image: target, clear: None },
+            ),
+            DistantMode::Scatter | DistantMode::Off => {
+                self.record_scatter(cmd, &sets, &constants, target, inputs.mode == DistantMode::Off)
+            }
+        }
+    }
+
+    /// Clears the accumulator and (unless `clear_only`) draws one billboard per sphere into it.
+    fn record_scatter(
+        &self,
+        cmd: vk::CommandBuffer,
+        sets: &[vk::DescriptorSet],
+        constants: &DistantConstants,
+        target: &crate::gpu::Image,
+        clear_only: bool,
+    ) {
+        let device = &*self.device;
+        transition(device, cmd, &[image_barrier(target, Use::DISCARD, Use::COLOR_ATTACHMENT)]);
+        let attachments = [vk::RenderingAttachmentInfo::default()
+            .image_view(target.view)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
+        let rendering = vk::RenderingInfo::default()
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
+            .layer_count(1)
+            .color_attachments(&attachments);
+        // SAFETY: cmd is recording; pipeline, sets, buffer and image outlive the submission.
+        unsafe {
+            device.raw.cmd_begin_rendering(cmd, &rendering);
+            if !clear_only && self.sphere_count > 0 {
+                device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.scatter.raw);
+                set_full_viewport(device, cmd, target.extent);
+                device.raw.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.scatter.layout,
+                    0,
+                    sets,
+                    &[],
+                );
+                device.raw.cmd_push_constants(
+                    cmd,
+                    self.scatter.layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytemuck::bytes_of(constants),
+                );
+                device.raw.cmd_draw(cmd, 4, self.sphere_count, 0, 0);
+            }
+            device.raw.cmd_end_rendering(cmd);
+        }
+        transition(device, cmd, &[image_barrier(target, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
+    }
+}
+
+fn write_storage_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
+    let info = [vk::DescriptorBufferInfo::default().buffer(buffer.raw).range(vk::WHOLE_SIZE)];
+    let write = vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+        .buffer_info(&info);
+    // SAFETY: the set is not in use by the GPU while it is written (between frames).
+    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn push_constants_and_sphere_layout_match_the_glsl() {
+        assert_eq!(std::mem::offset_of!(DistantConstants, inv_sqrt_epsilon), 0);
+        assert_eq!(std::mem::offset_of!(DistantConstants, sphere_count), 4);
+        assert_eq!(std::mem::size_of::<DistantConstants>(), 8);
+        // std430 vec4: centre xyz, radius w.
+        assert_eq!(std::mem::size_of::<Sphere>(), 16);
+        assert_eq!(std::mem::offset_of!(Sphere, radius), 12);
+    }
+}

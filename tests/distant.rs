@@ -1,0 +1,173 @@
+//! Distant-occluder pass (paper §5): analytic sphere occlusion, and scatter (billboards through
+//! the rasteriser) against gather (every sphere at every pixel) on a cloud that includes spheres
+//! containing the camera and spheres crossing the near plane.
+
+mod common;
+
+use glam::Vec3;
+use vkao::output::images::FloatImage;
+use vkao::params::AoParams;
+use vkao::passes::DistantMode;
+use vkao::renderer::Renderer;
+use vkao::scene::camera::Camera;
+use vkao::scene::{ground_plane, Scene, Sphere};
+
+fn plane_scene(half_extent: f32) -> Scene {
+    Scene {
+        source: "plane".into(),
+        objects: vec![ground_plane("ground", Vec3::ZERO, half_extent, 8, Vec3::splat(0.8))],
+    }
+}
+
+/// Raw summed occlusion of the distant pass.
+fn distant_occlusion(
+    scene: &Scene,
+    spheres: &[Sphere],
+    camera: &Camera,
+    params: &AoParams,
+    modes: &[DistantMode],
+) -> Vec<FloatImage> {
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, params).unwrap();
+    renderer.set_spheres(spheres).unwrap();
+    let images = modes
+        .iter()
+        .map(|&distant| {
+            renderer.set_params(&AoParams { distant, ..params.clone() }).unwrap();
+            renderer.render(camera).unwrap();
+            renderer.read_distant_occlusion().unwrap()
+        })
+        .collect();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    images
+}
+
+#[test]
+fn one_sphere_over_a_plane_matches_the_closed_form() {
+    let scene = plane_scene(20.0);
+    let (r, h) = (0.5f32, 2.0f32);
+    let spheres = [Sphere::new(Vec3::new(0.0, h, 0.0), r)];
+    // Straight down from above the sphere would hide the point under it: look from the side, low.
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 1.2, 6.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::Y,
+        60.0,
+        0.1,
+        50.0,
+        160,
+        120,
+    )
+    .unwrap();
+    // A tiny ε so the sphere of influence does not cut the comparison short.
+    let params = AoParams { epsilon: 1e-6, ..AoParams::defaults_for(&scene) };
+    let occlusion = &distant_occlusion(&scene, &spheres, &camera, &params, &[DistantMode::Scatter])[0];
+
+    let (col, row, _) = camera.project(Vec3::ZERO);
+    let under = occlusion.at(col as u32, row as u32);
+    // The pixel centre is within half a pixel of the origin: its receiver point is a little off
+    // centre; evaluate the closed form there.
+    let expected_centre = (r / h).powi(2);
+    println!("under the centre: {under:.6}, (r/h)^2 = {expected_centre:.6}");
+    assert!((under - expected_centre).abs() < 1e-3, "{under} vs {expected_centre}");
+
+    // Off-centre receivers where the sphere is wholly above the horizon: cosθ (r/d)².
+    let mut worst: f32 = 0.0;
+    for i in 1..12 {
+        let p = Vec3::new(i as f32 * 0.25 - 1.5, 0.0, 0.4 - i as f32 * 0.1);
+        let (col, row, _) = camera.project(p);
+        let (col, row) = (col.floor(), row.floor());
+        // The receiver the pixel actually holds: its centre ray on the plane y = 0.
+        let ray = camera.view.inverse().transform_vector3(camera.unproject(col, row, 1.0));
+        let receiver = camera.eye + ray * (-camera.eye.y / ray.y);
+        let to_centre = spheres[0].center() - receiver;
+        let d = to_centre.length();
+        let cos_theta = to_centre.y / d;
+        assert!(cos_theta > r / d, "test point must see the whole sphere above its horizon");
+        let expected = cos_theta * (r / d).powi(2);
+        let got = occlusion.at(col as u32, row as u32);
+        worst = worst.max((got - expected).abs());
+    }
+    println!("off-centre: worst |error| {worst:.2e}");
+    assert!(worst < 1e-4, "{worst}");
+}
+
+/// Deterministic pseudo-random numbers in [0, 1) (SplitMix64), so the cloud is the same on every run.
+fn unit_random(state: &mut u64) -> f32 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+}
+
+#[test]
+fn scatter_equals_gather_on_a_random_cloud() {
+    let scene = plane_scene(10.0);
+    let eye = Vec3::new(0.0, 1.5, 6.0);
+    let camera = Camera::look_at(eye, Vec3::new(0.0, 0.0, 0.0), Vec3::Y, 60.0, 0.1, 40.0, 128, 96).unwrap();
+    let params = AoParams::defaults_for(&scene); // ε = 1/255: d_far ≈ 16 r
+    let mut state = 7u64;
+    let mut spheres: Vec<Sphere> = (0..1000)
+        .map(|_| {
+            let c = Vec3::new(
+                (unit_random(&mut state) - 0.5) * 16.0,
+                0.2 + unit_random(&mut state) * 3.0,
+                (unit_random(&mut state) - 0.5) * 16.0,
+            );
+            Sphere::new(c, 0.02 + unit_random(&mut state) * 0.1)
+        })
+        .collect();
+    // Spheres whose sphere of influence contains the camera, and ones crossing the near plane.
+    let forward = (Vec3::ZERO - eye).normalize();
+    // Each is big enough (d_far = 16 r) for its influence to reach the visible ground.
+    let special = [
+        Sphere::new(eye + Vec3::new(0.3, -0.2, 0.0), 0.2), // the camera is inside its influence
+        Sphere::new(eye + forward * 0.5 + Vec3::new(0.4, 0.0, 0.0), 0.15), // influence crosses the near plane
+        Sphere::new(eye + forward * 0.05, 0.2),            // the sphere itself straddles the near plane
+        Sphere::new(eye - forward * 0.8, 0.25),            // behind the camera, influence reaching forward
+    ];
+    spheres.extend(special);
+    // The special spheres alone must occlude visible receivers, or they would test nothing.
+    let alone = distant_occlusion(&scene, &special, &camera, &params, &[DistantMode::Gather]);
+    let special_sum: f64 = alone[0].pixels.iter().map(|o| *o as f64).sum();
+    assert!(special_sum > 1.0, "the camera-near spheres occlude nothing ({special_sum})");
+
+    let images =
+        distant_occlusion(&scene, &spheres, &camera, &params, &[DistantMode::Scatter, DistantMode::Gather]);
+    let (scatter, gather) = (&images[0], &images[1]);
+    let mut worst: f32 = 0.0;
+    let mut total = 0.0f64;
+    for (s, g) in scatter.pixels.iter().zip(&gather.pixels) {
+        worst = worst.max((s - g).abs() / g.abs().max(1.0));
+        total += *g as f64;
+    }
+    println!(
+        "scatter vs gather: worst relative difference {worst:.2e}, mean occlusion {:.4}",
+        total / scatter.pixels.len() as f64
+    );
+    assert!(total > 0.0, "the cloud occluded nothing");
+    // Both sum the same per-sphere values in float32 (R32F target): they differ only by the
+    // order of additions and by gather working in world space, scatter in view space, which
+    // moves receivers by float rounding (~1e-6 relative). A sphere missing from a billboard
+    // (a non-conservative rectangle) loses contributions of up to ε = 1/255 at its rim.
+    // Measured: 2.7e-7. Shrinking every billboard by 10% already makes it 2e-3.
+    assert!(worst < 1e-5, "scatter and gather differ by {worst}");
+}
+
+#[test]
+fn distant_off_reads_as_fully_open() {
+    let scene = plane_scene(5.0);
+    let camera = Camera::framing(&scene.bounds(), 32, 24, 45.0).unwrap();
+    let spheres = [Sphere::new(Vec3::new(0.0, 0.5, 0.0), 0.3)];
+    let images = distant_occlusion(
+        &scene,
+        &spheres,
+        &camera,
+        &AoParams::defaults_for(&scene),
+        &[DistantMode::Off, DistantMode::Scatter],
+    );
+    assert!(images[0].pixels.iter().all(|o| *o == 0.0));
+    assert!(images[1].pixels.iter().any(|o| *o > 0.0));
+}
