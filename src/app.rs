@@ -218,6 +218,8 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let stats = renderer.render(&job.camera)?;
     let ao_local = renderer.read_ao_local()?;
     let ao_distant = renderer.read_ao_distant()?;
+    let ao_combined = renderer.read_ao_combined()?;
+    let final_color = renderer.read_final()?;
     let front = renderer.read_nd_layer(NdLayer::Front)?;
     let back = renderer.read_nd_layer(NdLayer::Back)?;
     let albedo = renderer.read_albedo()?;
@@ -250,6 +252,10 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     write_png16(&record(out("ao_local.png")), &ao_local, 0.0, 1.0)?;
     write_exr(&record(out("ao_distant.exr")), &ao_distant)?;
     write_png16(&record(out("ao_distant.png")), &ao_distant, 0.0, 1.0)?;
+    write_exr(&record(out("ao.exr")), &ao_combined)?;
+    write_png16(&record(out("ao.png")), &ao_combined, 0.0, 1.0)?;
+    let final_rgb: Vec<u8> = final_color.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    write_png8_rgb(&record(out("final.png")), w, h, final_rgb)?;
     let albedo_rgb: Vec<u8> = albedo.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     write_png8_rgb(&record(out("albedo.png")), w, h, albedo_rgb)?;
     frame.write(&record(out("frame.json")))?;

@@ -189,6 +189,9 @@ struct AoOptions {
     /// Distant spheres from a file of `x y z r` lines instead.
     #[arg(long)]
     spheres_file: Option<PathBuf>,
+    /// How the local and distant terms are merged into ao.exr (default add, as in the paper).
+    #[arg(long, value_enum)]
+    combine: Option<vkao::passes::CombineMode>,
 }
 
 impl AoOptions {
@@ -203,6 +206,7 @@ impl AoOptions {
             layers: self.layers.unwrap_or(defaults.layers),
             epsilon: self.epsilon.unwrap_or(defaults.epsilon),
             distant: self.distant.unwrap_or(defaults.distant),
+            combine: self.combine.unwrap_or(defaults.combine),
         }
     }
 }

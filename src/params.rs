@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::passes::sampling_pattern::PATTERN_SIZE;
-use crate::passes::DistantMode;
+use crate::passes::{CombineMode, DistantMode};
 use crate::scene::Scene;
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -38,6 +38,8 @@ pub struct AoParams {
     /// Occlusion below which a distant sphere is ignored: d_far = r/√ε (paper §5).
     pub epsilon: f32,
     pub distant: DistantMode,
+    /// How the local and distant terms are merged (paper §6: add).
+    pub combine: CombineMode,
 }
 
 /// `r_far` default as a fraction of the scene's bounding-box diagonal: local detail, not the
@@ -60,6 +62,7 @@ impl AoParams {
             layers: OccluderLayers::Both,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
+            combine: CombineMode::Add,
         }
     }
 

@@ -5,6 +5,7 @@
 //! nd_back      ─► nd_layers.zw (normal+depth of nearest back face)
 //! image_space  nd_layers, sampling pattern ─► ao_local               paper §4.2
 //! distant      nd_layers, spheres ─► ao_distant (scatter or gather)  paper §5
+//! combine      ao_local, ao_distant, albedo, normals ─► ao_combined, final_color   paper §6
 //! ```
 //! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
 //! The frame is one command buffer, submitted and waited on; readback happens afterwards.
@@ -29,8 +30,8 @@ use crate::params::AoParams;
 use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::nd_buffer::decode_texel;
 use crate::passes::{
-    DistantInputs, DistantMode, DistantPass, ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs,
-    NdLayer,
+    CombineConstants, CombinePass, DistantInputs, DistantMode, DistantPass, ImageSpaceInputs, ImageSpacePass,
+    NdBufferPass, NdInputs, NdLayer,
 };
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
@@ -111,6 +112,7 @@ pub struct Renderer {
     nd_pass: NdBufferPass,
     image_space: ImageSpacePass,
     distant: DistantPass,
+    combine: CombinePass,
     params: AoParams,
     /// Benchmarks time the image-space pass's fetch-only probe in every frame.
     fetch_probe: bool,
@@ -145,6 +147,7 @@ impl Renderer {
             nd_pass: NdBufferPass::new(device, &frame.layout)?,
             image_space: ImageSpacePass::new(device, &frame.layout, &targets, params.pattern_seed)?,
             distant: DistantPass::new(device, &frame.layout, &targets)?,
+            combine: CombinePass::new(device, &frame.layout, &targets)?,
             params: params.clone(),
             fetch_probe: false,
             targets,
@@ -251,6 +254,11 @@ impl Renderer {
             self.timer.end_pass(cmd);
         }
 
+        self.timer.begin_pass(cmd, "combine")?;
+        let combine_constants = CombineConstants::new(self.params.combine, camera);
+        self.combine.record(cmd, &self.targets, self.frame.set, &combine_constants);
+        self.timer.end_pass(cmd);
+
         self.commands.submit_and_wait()?;
         let passes = self.timer.read()?;
         Ok(FrameStats { passes, cpu_ms: start.elapsed().as_secs_f64() * 1e3 })
@@ -276,7 +284,20 @@ impl Renderer {
 
     /// Local (image-space) accessibility of the last frame.
     pub fn read_ao_local(&self) -> Result<FloatImage> {
-        let image = &self.targets.ao_local;
+        self.read_half_image(&self.targets.ao_local)
+    }
+
+    /// Combined accessibility of the last frame (what `--combine` made of both terms).
+    pub fn read_ao_combined(&self) -> Result<FloatImage> {
+        self.read_half_image(&self.targets.ao_combined)
+    }
+
+    /// The shaded frame, sRGB-encoded RGBA8 rows.
+    pub fn read_final(&self) -> Result<Vec<u8>> {
+        read_image(&self.device, &self.targets.final_color, Use::FRAGMENT_SAMPLED)
+    }
+
+    fn read_half_image(&self, image: &crate::gpu::Image) -> Result<FloatImage> {
         let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
         let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
         let pixels = halves.iter().map(|h| h.to_f32()).collect();

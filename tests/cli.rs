@@ -26,6 +26,9 @@ const REQUIRED_FILES: &[&str] = &[
     "ao_local.png",
     "ao_distant.exr",
     "ao_distant.png",
+    "ao.exr",
+    "ao.png",
+    "final.png",
 ];
 
 /// Runs the binary from the crate root (so `assets/...` paths resolve as in a checkout).
@@ -160,7 +163,7 @@ fn render_sphere_writes_the_output_contract() {
     assert_eq!(frame["depth"], "zero_to_one");
     let passes = frame["passes"].as_array().expect("passes is an array");
     let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
-    assert_eq!(names, ["nd_front", "nd_back", "image_space", "distant"]);
+    assert_eq!(names, ["nd_front", "nd_back", "image_space", "distant", "combine"]);
     for pass in passes {
         let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
         assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);

@@ -171,3 +171,42 @@ fn distant_off_reads_as_fully_open() {
     assert!(images[0].pixels.iter().all(|o| *o == 0.0));
     assert!(images[1].pixels.iter().any(|o| *o > 0.0));
 }
+
+#[test]
+fn combine_modes_merge_the_two_terms_as_documented() {
+    let scene = vkao::scene::builtin_scene("sphere-on-plane").unwrap();
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 2.5, 4.5), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 45.0, 0.1, 30.0, 96, 72)
+            .unwrap();
+    let device = common::validated_device();
+    let base = AoParams::defaults_for(&scene);
+    let mut renderer = Renderer::new(&device, &scene, 96, 72, &base).unwrap();
+    renderer.set_spheres(&[Sphere::new(Vec3::Y, 1.0)]).unwrap();
+    let mut combined = |combine| {
+        renderer.set_params(&AoParams { combine, ..base.clone() }).unwrap();
+        renderer.render(&camera).unwrap();
+        (
+            renderer.read_ao_local().unwrap(),
+            renderer.read_ao_distant().unwrap(),
+            renderer.read_ao_combined().unwrap(),
+        )
+    };
+    use vkao::passes::CombineMode;
+    for mode in [CombineMode::Add, CombineMode::Multiply, CombineMode::Max] {
+        let (local, distant, ao) = combined(mode);
+        let mut worst: f32 = 0.0;
+        for i in 0..ao.pixels.len() {
+            let (ol, od) = (1.0 - local.pixels[i], 1.0 - distant.pixels[i]);
+            let expected = match mode {
+                CombineMode::Add => 1.0 - (ol + od).clamp(0.0, 1.0),
+                CombineMode::Multiply => (1.0 - ol) * (1.0 - od),
+                CombineMode::Max => 1.0 - ol.max(od),
+            };
+            worst = worst.max((ao.pixels[i] - expected).abs());
+        }
+        // ao.exr is half precision: 2^-11 near 1.
+        assert!(worst < 1e-3, "{mode:?}: worst {worst}");
+    }
+    drop(renderer);
+    common::assert_validation_clean(&device);
+}

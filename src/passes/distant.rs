@@ -185,7 +185,7 @@ impl DistantPass {
                 &self.gather,
                 &sets,
                 bytemuck::bytes_of(&constants),
-                FullscreenTarget { image: target, clear: None },
+                FullscreenTarget { images: &[target], clear: None },
             ),
             DistantMode::Scatter | DistantMode::Off => {
                 self.record_scatter(cmd, &sets, &constants, target, inputs.mode == DistantMode::Off)

@@ -1,4 +1,4 @@
-//! Shared recording of a full-screen pass: one triangle, no vertex buffer, one colour target.
+//! Shared recording of a full-screen pass: one triangle, no vertex buffer, its colour targets.
 
 use ash::vk;
 
@@ -7,12 +7,13 @@ use crate::gpu::pipeline::{set_full_viewport, GraphicsPipeline};
 use crate::gpu::{Device, Image};
 
 pub struct FullscreenTarget<'a> {
-    pub image: &'a Image,
+    /// The colour attachments, in the fragment shader's output order (all the same size).
+    pub images: &'a [&'a Image],
     /// `None`: every pixel is written, so the old contents are not even loaded.
     pub clear: Option<vk::ClearColorValue>,
 }
 
-/// Records: target → colour attachment, one full-screen triangle, target → sampled.
+/// Records: targets → colour attachments, one full-screen triangle, targets → sampled.
 pub fn record_fullscreen(
     device: &Device,
     cmd: vk::CommandBuffer,
@@ -21,27 +22,35 @@ pub fn record_fullscreen(
     push_constants: &[u8],
     target: FullscreenTarget<'_>,
 ) {
-    let image = target.image;
-    transition(device, cmd, &[image_barrier(image, Use::DISCARD, Use::COLOR_ATTACHMENT)]);
+    let images = target.images;
+    let extent = images[0].extent;
+    let to_attachment: Vec<_> =
+        images.iter().map(|i| image_barrier(i, Use::DISCARD, Use::COLOR_ATTACHMENT)).collect();
+    transition(device, cmd, &to_attachment);
     let (load_op, clear) = match target.clear {
         Some(color) => (vk::AttachmentLoadOp::CLEAR, vk::ClearValue { color }),
         None => (vk::AttachmentLoadOp::DONT_CARE, vk::ClearValue::default()),
     };
-    let attachments = [vk::RenderingAttachmentInfo::default()
-        .image_view(image.view)
-        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(load_op)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(clear)];
+    let attachments: Vec<_> = images
+        .iter()
+        .map(|image| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(image.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(load_op)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(clear)
+        })
+        .collect();
     let rendering = vk::RenderingInfo::default()
-        .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: image.extent })
+        .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
         .layer_count(1)
         .color_attachments(&attachments);
     // SAFETY: cmd is recording; pipeline, sets and image outlive the submission.
     unsafe {
         device.raw.cmd_begin_rendering(cmd, &rendering);
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        set_full_viewport(device, cmd, image.extent);
+        set_full_viewport(device, cmd, extent);
         device.raw.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,
@@ -62,5 +71,7 @@ pub fn record_fullscreen(
         device.raw.cmd_draw(cmd, 3, 1, 0, 0);
         device.raw.cmd_end_rendering(cmd);
     }
-    transition(device, cmd, &[image_barrier(image, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
+    let to_sampled: Vec<_> =
+        images.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
+    transition(device, cmd, &to_sampled);
 }

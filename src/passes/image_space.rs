@@ -160,7 +160,7 @@ impl ImageSpacePass {
             pipeline,
             &[inputs.frame_set, self.set],
             bytemuck::bytes_of(&inputs.constants),
-            FullscreenTarget { image: &inputs.targets.ao_local, clear: None },
+            FullscreenTarget { images: &[&inputs.targets.ao_local], clear: None },
         );
     }
 }

@@ -2,12 +2,14 @@
 //! `record(&self, cmd, &Inputs)`. Convention: a pass leaves every image it wrote ready to be
 //! sampled by fragment shaders (`Use::FRAGMENT_SAMPLED`).
 
+pub mod combine;
 pub mod distant;
 pub mod fullscreen;
 pub mod image_space;
 pub mod nd_buffer;
 pub mod sampling_pattern;
 
+pub use combine::{CombineConstants, CombineMode, CombinePass};
 pub use distant::{DistantInputs, DistantMode, DistantPass};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};

@@ -7,6 +7,8 @@
 //! | depth       | D32_SFLOAT    | 4    | nd_front, nd_back | (depth test only)          |
 //! | ao_local    | R16_SFLOAT    | 2    | image_space       | combine, readback          |
 //! | ao_distant  | R32_SFLOAT    | 4    | distant (additive blend) | combine, readback   |
+//! | ao_combined | R16_SFLOAT    | 2    | combine           | readback                   |
+//! | final_color | R8G8B8A8_UNORM| 4    | combine           | readback (sRGB-encoded)    |
 //!
 //! Both ND layers live in one texel (front .xy, back .zw, see `glsl/include/nd_encoding.glsl`),
 //! so a sample of both layers is one 16-byte fetch instead of two.
@@ -28,6 +30,10 @@ pub const AO_LOCAL_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 /// Occlusion summed by the blend unit over many spheres: 32-bit floats, so thousands of tiny
 /// contributions (each ≥ ε) do not vanish below half-float resolution.
 pub const AO_DISTANT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+pub const AO_COMBINED_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
+/// Shaded colour, already sRGB-encoded by the shader (a plain UNORM target keeps the bytes as
+/// they will be written to final.png).
+pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 
 pub struct FrameTargets {
     pub extent: vk::Extent2D,
@@ -38,6 +44,8 @@ pub struct FrameTargets {
     pub ao_local: Image,
     /// Occlusion (not accessibility): the distant pass accumulates it additively.
     pub ao_distant: Image,
+    pub ao_combined: Image,
+    pub final_color: Image,
 }
 
 impl FrameTargets {
@@ -58,11 +66,21 @@ impl FrameTargets {
             )?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_distant: Image::new_2d(device, "ao_distant", AO_DISTANT_FORMAT, extent, sampled)?,
+            ao_combined: Image::new_2d(device, "ao_combined", AO_COMBINED_FORMAT, extent, sampled)?,
+            final_color: Image::new_2d(device, "final_color", FINAL_FORMAT, extent, sampled)?,
         })
     }
 
-    pub fn all(&self) -> [&Image; 5] {
-        [&self.nd_layers, &self.albedo, &self.depth, &self.ao_local, &self.ao_distant]
+    pub fn all(&self) -> [&Image; 7] {
+        [
+            &self.nd_layers,
+            &self.albedo,
+            &self.depth,
+            &self.ao_local,
+            &self.ao_distant,
+            &self.ao_combined,
+            &self.final_color,
+        ]
     }
 
     /// Device memory of all targets, as the driver sized them (includes its padding).

@@ -1,0 +1,55 @@
+#version 460
+// Combine and deferred shading (paper §6): merges the local (image-space) and distant AO terms
+// into one accessibility, then shades the albedo buffer: ambient light scaled by accessibility
+// plus one directional light (AO modulates only the ambient term, which is what it estimates).
+#include "frame.glsl"
+#include "nd_encoding.glsl"
+
+layout(set = 1, binding = 0) uniform usampler2D nd_layers;
+layout(set = 1, binding = 1) uniform sampler2D ao_local;    // accessibility
+layout(set = 1, binding = 2) uniform sampler2D ao_distant;  // occlusion (summed)
+layout(set = 1, binding = 3) uniform sampler2D albedo;
+
+// Mirrors `CombineConstants` in src/passes/combine.rs.
+layout(push_constant) uniform CombineConstants {
+    vec4 light_direction;  // view space, towards the light; w unused
+    vec4 light;            // rgb: directional light colour; a: ambient intensity
+    vec4 background;       // rgb: colour where no surface was hit
+    uint mode;             // 0 add (paper), 1 multiply, 2 max
+} params;
+
+layout(location = 0) out float out_accessibility;
+layout(location = 1) out vec4 out_color;
+
+vec3 linear_to_srgb(vec3 c) {
+    c = clamp(c, 0.0, 1.0);
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    uvec2 texel = texelFetch(nd_layers, pixel, 0).xy;
+    if (nd_depth(texel) <= 0.0) {
+        out_accessibility = 1.0;
+        out_color = vec4(params.background.rgb, 1.0);
+        return;
+    }
+    float local_occlusion = 1.0 - texelFetch(ao_local, pixel, 0).r;
+    float distant_occlusion = clamp(texelFetch(ao_distant, pixel, 0).r, 0.0, 1.0);
+    float occlusion;
+    if (params.mode == 0u) {
+        occlusion = local_occlusion + distant_occlusion;  // paper §6: additive
+    } else if (params.mode == 1u) {
+        occlusion = 1.0 - (1.0 - local_occlusion) * (1.0 - distant_occlusion);
+    } else {
+        occlusion = max(local_occlusion, distant_occlusion);
+    }
+    float accessibility = clamp(1.0 - occlusion, 0.0, 1.0);
+    out_accessibility = accessibility;
+
+    vec3 n = nd_normal(texel);
+    vec3 base = texelFetch(albedo, pixel, 0).rgb;
+    float direct = max(dot(n, params.light_direction.xyz), 0.0);
+    vec3 color = base * (params.light.a * accessibility + params.light.rgb * direct);
+    out_color = vec4(linear_to_srgb(color), 1.0);
+}

@@ -1,0 +1,148 @@
+//! Combine and deferred shading (paper §6): one full-screen pass that merges the local and
+//! distant AO terms into `ao_combined` and shades the albedo buffer into `final_color`.
+//!
+//! The two terms overlap in the near field: an occluder closer than `r_far` is seen by the
+//! image-space pass and, if it is part of a sphere set, by the distant pass too. `--combine`
+//! chooses how they meet: `add` is the paper's `1 − clamp(o_local + o_distant)` (counts that
+//! overlap twice), `multiply` treats the terms as independent (`a_local · a_distant`), `max`
+//! keeps the larger occlusion (never counts an occluder twice, misses separate ones).
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use glam::{Vec3, Vec4};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use crate::error::Result;
+use crate::gpu::descriptors::{write_sampled_image, DescriptorPool, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device};
+use crate::renderer::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
+use crate::scene::camera::Camera;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum CombineMode {
+    /// 1 − clamp(o_local + o_distant): the paper's additive combination.
+    Add,
+    /// a_local · a_distant.
+    Multiply,
+    /// 1 − max(o_local, o_distant).
+    Max,
+}
+
+/// Mirrors the push constants of `glsl/combine.frag`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct CombineConstants {
+    pub light_direction: [f32; 4],
+    pub light: [f32; 4],
+    pub background: [f32; 4],
+    pub mode: u32,
+    pub pad: [u32; 3],
+}
+
+/// World-space direction towards the key light: from above, front-left.
+pub const LIGHT_DIRECTION_WORLD: Vec3 = Vec3::new(-0.4, 0.85, 0.35);
+
+impl CombineConstants {
+    pub fn new(mode: CombineMode, camera: &Camera) -> Self {
+        let to_light = camera.view.transform_vector3(LIGHT_DIRECTION_WORLD.normalize()).normalize();
+        CombineConstants {
+            light_direction: to_light.extend(0.0).to_array(),
+            // Ambient 0.6, directional 0.55: ambient dominates so the AO stays readable.
+            light: Vec4::new(0.55, 0.53, 0.5, 0.6).to_array(),
+            background: [0.02, 0.02, 0.025, 1.0],
+            mode: mode as u32,
+            pad: [0; 3],
+        }
+    }
+}
+
+pub struct CombinePass {
+    device: Arc<Device>,
+    pipeline: GraphicsPipeline,
+    _set_layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    set: vk::DescriptorSet,
+    _sampler: Sampler,
+}
+
+impl CombinePass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
+        let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+        let fragment = vk::ShaderStageFlags::FRAGMENT;
+        let bindings: Vec<_> = (0..4).map(|b| (b, sampled, fragment)).collect();
+        let set_layout = DescriptorSetLayout::new(device, "combine set layout", &bindings)?;
+        let pool = DescriptorPool::new(device, "combine descriptor pool", 1, &[(sampled, 4)])?;
+        let set = pool.allocate(&set_layout, "combine set")?;
+        let sampler = Sampler::nearest_clamp(device, "combine nearest sampler")?;
+        for (binding, image) in [&targets.nd_layers, &targets.ao_local, &targets.ao_distant, &targets.albedo]
+            .into_iter()
+            .enumerate()
+        {
+            write_sampled_image(device, set, binding as u32, image.view, &sampler);
+        }
+        let pipeline = GraphicsPipeline::new(
+            device,
+            &GraphicsPipelineDesc {
+                name: "combine",
+                vertex: &shaders::FULLSCREEN_VERT,
+                fragment: &shaders::COMBINE_FRAG,
+                set_layouts: &[frame_layout.raw, set_layout.raw],
+                push_constant_bytes: std::mem::size_of::<CombineConstants>() as u32,
+                vertex_bindings: &[],
+                vertex_attributes: &[],
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                cull_mode: vk::CullModeFlags::NONE,
+                color_formats: &[AO_COMBINED_FORMAT, FINAL_FORMAT],
+                blend: Blend::Replace,
+                write_masks: &[],
+                depth_format: None,
+            },
+        )?;
+        Ok(CombinePass {
+            device: device.clone(),
+            pipeline,
+            _set_layout: set_layout,
+            _pool: pool,
+            set,
+            _sampler: sampler,
+        })
+    }
+
+    pub fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        targets: &FrameTargets,
+        frame_set: vk::DescriptorSet,
+        constants: &CombineConstants,
+    ) {
+        record_fullscreen(
+            &self.device,
+            cmd,
+            &self.pipeline,
+            &[frame_set, self.set],
+            bytemuck::bytes_of(constants),
+            FullscreenTarget { images: &[&targets.ao_combined, &targets.final_color], clear: None },
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn push_constants_match_combine_frag() {
+        assert_eq!(std::mem::offset_of!(CombineConstants, light), 16);
+        assert_eq!(std::mem::offset_of!(CombineConstants, background), 32);
+        assert_eq!(std::mem::offset_of!(CombineConstants, mode), 48);
+        assert_eq!(std::mem::size_of::<CombineConstants>(), 64);
+    }
+}
