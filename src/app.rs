@@ -36,6 +36,8 @@ pub fn load_scene(spec: &str) -> Result<Scene> {
 /// Where the distant pass's spheres come from.
 #[derive(Debug, Clone, Default)]
 pub struct OccluderArgs {
+    /// Put the scene on a ground plane (`--ground`).
+    pub ground: bool,
     /// Spheres per mesh object (Lloyd clustering); default: derived from each object.
     pub spheres_per_object: Option<usize>,
     /// A file of `x y z r` lines instead.
@@ -88,6 +90,21 @@ impl Occluders {
     }
 }
 
+/// Adds a ground plane under `scene` (touching its lowest point), three times as wide as the
+/// scene, so that any model can be shown standing on the ground (contact occlusion).
+pub fn add_ground(scene: &mut Scene) {
+    let bounds = scene.bounds();
+    let extent = (bounds.max - bounds.min).max_element().max(1e-3);
+    let centre = glam::Vec3::new(bounds.center().x, bounds.min.y, bounds.center().z);
+    scene.objects.push(crate::scene::ground_plane(
+        "ground",
+        centre,
+        1.5 * extent,
+        32,
+        glam::Vec3::splat(0.8),
+    ));
+}
+
 /// Loads `--scene` with its distant occluders: a PDB molecule is rendered as one icosphere per
 /// atom and occludes with its exact atom spheres; a mesh gets a sphere set per object (or the
 /// spheres of `--spheres-file`).
@@ -97,7 +114,10 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     if is_pdb {
         let molecule = crate::scene::load_pdb(Path::new(spec))?;
         let mesh = crate::scene::spheres_mesh("atoms", &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
-        let scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
+        let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
+        if args.ground {
+            add_ground(&mut scene);
+        }
         let occluders = match &args.spheres_file {
             Some(path) => {
                 Occluders::from_spheres(crate::scene::load_spheres_file(path)?, "file", 0.0, Vec::new())
@@ -106,7 +126,10 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         };
         return Ok((scene, occluders));
     }
-    let scene = load_scene(spec)?;
+    let mut scene = load_scene(spec)?;
+    if args.ground {
+        add_ground(&mut scene);
+    }
     if let Some(path) = &args.spheres_file {
         return Ok((
             scene,
@@ -468,14 +491,21 @@ pub struct ReferenceReport {
 
 /// Ray-traces the reference and writes `ao.exr`, `ao.png`, `depth.exr`, `mask.png` and a
 /// frame.json with the same camera (so `--camera-json` reproduces the view on the GPU).
+/// A molecule is traced as its exact atom spheres, anything else as its triangles.
 pub fn reference(
     scene: &Scene,
+    occluders: &Occluders,
     camera: &Camera,
     settings: &crate::reference::ReferenceSettings,
     out_dir: &Path,
 ) -> Result<ReferenceReport> {
     use crate::reference::{render_reference, write_reference_outputs, ReferenceGeometry};
-    let image = render_reference(&ReferenceGeometry::Mesh(scene), camera, settings)?;
+    let geometry = if occluders.source == "atoms" {
+        ReferenceGeometry::Spheres(&occluders.spheres)
+    } else {
+        ReferenceGeometry::Mesh(scene)
+    };
+    let image = render_reference(&geometry, camera, settings)?;
     std::fs::create_dir_all(out_dir).map_err(|source| Error::Io { path: out_dir.to_path_buf(), source })?;
     let mut written = write_reference_outputs(&image, out_dir)?;
     let device = crate::gpu::DeviceInfo::cpu_reference();

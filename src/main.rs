@@ -74,6 +74,9 @@ struct ReferenceArgs {
     scene: String,
     #[command(flatten)]
     camera: CameraOptions,
+    /// Put the scene on a ground plane, as `render --ground` does.
+    #[arg(long)]
+    ground: bool,
     /// Hemisphere rays per pixel (cosine-weighted, stratified).
     #[arg(long, default_value_t = 256)]
     rays: u32,
@@ -117,9 +120,12 @@ struct CompareArgs {
 /// What defines a frame: scene, camera, AO parameters, device.
 #[derive(Args)]
 struct FrameArgs {
-    /// `default` (embedded scene), another built-in (`sphere`, `sphere-on-plane`) or a path to an .obj file.
+    /// `default` (embedded scene), another built-in (`sphere`, `sphere-on-plane`), or a path to an .obj or .pdb file.
     #[arg(long, default_value = "default")]
     scene: String,
+    /// Put the scene on a ground plane touching its lowest point.
+    #[arg(long)]
+    ground: bool,
     #[command(flatten)]
     camera: CameraOptions,
     #[command(flatten)]
@@ -257,6 +263,7 @@ impl CameraOptions {
 impl FrameArgs {
     fn resolve(self) -> vkao::Result<Resolved> {
         let occluder_args = app::OccluderArgs {
+            ground: self.ground,
             spheres_per_object: self.ao.spheres,
             spheres_file: self.ao.spheres_file.clone(),
         };
@@ -307,7 +314,8 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Reference(args) => {
-            let scene = app::load_scene(&args.scene)?;
+            let occluder_args = app::OccluderArgs { ground: args.ground, ..Default::default() };
+            let (scene, occluders) = app::load_scene_with_occluders(&args.scene, &occluder_args)?;
             let camera = app::resolve_camera(&args.camera.to_camera_args(), &scene)?;
             let settings = vkao::reference::ReferenceSettings {
                 rays: args.rays,
@@ -316,7 +324,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 normals: args.normals,
                 progress: true,
             };
-            let report = app::reference(&scene, &camera, &settings, &args.out)?;
+            let report = app::reference(&scene, &occluders, &camera, &settings, &args.out)?;
             println!(
                 "reference: {} rays per pixel, {} covered pixels, {:.2} s; wrote {} files to {}",
                 settings.rays,
