@@ -57,6 +57,9 @@ pub struct Occluders {
     pub objects: Vec<OccluderObject>,
     pub radius_min: f32,
     pub radius_max: f32,
+    /// How the spheres follow a deforming model (`--animate`).
+    #[serde(skip)]
+    pub motions: Vec<crate::animate::SphereMotion>,
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -86,6 +89,7 @@ impl Occluders {
             objects,
             radius_min: if radius_min.is_finite() { radius_min } else { 0.0 },
             radius_max,
+            motions: Vec::new(),
         }
     }
 }
@@ -122,7 +126,13 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             Some(path) => {
                 Occluders::from_spheres(crate::scene::load_spheres_file(path)?, "file", 0.0, Vec::new())
             }
-            None => Occluders::from_spheres(molecule.spheres, "atoms", 0.0, Vec::new()),
+            None => {
+                let mut occluders =
+                    Occluders::from_spheres(molecule.spheres.clone(), "atoms", 0.0, Vec::new());
+                occluders.motions =
+                    vec![crate::animate::SphereMotion::Field { object: 0, rest: molecule.spheres }];
+                occluders
+            }
         };
         return Ok((scene, occluders));
     }
@@ -143,7 +153,8 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     let options = crate::scene::SphereSetOptions::default();
     let mut spheres = Vec::new();
     let mut objects = Vec::new();
-    for mesh in &scene.objects {
+    let mut motions = Vec::new();
+    for (object, mesh) in scene.objects.iter().enumerate() {
         let k = args.spheres_per_object.unwrap_or_else(|| crate::scene::default_sphere_count(mesh));
         match crate::scene::build_sphere_set(mesh, k, &options) {
             Ok(set) => {
@@ -153,7 +164,12 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
                     volume_coverage: set.quality.volume_coverage,
                     skipped: None,
                 });
-                spheres.extend(set.spheres);
+                spheres.extend_from_slice(&set.spheres);
+                motions.push(crate::animate::SphereMotion::Bound {
+                    object,
+                    rest: set.spheres,
+                    binding: set.binding,
+                });
             }
             // Objects without volume (a ground plane) cannot be approximated by spheres; the
             // image-space pass still sees them as occluders.
@@ -165,7 +181,9 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             }),
         }
     }
-    Ok((scene, Occluders::from_spheres(spheres, "lloyd", start.elapsed().as_secs_f64(), objects)))
+    let mut occluders = Occluders::from_spheres(spheres, "lloyd", start.elapsed().as_secs_f64(), objects);
+    occluders.motions = motions;
+    Ok((scene, occluders))
 }
 
 /// Camera options as given on the command line; anything missing is derived from the scene.
@@ -213,7 +231,33 @@ pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
     Camera::look_at(eye, target, args.up.unwrap_or(Vec3::Y), fov, near, far, width, height)
 }
 
+/// `--animate NAME --time T --frames N --fps F`.
+#[derive(Debug, Clone)]
+pub struct AnimationJob {
+    pub name: String,
+    pub deformation: crate::scene::Deformation,
+    pub time: f32,
+    pub frames: u32,
+    pub fps: f32,
+}
+
+impl AnimationJob {
+    pub fn validate(&self) -> Result<()> {
+        if self.frames == 0 || self.frames > 10_000 {
+            return Err(Error::invalid("--frames", format!("{}: must be 1..=10000", self.frames)));
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
+            return Err(Error::invalid("--fps", format!("{}: must be in (0, 1000]", self.fps)));
+        }
+        if !self.time.is_finite() {
+            return Err(Error::invalid("--time", "must be finite"));
+        }
+        Ok(())
+    }
+}
+
 pub struct RenderJob {
+    pub animation: Option<AnimationJob>,
     pub scene: Scene,
     pub occluders: Occluders,
     pub camera: Camera,
@@ -238,7 +282,42 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let device = Device::new(&job.device)?;
     let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
     renderer.set_spheres(&job.occluders.spheres)?;
-    let stats = renderer.render(&job.camera)?;
+    let out = |name: &str| job.out_dir.join(name);
+    let (w, h) = (job.camera.width, job.camera.height);
+    let mut written = Vec::new();
+
+    // Deforming models: every frame deforms the vertices and moves the spheres, and a sequence
+    // writes numbered previews as it goes (each after its frame has rendered).
+    let mut animator = job
+        .animation
+        .as_ref()
+        .map(|a| crate::animate::Animator::new(&job.scene, job.occluders.motions.clone(), a.deformation));
+    let frames = job.animation.as_ref().map_or(1, |a| a.frames);
+    let (mut deform_ms, mut spheres_ms) = (Vec::new(), Vec::new());
+    let mut stats = None;
+    for index in 0..frames {
+        if let (Some(animator), Some(animation)) = (animator.as_mut(), job.animation.as_ref()) {
+            let frame = animator.frame(animation.time + index as f32 / animation.fps)?;
+            deform_ms.push(frame.deform_ms);
+            spheres_ms.push(frame.spheres_ms);
+            renderer.update_vertices(frame.vertices)?;
+            renderer.set_spheres(frame.spheres)?;
+        }
+        stats = Some(renderer.render(&job.camera)?);
+        if frames > 1 {
+            std::fs::create_dir_all(&job.out_dir)
+                .map_err(|source| Error::Io { path: job.out_dir.clone(), source })?;
+            let final_rgb: Vec<u8> =
+                renderer.read_final()?.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+            let path = out(&format!("final_{index:04}.png"));
+            write_png8_rgb(&path, w, h, final_rgb)?;
+            written.push(path);
+            let path = out(&format!("ao_{index:04}.png"));
+            write_png16(&path, &renderer.read_ao_combined()?, 0.0, 1.0)?;
+            written.push(path);
+        }
+    }
+    let stats = stats.expect("at least one frame");
     let ao_local = renderer.read_ao_local()?;
     let ao_distant = renderer.read_ao_distant()?;
     let ao_combined = renderer.read_ao_combined()?;
@@ -251,15 +330,23 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let covered = front.depth.pixels.iter().filter(|d| **d > 0.0).count();
     frame.coverage = covered as f64 / front.depth.pixels.len() as f64;
     frame.params = params_json(&job.params);
+    if let Some(animation) = &job.animation {
+        let median = |v: &[f64]| crate::bench::stats::Summary::of(v).map_or(0.0, |s| s.median);
+        frame.params.insert(
+            "animation".into(),
+            serde_json::json!({
+                "deformation": animation.name, "time": animation.time, "frames": animation.frames,
+                "fps": animation.fps, "last_time": animation.time + (animation.frames - 1) as f32 / animation.fps,
+                "deform_cpu_median_ms": median(&deform_ms), "sphere_update_cpu_median_ms": median(&spheres_ms),
+            }),
+        );
+    }
     frame.scene.spheres = job.occluders.count;
     frame.occluders = Some(job.occluders.clone());
     frame.target_memory_bytes = renderer.target_memory_bytes();
 
     std::fs::create_dir_all(&job.out_dir)
         .map_err(|source| Error::Io { path: job.out_dir.clone(), source })?;
-    let out = |name: &str| job.out_dir.join(name);
-    let (w, h) = (job.camera.width, job.camera.height);
-    let mut written = Vec::new();
     let mut record = |path: PathBuf| {
         written.push(path.clone());
         path

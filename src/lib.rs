@@ -7,6 +7,7 @@
 //! - [`renderer`] records the passes of a frame in order.
 //! - [`output`] writes the files of the output contract; [`app`] runs the CLI's commands.
 
+pub mod animate;
 pub mod app;
 pub mod bench;
 pub mod error;

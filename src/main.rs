@@ -50,6 +50,18 @@ struct RenderArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Deform the model: twist, bend or wave (spheres follow their bound vertices).
+    #[arg(long)]
+    animate: Option<String>,
+    /// Animation time of the (first) frame, seconds.
+    #[arg(long, default_value_t = 1.0)]
+    time: f32,
+    /// Render a sequence of N frames (final_NNNN.png, ao_NNNN.png), 1/fps apart.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Frames per second of the sequence.
+    #[arg(long, default_value_t = 24.0)]
+    fps: f32,
 }
 
 #[derive(Args)]
@@ -292,8 +304,24 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Render(args) => {
+            let animation = match &args.animate {
+                Some(name) => Some(app::AnimationJob {
+                    name: name.clone(),
+                    deformation: vkao::scene::Deformation::from_name(name)?,
+                    time: args.time,
+                    frames: args.frames,
+                    fps: args.fps,
+                }),
+                None if args.frames != 1 => {
+                    return Err(vkao::Error::invalid("--frames", "a sequence needs --animate"));
+                }
+                None => None,
+            };
+            if let Some(animation) = &animation {
+                animation.validate()?;
+            }
             let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
-            let job = RenderJob { scene, occluders, camera, params, out_dir: args.out, device };
+            let job = RenderJob { animation, scene, occluders, camera, params, out_dir: args.out, device };
             let report = app::render(&job)?;
             print!("{}", app::timing_table(&report.device_name, &report.passes));
             println!(

@@ -177,6 +177,12 @@ impl Renderer {
         self.distant.sphere_count()
     }
 
+    /// Deformed vertices (the scene's count and order) for the next frame, copied on the GPU
+    /// into the existing vertex buffer at the start of that frame (pass `vertex_update`).
+    pub fn update_vertices(&mut self, vertices: &[geometry::Vertex]) -> Result<()> {
+        self.geometry.stage_vertices(&self.device, vertices)
+    }
+
     /// Adds the pass `fetch_probe` (the image-space taps without the AO maths) to every frame,
     /// before `image_space`, so a benchmark measures both in the same frames.
     pub fn set_fetch_probe(&mut self, enabled: bool) {
@@ -217,6 +223,11 @@ impl Renderer {
 
         let cmd = self.commands.begin()?;
         self.timer.reset(cmd);
+        if self.geometry.upload_is_pending() {
+            self.timer.begin_pass(cmd, "vertex_update")?;
+            self.geometry.record_upload(&self.device, cmd);
+            self.timer.end_pass(cmd);
+        }
         let nd_inputs =
             NdInputs { targets: &self.targets, geometry: &self.geometry, frame_set: self.frame.set };
         for layer in [NdLayer::Front, NdLayer::Back] {

@@ -48,6 +48,12 @@ pub struct DrawRange {
 
 pub struct SceneGeometry {
     pub vertices: Buffer,
+    pub vertex_count: usize,
+    /// Host-visible copy source for deformed vertices, made on the first update and reused
+    /// for every later frame (no per-frame allocation).
+    staging: Option<Buffer>,
+    /// A frame is waiting in `staging` to be copied into `vertices`.
+    upload_pending: bool,
     pub indices: Buffer,
     pub draws: Vec<DrawRange>,
     pub triangles: usize,
@@ -93,6 +99,9 @@ impl SceneGeometry {
             indices.extend_from_slice(&object.indices);
         }
         Ok(SceneGeometry {
+            vertex_count: vertices.len(),
+            staging: None,
+            upload_pending: false,
             vertices: Buffer::with_data(
                 device,
                 "scene vertices",
@@ -108,6 +117,77 @@ impl SceneGeometry {
             draws,
             triangles: scene.triangle_count(),
         })
+    }
+}
+
+impl SceneGeometry {
+    /// Stages new vertex data (same count and order as uploaded) for the next frame. The GPU
+    /// must be idle (between frames).
+    pub fn stage_vertices(&mut self, device: &Arc<Device>, vertices: &[Vertex]) -> Result<()> {
+        if vertices.len() != self.vertex_count {
+            return Err(Error::invalid(
+                "vertices",
+                format!("{} given, the scene has {}", vertices.len(), self.vertex_count),
+            ));
+        }
+        if self.staging.is_none() {
+            self.staging = Some(Buffer::new(
+                device,
+                "scene vertices (staging for deformation)",
+                self.vertices.size,
+                vk::BufferUsageFlags::TRANSFER_SRC,
+                gpu_allocator::MemoryLocation::CpuToGpu,
+            )?);
+        }
+        self.staging.as_mut().expect("created above").write(0, bytemuck::cast_slice(vertices));
+        self.upload_pending = true;
+        Ok(())
+    }
+
+    pub fn upload_is_pending(&self) -> bool {
+        self.upload_pending
+    }
+
+    /// Records the copy of staged vertices, ordered after the previous frame's vertex reads
+    /// and before this frame's. Returns false (and records nothing) when nothing is staged.
+    pub fn record_upload(&mut self, device: &Device, cmd: vk::CommandBuffer) -> bool {
+        let (true, Some(staging)) = (self.upload_pending, &self.staging) else { return false };
+        let barrier = |src_stage, src_access, dst_stage, dst_access| {
+            vk::BufferMemoryBarrier2::default()
+                .src_stage_mask(src_stage)
+                .src_access_mask(src_access)
+                .dst_stage_mask(dst_stage)
+                .dst_access_mask(dst_access)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .buffer(self.vertices.raw)
+                .size(vk::WHOLE_SIZE)
+        };
+        let before = [barrier(
+            vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT,
+            vk::AccessFlags2::VERTEX_ATTRIBUTE_READ,
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_WRITE,
+        )];
+        let after = [barrier(
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_WRITE,
+            vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT,
+            vk::AccessFlags2::VERTEX_ATTRIBUTE_READ,
+        )];
+        let region = vk::BufferCopy::default().size(self.vertices.size);
+        // SAFETY: cmd is recording; both buffers are live and the same size.
+        unsafe {
+            device
+                .raw
+                .cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&before));
+            device.raw.cmd_copy_buffer(cmd, staging.raw, self.vertices.raw, &[region]);
+            device
+                .raw
+                .cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&after));
+        }
+        self.upload_pending = false;
+        true
     }
 }
 
