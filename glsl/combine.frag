@@ -16,6 +16,7 @@ layout(push_constant) uniform CombineConstants {
     vec4 light;            // rgb: directional light colour; a: ambient intensity
     vec4 background;       // rgb: colour where no surface was hit
     uint mode;             // 0 add (paper), 1 multiply, 2 max
+    uint distant_optical_depth;  // ao_distant holds -log(accessibility) instead of occlusion
 } params;
 
 layout(location = 0) out float out_accessibility;
@@ -35,7 +36,10 @@ void main() {
         return;
     }
     float local_occlusion = 1.0 - texelFetch(ao_local, pixel, 0).r;
-    float distant_occlusion = clamp(texelFetch(ao_distant, pixel, 0).r, 0.0, 1.0);
+    float distant_value = texelFetch(ao_distant, pixel, 0).r;
+    float distant_occlusion = params.distant_optical_depth != 0u
+        ? 1.0 - exp(-max(distant_value, 0.0))
+        : clamp(distant_value, 0.0, 1.0);
     float occlusion;
     if (params.mode == 0u) {
         occlusion = local_occlusion + distant_occlusion;  // paper §6: additive

@@ -26,5 +26,6 @@ void main() {
         out_occlusion = 0.0;
         return;
     }
-    out_occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere.xyz, v_sphere.w, d_far);
+    float occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere.xyz, v_sphere.w, d_far, params.near_distance);
+    out_occlusion = distant_accumuland(occlusion, params.accumulate);
 }

@@ -186,7 +186,7 @@ struct AoOptions {
     /// Seed of the jittered sampling pattern (default 1).
     #[arg(long)]
     pattern_seed: Option<u64>,
-    /// Push-back of each sample sphere along -n, in sphere radii (default 1: tangent).
+    /// Push-back of each sample sphere along -n, in sphere radii (default 0: on the surface; 1: the paper's tangent placement).
     #[arg(long)]
     pushback: Option<f32>,
     /// Scale of each sample sphere's radius (default 1: matches the area the sample stands for).
@@ -207,9 +207,15 @@ struct AoOptions {
     /// Distant spheres from a file of `x y z r` lines instead.
     #[arg(long)]
     spheres_file: Option<PathBuf>,
-    /// How the local and distant terms are merged into ao.exr (default add, as in the paper).
+    /// How the local and distant terms are merged into ao.exr (default max; the paper adds).
     #[arg(long, value_enum)]
     combine: Option<vkao::passes::CombineMode>,
+    /// How the distant pass sums spheres: multiply (default: independent occluders) or add (the paper).
+    #[arg(long, value_enum)]
+    distant_accumulation: Option<vkao::passes::DistantAccumulation>,
+    /// Leave distant spheres whose surface is nearer than this to the image-space pass (world units; default r_far; 0 keeps all).
+    #[arg(long)]
+    distant_near: Option<f32>,
 }
 
 impl AoOptions {
@@ -225,6 +231,8 @@ impl AoOptions {
             epsilon: self.epsilon.unwrap_or(defaults.epsilon),
             distant: self.distant.unwrap_or(defaults.distant),
             combine: self.combine.unwrap_or(defaults.combine),
+            distant_accumulation: self.distant_accumulation.unwrap_or(defaults.distant_accumulation),
+            distant_near: self.distant_near.unwrap_or(defaults.distant_near),
         }
     }
 }

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::passes::sampling_pattern::PATTERN_SIZE;
-use crate::passes::{CombineMode, DistantMode};
+use crate::passes::{CombineMode, DistantAccumulation, DistantMode};
 use crate::scene::Scene;
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -40,6 +40,11 @@ pub struct AoParams {
     pub distant: DistantMode,
     /// How the local and distant terms are merged (paper §6: add).
     pub combine: CombineMode,
+    /// How the distant pass sums its spheres.
+    pub distant_accumulation: DistantAccumulation,
+    /// Distant spheres whose surface is within this distance of the receiver are left to the
+    /// image-space pass (the near-field split); 0 keeps every sphere.
+    pub distant_near: f32,
 }
 
 /// `r_far` default as a fraction of the scene's bounding-box diagonal: local detail, not the
@@ -51,10 +56,16 @@ pub const DEFAULT_MAX_SAMPLES: u32 = 36;
 pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
 
 impl AoParams {
+    /// Defaults, measured against the CPU reference (README, "Accuracy"): the paper's additive
+    /// choices (`--combine add --distant-accumulation add --distant-near 0`) over-occlude;
+    /// leaving the near field to the image-space pass, multiplying distant occluders and
+    /// combining by `max` roughly halved the combined error on a molecule and cut it by a
+    /// third on the default scene.
     pub fn defaults_for(scene: &Scene) -> Self {
         let diagonal = scene.bounds().diagonal();
+        let r_far = if diagonal > 0.0 { diagonal * R_FAR_FRACTION_OF_DIAGONAL } else { 1.0 };
         AoParams {
-            r_far: if diagonal > 0.0 { diagonal * R_FAR_FRACTION_OF_DIAGONAL } else { 1.0 },
+            r_far,
             max_samples: DEFAULT_MAX_SAMPLES,
             pattern_seed: 1,
             pushback: 0.0,
@@ -62,7 +73,9 @@ impl AoParams {
             layers: OccluderLayers::Both,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
-            combine: CombineMode::Add,
+            combine: CombineMode::Max,
+            distant_accumulation: DistantAccumulation::Multiply,
+            distant_near: r_far,
         }
     }
 
@@ -86,6 +99,12 @@ impl AoParams {
             return Err(Error::invalid(
                 "--sphere-scale",
                 format!("{}: must be in (0, 16]", self.sphere_scale),
+            ));
+        }
+        if !(self.distant_near.is_finite() && self.distant_near >= 0.0) {
+            return Err(Error::invalid(
+                "--distant-near",
+                format!("{}: must be a distance >= 0", self.distant_near),
             ));
         }
         if !(self.epsilon.is_finite() && self.epsilon >= 1e-6 && self.epsilon < 1.0) {

@@ -256,6 +256,8 @@ impl Renderer {
             frame_set: self.frame.set,
             epsilon: self.params.epsilon,
             mode: self.params.distant,
+            near_distance: self.params.distant_near,
+            accumulation: self.params.distant_accumulation,
         };
         if self.params.distant == DistantMode::Off {
             self.distant.record(cmd, &distant_inputs);
@@ -266,7 +268,7 @@ impl Renderer {
         }
 
         self.timer.begin_pass(cmd, "combine")?;
-        let combine_constants = CombineConstants::new(self.params.combine, camera);
+        let combine_constants = CombineConstants::new(&self.params, camera);
         self.combine.record(cmd, &self.targets, self.frame.set, &combine_constants);
         self.timer.end_pass(cmd);
 
@@ -318,11 +320,13 @@ impl Renderer {
     /// Distant-occluder accessibility of the last frame: 1 − clamp(Σ occlusion, 0, 1).
     pub fn read_ao_distant(&self) -> Result<FloatImage> {
         let occlusion = self.read_distant_occlusion()?;
-        let pixels = occlusion.pixels.iter().map(|o| 1.0 - o.clamp(0.0, 1.0)).collect();
+        let accumulation = self.params.distant_accumulation;
+        let pixels = occlusion.pixels.iter().map(|o| accumulation.accessibility(*o)).collect();
         Ok(FloatImage::new(occlusion.width, occlusion.height, pixels))
     }
 
-    /// The distant pass's raw accumulator: summed occlusion, unclamped (scatter vs gather tests).
+    /// The distant pass's raw accumulator (summed occlusion or optical depth, per
+    /// `distant_accumulation`), unclamped (scatter vs gather tests).
     pub fn read_distant_occlusion(&self) -> Result<FloatImage> {
         let image = &self.targets.ao_distant;
         let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;

@@ -61,7 +61,13 @@ fn one_sphere_over_a_plane_matches_the_closed_form() {
     )
     .unwrap();
     // A tiny ε so the sphere of influence does not cut the comparison short.
-    let params = AoParams { epsilon: 1e-6, ..AoParams::defaults_for(&scene) };
+    // The paper's plain sum with every sphere kept, so the accumulator is the occlusion itself.
+    let params = AoParams {
+        epsilon: 1e-6,
+        distant_near: 0.0,
+        distant_accumulation: vkao::passes::DistantAccumulation::Add,
+        ..AoParams::defaults_for(&scene)
+    };
     let occlusion = &distant_occlusion(&scene, &spheres, &camera, &params, &[DistantMode::Scatter])[0];
 
     let (col, row, _) = camera.project(Vec3::ZERO);
@@ -107,7 +113,8 @@ fn scatter_equals_gather_on_a_random_cloud() {
     let scene = plane_scene(10.0);
     let eye = Vec3::new(0.0, 1.5, 6.0);
     let camera = Camera::look_at(eye, Vec3::new(0.0, 0.0, 0.0), Vec3::Y, 60.0, 0.1, 40.0, 128, 96).unwrap();
-    let params = AoParams::defaults_for(&scene); // ε = 1/255: d_far ≈ 16 r
+    // ε = 1/255: d_far ≈ 16 r; every sphere kept (no near-field split), so all of them count.
+    let params = AoParams { distant_near: 0.0, ..AoParams::defaults_for(&scene) };
     let mut state = 7u64;
     let mut spheres: Vec<Sphere> = (0..1000)
         .map(|_| {

@@ -5,7 +5,9 @@
 //! image-space pass and, if it is part of a sphere set, by the distant pass too. `--combine`
 //! chooses how they meet: `add` is the paper's `1 − clamp(o_local + o_distant)` (counts that
 //! overlap twice), `multiply` treats the terms as independent (`a_local · a_distant`), `max`
-//! keeps the larger occlusion (never counts an occluder twice, misses separate ones).
+//! keeps the larger occlusion (never counts an occluder twice, misses separate ones). With the
+//! distant pass leaving the near field to the image-space pass (`--distant-near`, default
+//! r_far), `max` measured best against the reference in every scene tried.
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
@@ -40,22 +42,26 @@ pub struct CombineConstants {
     pub light: [f32; 4],
     pub background: [f32; 4],
     pub mode: u32,
-    pub pad: [u32; 3],
+    /// 1 when ao_distant holds optical depth (multiplicative accumulation), 0 for occlusion.
+    pub distant_optical_depth: u32,
+    pub pad: [u32; 2],
 }
 
 /// World-space direction towards the key light: from above, front-left.
 pub const LIGHT_DIRECTION_WORLD: Vec3 = Vec3::new(-0.4, 0.85, 0.35);
 
 impl CombineConstants {
-    pub fn new(mode: CombineMode, camera: &Camera) -> Self {
+    pub fn new(params: &crate::params::AoParams, camera: &Camera) -> Self {
         let to_light = camera.view.transform_vector3(LIGHT_DIRECTION_WORLD.normalize()).normalize();
         CombineConstants {
             light_direction: to_light.extend(0.0).to_array(),
             // Ambient 0.6, directional 0.55: ambient dominates so the AO stays readable.
             light: Vec4::new(0.55, 0.53, 0.5, 0.6).to_array(),
             background: [0.02, 0.02, 0.025, 1.0],
-            mode: mode as u32,
-            pad: [0; 3],
+            mode: params.combine as u32,
+            distant_optical_depth: (params.distant_accumulation == super::DistantAccumulation::Multiply)
+                as u32,
+            pad: [0; 2],
         }
     }
 }

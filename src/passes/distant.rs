@@ -41,6 +41,28 @@ pub enum DistantMode {
 pub struct DistantConstants {
     pub inv_sqrt_epsilon: f32,
     pub sphere_count: u32,
+    pub near_distance: f32,
+    pub accumulate: u32,
+}
+
+/// How the distant pass sums its spheres (the accumulator's meaning).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DistantAccumulation {
+    /// Σ o (the paper): accessibility 1 − clamp(Σ o).
+    Add,
+    /// Σ −log(1 − o): accessibility exp(−Σ) = Π (1 − o), occluders treated as independent.
+    Multiply,
+}
+
+impl DistantAccumulation {
+    /// Accessibility from the accumulator value.
+    pub fn accessibility(self, accumulated: f32) -> f32 {
+        match self {
+            DistantAccumulation::Add => 1.0 - accumulated.clamp(0.0, 1.0),
+            DistantAccumulation::Multiply => (-accumulated.max(0.0)).exp(),
+        }
+    }
 }
 
 pub struct DistantInputs<'a> {
@@ -48,6 +70,8 @@ pub struct DistantInputs<'a> {
     pub frame_set: vk::DescriptorSet,
     pub epsilon: f32,
     pub mode: DistantMode,
+    pub near_distance: f32,
+    pub accumulation: DistantAccumulation,
 }
 
 pub struct DistantPass {
@@ -175,6 +199,8 @@ impl DistantPass {
         let constants = DistantConstants {
             inv_sqrt_epsilon: 1.0 / inputs.epsilon.sqrt(),
             sphere_count: self.sphere_count,
+            near_distance: inputs.near_distance,
+            accumulate: (inputs.accumulation == DistantAccumulation::Multiply) as u32,
         };
         let sets = [inputs.frame_set, self.set];
         let target = &inputs.targets.ao_distant;
@@ -259,10 +285,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn accumulations_convert_to_accessibility() {
+        assert!((DistantAccumulation::Add.accessibility(0.3) - 0.7).abs() < 1e-7);
+        assert_eq!(DistantAccumulation::Add.accessibility(2.5), 0.0);
+        // Two independent occluders of 0.3 each: (1 − 0.3)² = 0.49, not 1 − 0.6.
+        let depth = -2.0 * (1.0f32 - 0.3).ln();
+        assert!((DistantAccumulation::Multiply.accessibility(depth) - 0.49).abs() < 1e-6);
+        assert_eq!(DistantAccumulation::Multiply.accessibility(0.0), 1.0);
+    }
+
+    #[test]
     fn push_constants_and_sphere_layout_match_the_glsl() {
         assert_eq!(std::mem::offset_of!(DistantConstants, inv_sqrt_epsilon), 0);
         assert_eq!(std::mem::offset_of!(DistantConstants, sphere_count), 4);
-        assert_eq!(std::mem::size_of::<DistantConstants>(), 8);
+        assert_eq!(std::mem::offset_of!(DistantConstants, near_distance), 8);
+        assert_eq!(std::mem::offset_of!(DistantConstants, accumulate), 12);
+        assert_eq!(std::mem::size_of::<DistantConstants>(), 16);
         // std430 vec4: centre xyz, radius w.
         assert_eq!(std::mem::size_of::<Sphere>(), 16);
         assert_eq!(std::mem::offset_of!(Sphere, radius), 12);

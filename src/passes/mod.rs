@@ -10,6 +10,6 @@ pub mod nd_buffer;
 pub mod sampling_pattern;
 
 pub use combine::{CombineConstants, CombineMode, CombinePass};
-pub use distant::{DistantInputs, DistantMode, DistantPass};
+pub use distant::{DistantAccumulation, DistantInputs, DistantMode, DistantPass};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};
