@@ -323,12 +323,10 @@ fn sphere_set_rejects_unusable_input() {
 }
 
 #[test]
-fn default_sphere_count_scales_with_triangles() {
-    assert_eq!(default_sphere_count(&box_mesh(Vec3::ZERO, Vec3::ONE)), 16);
-    let mesh = uv_sphere("s", Vec3::ZERO, 1.0, 100, 200, Vec3::ONE);
-    assert_eq!(default_sphere_count(&mesh), mesh.triangle_count() / 200);
-    let huge = uv_sphere("s", Vec3::ZERO, 1.0, 1000, 1000, Vec3::ONE);
-    assert_eq!(default_sphere_count(&huge), 1024);
+fn default_sphere_count_is_few_and_large() {
+    assert_eq!(default_sphere_count(&box_mesh(Vec3::ZERO, Vec3::ONE)), 1);
+    let mesh = vkao::scene::uv_sphere("s", Vec3::ZERO, 1.0, 32, 64, Vec3::ONE);
+    assert_eq!(default_sphere_count(&mesh), vkao::scene::sphere_set::DEFAULT_SPHERES_PER_OBJECT);
 }
 
 // ---------------------------------------------------------------- sphere files

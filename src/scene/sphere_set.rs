@@ -107,9 +107,18 @@ pub struct SphereSet {
     pub binding: SphereBinding,
 }
 
-/// A sphere count for a mesh: one sphere per 200 triangles, between 16 and 1024.
+/// Spheres per mesh object when `--spheres` is not given.
+///
+/// Few and large: the distant pass adds (or multiplies) spheres independently, so a solid
+/// filled with many overlapping small spheres is counted several times along every ray through
+/// it. Measured against the ray-traced reference (bunny on a ground plane, combined MAE):
+/// K = 8: 0.056, 16: 0.078, 32: 0.103, 64: 0.128, one per 200 triangles (280): 0.110.
+pub const DEFAULT_SPHERES_PER_OBJECT: usize = 8;
+
+/// The sphere count for a mesh when none is given: [`DEFAULT_SPHERES_PER_OBJECT`], fewer for
+/// meshes too small to need them (one per 8 triangles, at least 1).
 pub fn default_sphere_count(mesh: &Mesh) -> usize {
-    (mesh.triangle_count() / 200).clamp(16, 1024)
+    (mesh.triangle_count() / 8).clamp(1, DEFAULT_SPHERES_PER_OBJECT)
 }
 
 /// Fits about `k` spheres to the solid bounded by `mesh` (see the module docs).

@@ -1,0 +1,117 @@
+//! GPU output against the CPU ray-traced reference on scenes small enough for CI.
+//! Bounds are measured on lavapipe and stated with each assertion.
+
+mod common;
+
+use glam::Vec3;
+use vkao::params::AoParams;
+use vkao::passes::{DistantAccumulation, NdLayer};
+use vkao::reference::{compare, render_reference, NormalMode, ReferenceGeometry, ReferenceSettings};
+use vkao::renderer::Renderer;
+use vkao::scene::camera::Camera;
+use vkao::scene::{ground_plane, Scene, Sphere};
+
+fn unit_random(state: &mut u64) -> f32 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+}
+
+fn settings(rays: u32) -> ReferenceSettings {
+    ReferenceSettings { rays, r_far: None, seed: 3, normals: NormalMode::Interpolated, progress: false }
+}
+
+#[test]
+fn distant_pass_matches_the_reference_of_its_spheres() {
+    // 200 spheres floating over a plane, separated enough that they rarely shadow each other.
+    let scene = Scene {
+        source: "plane".into(),
+        objects: vec![ground_plane("ground", Vec3::ZERO, 12.0, 8, Vec3::splat(0.8))],
+    };
+    let mut state = 11u64;
+    let spheres: Vec<Sphere> = (0..200)
+        .map(|_| {
+            let c = Vec3::new(
+                (unit_random(&mut state) - 0.5) * 8.0,
+                0.6 + unit_random(&mut state) * 1.5,
+                (unit_random(&mut state) - 0.5) * 8.0,
+            );
+            Sphere::new(c, 0.08 + unit_random(&mut state) * 0.12)
+        })
+        .collect();
+    let (w, h) = (80, 60);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 7.0, 7.0), Vec3::ZERO, Vec3::Y, 55.0, 0.5, 40.0, w, h).unwrap();
+    let params = AoParams {
+        distant_near: 0.0,
+        distant_accumulation: DistantAccumulation::Multiply,
+        epsilon: 1.0 / 1024.0,
+        ..AoParams::defaults_for(&scene)
+    };
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
+    renderer.set_spheres(&spheres).unwrap();
+    renderer.render(&camera).unwrap();
+    let gpu = renderer.read_ao_distant().unwrap();
+    let gpu_depth = renderer.read_nd_layer(NdLayer::Front).unwrap().depth;
+    drop(renderer);
+    common::assert_validation_clean(&device);
+
+    let reference = render_reference(
+        &ReferenceGeometry::Mixed { scene: &scene, spheres: &spheres },
+        &camera,
+        &settings(1024),
+    )
+    .unwrap();
+    // Compare plane receivers only: where the reference's first hit is the plane the GPU drew
+    // (the GPU does not rasterise the spheres here, only uses them as occluders).
+    let mask: Vec<bool> = (0..(w * h) as usize)
+        .map(|i| {
+            reference.mask[i]
+                && (reference.depth.pixels[i] - gpu_depth.pixels[i]).abs() < 1e-3 * gpu_depth.pixels[i]
+        })
+        .collect();
+    let metrics = compare(&gpu, &reference.accessibility, Some(&mask), 0).unwrap();
+    println!(
+        "distant vs reference of its spheres: {} px, MAE {:.4}, max {:.4}, mean signed {:+.4}",
+        metrics.pixels, metrics.mae, metrics.max_abs, metrics.mean_signed
+    );
+    assert!(metrics.pixels > 2000);
+    // Measured: MAE 0.0065, max 0.036. What remains is Monte-Carlo noise of 1024 rays (σ ≤ 0.016 per pixel,
+    // mean |noise| ~0.005), ε = 1/1024 truncation, and spheres shadowing each other, which the
+    // multiplicative sum treats as independent.
+    assert!(metrics.mae < 0.02, "MAE {}", metrics.mae);
+}
+
+#[test]
+fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
+    let (scene, occluders) =
+        vkao::app::load_scene_with_occluders("sphere-on-plane", &Default::default()).unwrap();
+    let (w, h) = (96, 72);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 5.0), Vec3::new(0.0, 0.6, 0.0), Vec3::Y, 45.0, 0.1, 30.0, w, h)
+            .unwrap();
+    let params = AoParams::defaults_for(&scene);
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
+    renderer.set_spheres(&occluders.spheres).unwrap();
+    renderer.render(&camera).unwrap();
+    let gpu = renderer.read_ao_combined().unwrap();
+    let gpu_mask: Vec<bool> =
+        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+
+    let reference = render_reference(&ReferenceGeometry::Mesh(&scene), &camera, &settings(256)).unwrap();
+    let mask: Vec<bool> = gpu_mask.iter().zip(&reference.mask).map(|(a, b)| *a && *b).collect();
+    let metrics = compare(&gpu, &reference.accessibility, Some(&mask), 1).unwrap();
+    println!(
+        "combined vs uncapped reference: MAE {:.4}, RMSE {:.4}, SSIM {:.3}",
+        metrics.mae, metrics.rmse, metrics.ssim
+    );
+    // Measured with the defaults: MAE 0.098, SSIM 0.74 (the contact region under the sphere
+    // is where the method errs most). Deterministic; the bound leaves 20% headroom.
+    assert!(metrics.mae < 0.12, "MAE {}", metrics.mae);
+}
