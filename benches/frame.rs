@@ -22,10 +22,14 @@ fn main() -> anyhow::Result<()> {
     }
     let mut all: Option<BenchJson> = None;
     for spec in scenes {
-        let (scene, occluders) = app::load_scene_with_occluders(&spec, &Default::default())?;
+        let occluder_args = app::OccluderArgs::default();
+        let (scene, occluders) = app::load_scene_with_occluders(&spec, &occluder_args)?;
         let camera =
             app::resolve_camera(&CameraArgs { size: Some((1024, 768)), ..Default::default() }, &scene)?;
         let job = BenchJob {
+            scene_spec: spec.clone(),
+            occluder_args,
+            sweeps: Vec::new(),
             params: AoParams::defaults_for(&scene),
             scene,
             occluders,

@@ -37,6 +37,13 @@ void main() {
         lo = clamp(vec2(min(x.x, x.y), min(y.x, y.y)), vec2(-1.0), vec2(1.0));
         hi = clamp(vec2(max(x.x, x.y), max(y.x, y.y)), vec2(-1.0), vec2(1.0));
     }
+    // Depth of the influence sphere's far side: the pipeline's GREATER_OR_EQUAL test against the
+    // front layer's depth keeps only receivers in front of it (never background, cleared to
+    // 1), so clamp below 1. An influence sphere wholly in front of the near plane reaches no
+    // visible receiver: its quad collapses.
+    float far_z = c.z - d_far;
+    float depth = (frame.proj[2][2] * far_z + frame.proj[3][2]) / -far_z;
+    depth = clamp(depth, 0.0, 0.99999994);
     vec2 corner = vec2(gl_VertexIndex & 1, gl_VertexIndex >> 1);  // triangle strip of 4
-    gl_Position = vec4(mix(lo, hi, corner), 0.0, 1.0);
+    gl_Position = far_z < -frame.clip.x ? vec4(mix(lo, hi, corner), depth, 1.0) : vec4(2.0, 2.0, 0.0, 1.0);
 }

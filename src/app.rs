@@ -431,6 +431,35 @@ pub struct BenchJob {
     pub device: DeviceOptions,
     pub settings: crate::bench::BenchSettings,
     pub show_progress: bool,
+    /// How the scene was loaded, so a `spheres` sweep can refit the sphere sets.
+    pub scene_spec: String,
+    pub occluder_args: OccluderArgs,
+    /// One sweep per entry: the parameter and its values; each value is one run.
+    pub sweeps: Vec<Sweep>,
+}
+
+/// `--sweep KEY=V1,V2,...`: `size` (WxH), `max_samples`, `spheres` (per object) or `distant`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    pub key: String,
+    pub values: Vec<String>,
+}
+
+impl std::str::FromStr for Sweep {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Self, String> {
+        let (key, values) =
+            text.split_once('=').ok_or_else(|| format!("expected KEY=V1,V2,..., got {text:?}"))?;
+        let values: Vec<String> =
+            values.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect();
+        if !["size", "max_samples", "spheres", "distant"].contains(&key) {
+            return Err(format!("unknown sweep {key:?} (size, max_samples, spheres, distant)"));
+        }
+        if values.is_empty() {
+            return Err(format!("sweep {key:?} has no values"));
+        }
+        Ok(Sweep { key: key.to_string(), values })
+    }
 }
 
 /// `config` of one bench run (contract: extend, never rename).
@@ -447,6 +476,9 @@ pub struct BenchConfigJson {
     pub coverage: f64,
     pub warmup: u32,
     pub frames: u32,
+    /// The sweep this run belongs to, as `key=value` (absent for a single run).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<String>,
 }
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -462,17 +494,86 @@ pub struct BenchRunJson {
 }
 
 #[derive(Debug, Clone, serde::Serialize)]
+pub struct ProbesJson {
+    /// Device-local buffer copy, 256 MiB, read + written bytes per second.
+    pub copy_gb_per_s: f64,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchJson {
     pub device: crate::gpu::DeviceInfo,
+    pub probes: ProbesJson,
     pub runs: Vec<BenchRunJson>,
 }
 
-/// Runs the frame loop of `vkao bench` for one configuration.
+const COPY_PROBE_BYTES: u64 = 256 << 20;
+
+/// Runs the frame loop of `vkao bench`: the configuration as given, or one run per value of
+/// each sweep; the copy probe once per device.
 pub fn bench(job: &BenchJob) -> Result<BenchJson> {
     let device = Device::new(&job.device)?;
-    let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
+    let copy_gb_per_s = crate::gpu::probe::copy_gb_per_s(&device, COPY_PROBE_BYTES, 5)?;
+    let mut runs = Vec::new();
+    if job.sweeps.is_empty() {
+        runs.push(bench_run(&device, job, &job.scene, &job.occluders, &job.camera, &job.params, None)?);
+    }
+    for sweep in &job.sweeps {
+        for value in &sweep.values {
+            let (mut camera, mut params) = (job.camera.clone(), job.params.clone());
+            let mut occluders = None;
+            let bad = |message: String| Error::invalid("--sweep", message);
+            match sweep.key.as_str() {
+                "size" => {
+                    let (w, h) = value
+                        .split_once(['x', 'X'])
+                        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+                        .ok_or_else(|| bad(format!("size {value:?} is not WxH")))?;
+                    camera = camera.with_size(w, h)?;
+                }
+                "max_samples" => {
+                    params.max_samples = value.parse().map_err(|_| bad(format!("max_samples {value:?}")))?;
+                }
+                "distant" => {
+                    params.distant =
+                        <crate::passes::DistantMode as clap::ValueEnum>::from_str(value, true)
+                            .map_err(|_| bad(format!("distant {value:?}: scatter, gather or off")))?;
+                }
+                "spheres" => {
+                    let k: usize = value.parse().map_err(|_| bad(format!("spheres {value:?}")))?;
+                    let args = OccluderArgs { spheres_per_object: Some(k), ..job.occluder_args.clone() };
+                    occluders = Some(load_scene_with_occluders(&job.scene_spec, &args)?.1);
+                }
+                _ => return Err(bad(format!("unknown sweep {}", sweep.key))),
+            }
+            params.validate()?;
+            let occluders = occluders.as_ref().unwrap_or(&job.occluders);
+            let label = format!("{}={value}", sweep.key);
+            runs.push(bench_run(&device, job, &job.scene, occluders, &camera, &params, Some(label))?);
+        }
+    }
+    if let Some(v) = device.validation() {
+        if v.errors() > 0 {
+            return Err(Error::invalid(
+                "frame",
+                format!("{} Vulkan validation error(s) reported", v.errors()),
+            ));
+        }
+    }
+    Ok(BenchJson { device: device.info.clone(), probes: ProbesJson { copy_gb_per_s }, runs })
+}
+
+fn bench_run(
+    device: &std::sync::Arc<Device>,
+    job: &BenchJob,
+    scene: &Scene,
+    occluders: &Occluders,
+    camera: &Camera,
+    params: &AoParams,
+    sweep: Option<String>,
+) -> Result<BenchRunJson> {
+    let mut renderer = Renderer::new(device, scene, camera.width, camera.height, params)?;
     renderer.set_fetch_probe(true);
-    renderer.set_spheres(&job.occluders.spheres)?;
+    renderer.set_spheres(&occluders.spheres)?;
     let total = job.settings.warmup + job.settings.frames;
     let progress = if job.show_progress {
         indicatif::ProgressBar::new(total as u64)
@@ -484,49 +585,96 @@ pub fn bench(job: &BenchJob) -> Result<BenchJson> {
             .expect("valid template")
             .progress_chars("=> "),
     );
-    progress.set_message(job.scene.source.clone());
-    let report = crate::bench::run_frames(&mut renderer, &job.camera, job.settings, |done, _| {
+    progress.set_message(sweep.clone().unwrap_or_else(|| scene.source.clone()));
+    let mut report = crate::bench::run_frames(&mut renderer, camera, job.settings, |done, _| {
         progress.set_position(done as u64)
     })?;
     progress.finish_and_clear();
     let front = renderer.read_nd_layer(NdLayer::Front)?;
     let coverage =
         front.depth.pixels.iter().filter(|d| **d > 0.0).count() as f64 / front.depth.pixels.len() as f64;
-    let run = BenchRunJson {
+    let shape = crate::bench::bandwidth::FrameShape {
+        camera,
+        params,
+        front_depth: &front.depth,
+        vertex_bytes: scene.vertex_count() as u64
+            * std::mem::size_of::<crate::renderer::geometry::Vertex>() as u64,
+        index_bytes: scene.triangle_count() as u64 * 12,
+        spheres: occluders.count as u64,
+    };
+    for pass in &mut report.passes {
+        let traffic = shape.traffic(&pass.name, pass.fragment_invocations);
+        pass.bytes_read = traffic.bytes_read;
+        pass.bytes_written = traffic.bytes_written;
+        pass.gb_per_s = if pass.median_ms > 0.0 {
+            (traffic.bytes_read + traffic.bytes_written) as f64 / (pass.median_ms * 1e-3) / 1e9
+        } else {
+            0.0
+        };
+    }
+    Ok(BenchRunJson {
         config: BenchConfigJson {
-            scene: job.scene.source.clone(),
-            width: job.camera.width,
-            height: job.camera.height,
-            max_samples: job.params.max_samples,
-            r_far: job.params.r_far,
-            spheres: job.occluders.count,
-            distant: job.params.distant,
-            triangles: job.scene.triangle_count(),
+            scene: scene.source.clone(),
+            width: camera.width,
+            height: camera.height,
+            max_samples: params.max_samples,
+            r_far: params.r_far,
+            spheres: occluders.count,
+            distant: params.distant,
+            triangles: scene.triangle_count(),
             coverage,
             warmup: job.settings.warmup,
             frames: job.settings.frames,
+            sweep,
         },
         fetch_probe_ms: report.passes.iter().find(|p| p.name == "fetch_probe").map(|p| p.median_ms),
         passes: report.passes,
         cpu_frame_ms: report.cpu_frame_ms,
         gpu_total_median_ms: report.gpu_total_median_ms,
         memory_bytes: renderer.target_memory_bytes(),
-    };
-    drop(renderer);
-    if let Some(v) = device.validation() {
-        if v.errors() > 0 {
-            return Err(Error::invalid(
-                "frame",
-                format!("{} Vulkan validation error(s) reported", v.errors()),
-            ));
+    })
+}
+
+/// One CSV row per pass per run (`vkao bench --csv`).
+pub fn bench_csv(report: &BenchJson) -> String {
+    let mut out = String::from(
+        "device,scene,sweep,width,height,max_samples,spheres,distant,coverage,pass,median_ms,p5_ms,p95_ms,min_ms,fragment_invocations,bytes_read,bytes_written,gb_per_s\n",
+    );
+    for run in &report.runs {
+        let c = &run.config;
+        for p in &run.passes {
+            out += &format!(
+                "{:?},{:?},{:?},{},{},{},{},{:?},{:.4},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{:.3}\n",
+                report.device.name,
+                c.scene,
+                c.sweep.clone().unwrap_or_default(),
+                c.width,
+                c.height,
+                c.max_samples,
+                c.spheres,
+                c.distant,
+                c.coverage,
+                p.name,
+                p.median_ms,
+                p.p5_ms,
+                p.p95_ms,
+                p.min_ms,
+                p.fragment_invocations.map(|n| n.to_string()).unwrap_or_default(),
+                p.bytes_read,
+                p.bytes_written,
+                p.gb_per_s
+            );
         }
     }
-    Ok(BenchJson { device: device.info.clone(), runs: vec![run] })
+    out
 }
 
 /// The table `vkao bench` prints.
 pub fn bench_table(report: &BenchJson) -> String {
-    let mut out = format!("device: {} ({})\n", report.device.name, report.device.driver);
+    let mut out = format!(
+        "device: {} ({}); buffer copy {:.1} GB/s\n",
+        report.device.name, report.device.driver, report.probes.copy_gb_per_s
+    );
     for run in &report.runs {
         let c = &run.config;
         out += &format!(
@@ -542,15 +690,25 @@ pub fn bench_table(report: &BenchJson) -> String {
             c.frames,
             c.warmup
         );
+        if let Some(sweep) = &c.sweep {
+            out += &format!("sweep {sweep}\n");
+        }
         out += &format!(
-            "{:<12} {:>10} {:>10} {:>10} {:>10} {:>14}\n",
-            "pass", "median ms", "p5 ms", "p95 ms", "min ms", "fragments"
+            "{:<13} {:>10} {:>10} {:>10} {:>10} {:>14} {:>10} {:>9}\n",
+            "pass", "median ms", "p5 ms", "p95 ms", "min ms", "fragments", "MB moved", "GB/s"
         );
         for p in &run.passes {
             let fragments = p.fragment_invocations.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
             out += &format!(
-                "{:<12} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14}\n",
-                p.name, p.median_ms, p.p5_ms, p.p95_ms, p.min_ms, fragments
+                "{:<13} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14} {:>10.1} {:>9.2}\n",
+                p.name,
+                p.median_ms,
+                p.p5_ms,
+                p.p95_ms,
+                p.min_ms,
+                fragments,
+                (p.bytes_read + p.bytes_written) as f64 / 1e6,
+                p.gb_per_s
             );
         }
         let image_space = run.passes.iter().find(|p| p.name == "image_space");

@@ -77,6 +77,13 @@ struct BenchArgs {
     /// Also write the results as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Also write one CSV row per pass and run.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Sweep one parameter, one run per value: size=512x384,1024x768 | max_samples=8,16,36 |
+    /// spheres=4,8,16 | distant=scatter,gather. Repeat for several sweeps.
+    #[arg(long)]
+    sweep: Vec<app::Sweep>,
 }
 
 #[derive(Args)]
@@ -394,8 +401,17 @@ fn run(cli: Cli) -> vkao::Result<()> {
             if args.frames == 0 {
                 return Err(vkao::Error::invalid("--frames", "must be at least 1"));
             }
+            let scene_spec = args.frame.scene.clone();
+            let occluder_args = app::OccluderArgs {
+                ground: args.frame.ground,
+                spheres_per_object: args.frame.ao.spheres,
+                spheres_file: args.frame.ao.spheres_file.clone(),
+            };
             let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
             let job = BenchJob {
+                scene_spec,
+                occluder_args,
+                sweeps: args.sweep.clone(),
                 scene,
                 occluders,
                 camera,
@@ -406,6 +422,12 @@ fn run(cli: Cli) -> vkao::Result<()> {
             };
             let report = app::bench(&job)?;
             print!("{}", app::bench_table(&report));
+            if let Some(path) = &args.csv {
+                let text = app::bench_csv(&report);
+                vkao::output::write_atomically(path, |tmp| {
+                    std::fs::write(tmp, text).map_err(|source| vkao::Error::Io { path: path.clone(), source })
+                })?;
+            }
             if let Some(path) = args.json {
                 let text = serde_json::to_string_pretty(&report).expect("bench JSON serialises");
                 vkao::output::write_atomically(&path, |tmp| {

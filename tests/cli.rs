@@ -352,3 +352,61 @@ fn devices_marks_exactly_one() {
     assert!(output.status.success(), "{}", describe(&output));
     assert_eq!(text(&output.stdout).lines().filter(|line| line.starts_with('*')).count(), 1);
 }
+
+// ---------------------------------------------------------------- bench
+
+#[test]
+fn bench_smoke_run_writes_the_json_and_csv_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let csv = dir.path().join("bench.csv");
+    let output = vkao(&[
+        "bench",
+        "--validation",
+        "--scene",
+        "sphere-on-plane",
+        "--size",
+        "64x48",
+        "--warmup",
+        "1",
+        "--frames",
+        "3",
+        "--sweep",
+        "max_samples=4,8",
+        "--json",
+        json.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", describe(&output));
+    assert!(!text(&output.stderr).contains("validation error"), "{}", describe(&output));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(!report["device"]["name"].as_str().unwrap_or("").is_empty());
+    assert!(report["probes"]["copy_gb_per_s"].as_f64().unwrap() > 0.0);
+    let runs = report["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2, "one run per sweep value");
+    for (run, samples) in runs.iter().zip([4, 8]) {
+        let config = &run["config"];
+        assert_eq!(config["max_samples"], samples);
+        for key in ["scene", "width", "height", "spheres", "distant", "triangles", "coverage"] {
+            assert!(!config[key].is_null(), "config.{key} missing");
+        }
+        assert!(run["fetch_probe_ms"].as_f64().unwrap() > 0.0);
+        assert!(run["memory_bytes"].as_u64().unwrap() > 64 * 48);
+        let names: Vec<&str> =
+            run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
+        assert_eq!(names, ["nd_front", "nd_back", "fetch_probe", "image_space", "distant", "combine"]);
+        for pass in run["passes"].as_array().unwrap() {
+            for key in ["median_ms", "p5_ms", "p95_ms", "min_ms", "gb_per_s"] {
+                assert!(pass[key].as_f64().unwrap() >= 0.0, "{key}");
+            }
+            assert!(pass["p5_ms"].as_f64() <= pass["p95_ms"].as_f64());
+            assert!(pass["bytes_read"].as_u64().unwrap() + pass["bytes_written"].as_u64().unwrap() > 0);
+        }
+    }
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 2 * 6, "header + one row per pass and run:\n{rows}");
+    // A bad sweep is one error line.
+    let bad = vkao(&["bench", "--scene", "sphere", "--sweep", "colour=red"]);
+    assert!(!bad.status.success());
+}

@@ -2,6 +2,7 @@
 //! a pipeline on its first draw), then timed frames; per pass the GPU-time distribution from
 //! timestamps, plus host time per frame.
 
+pub mod bandwidth;
 pub mod stats;
 
 use serde::Serialize;
@@ -27,6 +28,10 @@ pub struct PassReport {
     pub min_ms: f64,
     /// From the last frame (the count does not change between frames of one configuration).
     pub fragment_invocations: Option<u64>,
+    /// Modelled traffic (see `bandwidth`), and what it means at the median time.
+    pub bytes_read: u64,
+    pub bytes_written: u64,
+    pub gb_per_s: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -75,6 +80,9 @@ pub fn run_frames(
                 p95_ms: s.p95,
                 min_ms: s.min,
                 fragment_invocations: fragments,
+                bytes_read: 0,
+                bytes_written: 0,
+                gb_per_s: 0.0,
             }
         })
         .collect();

@@ -42,6 +42,15 @@ impl Use {
         ),
         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
     };
+    /// Read-only depth test (the distant pass's billboards against the front layer's depth).
+    pub const DEPTH_TEST_READ: Use = Use {
+        stage: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+        ),
+        access: vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ,
+        layout: vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL,
+    };
     pub const FRAGMENT_SAMPLED: Use = Use {
         stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
         access: vk::AccessFlags2::SHADER_SAMPLED_READ,

@@ -86,13 +86,29 @@ impl Drop for DescriptorPool {
 
 /// Writes a uniform buffer into `set` at `binding`.
 pub fn write_uniform_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
+    write_buffer(device, set, binding, vk::DescriptorType::UNIFORM_BUFFER, buffer);
+}
+
+/// Writes a storage buffer into `set` at `binding`.
+pub fn write_storage_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
+    write_buffer(device, set, binding, vk::DescriptorType::STORAGE_BUFFER, buffer);
+}
+
+fn write_buffer(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    kind: vk::DescriptorType,
+    buffer: &Buffer,
+) {
     let info = [vk::DescriptorBufferInfo::default().buffer(buffer.raw).range(vk::WHOLE_SIZE)];
     let write = vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)
-        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+        .descriptor_type(kind)
         .buffer_info(&info);
-    // SAFETY: the set is not in use by the GPU while it is written (written once at setup).
+    // SAFETY: callers write sets only while the GPU is not using them (at setup, or between
+    // frames after the fence).
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
 

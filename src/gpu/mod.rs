@@ -15,6 +15,7 @@ pub mod device;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod probe;
 pub mod readback;
 pub mod shaders;
 pub mod timer;

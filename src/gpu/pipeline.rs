@@ -30,7 +30,15 @@ pub struct GraphicsPipelineDesc<'a> {
     pub blend: Blend,
     /// Per colour attachment; empty means all channels of every attachment.
     pub write_masks: &'a [vk::ColorComponentFlags],
-    pub depth_format: Option<vk::Format>,
+    pub depth: Option<DepthState>,
+}
+
+/// Depth attachment format and test of a pipeline.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthState {
+    pub format: vk::Format,
+    pub compare: vk::CompareOp,
+    pub write: bool,
 }
 
 pub struct GraphicsPipeline {
@@ -102,9 +110,9 @@ impl GraphicsPipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(desc.depth_format.is_some())
-            .depth_write_enable(desc.depth_format.is_some())
-            .depth_compare_op(vk::CompareOp::LESS);
+            .depth_test_enable(desc.depth.is_some())
+            .depth_write_enable(desc.depth.is_some_and(|d| d.write))
+            .depth_compare_op(desc.depth.map_or(vk::CompareOp::ALWAYS, |d| d.compare));
         let attachment_blend = match desc.blend {
             Blend::Replace => vk::PipelineColorBlendAttachmentState::default()
                 .color_write_mask(vk::ColorComponentFlags::RGBA),
@@ -129,7 +137,7 @@ impl GraphicsPipeline {
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(desc.color_formats)
-            .depth_attachment_format(desc.depth_format.unwrap_or(vk::Format::UNDEFINED));
+            .depth_attachment_format(desc.depth.map_or(vk::Format::UNDEFINED, |d| d.format));
 
         let info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)

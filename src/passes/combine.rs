@@ -109,7 +109,7 @@ impl CombinePass {
                 color_formats: &[AO_COMBINED_FORMAT, FINAL_FORMAT],
                 blend: Blend::Replace,
                 write_masks: &[],
-                depth_format: None,
+                depth: None,
             },
         )?;
         Ok(CombinePass {

@@ -17,10 +17,12 @@ use std::sync::Arc;
 use super::fullscreen::{record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
-use crate::gpu::descriptors::{write_sampled_image, DescriptorPool, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{set_full_viewport, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::descriptors::{
+    write_sampled_image, write_storage_buffer, DescriptorPool, DescriptorSetLayout, Sampler,
+};
+use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Buffer, Device};
-use crate::renderer::targets::{FrameTargets, AO_DISTANT_FORMAT};
+use crate::renderer::targets::{FrameTargets, AO_DISTANT_FORMAT, DEPTH_FORMAT};
 use crate::scene::Sphere;
 
 /// How the distant pass runs.
@@ -131,7 +133,7 @@ impl DistantPass {
         write_storage_buffer(device, set, 1, &spheres);
 
         let set_layouts = [frame_layout.raw, set_layout.raw];
-        let desc = |name, vertex, fragment, topology, blend| GraphicsPipelineDesc {
+        let desc = |name, vertex, fragment, topology, blend, depth| GraphicsPipelineDesc {
             name,
             vertex,
             fragment,
@@ -144,8 +146,13 @@ impl DistantPass {
             color_formats: &[AO_DISTANT_FORMAT],
             blend,
             write_masks: &[],
-            depth_format: None,
+            depth,
         };
+        // Billboards sit at the far side of their sphere of influence and pass where the front
+        // layer's receiver is in front of it: background and receivers beyond the influence are
+        // rejected by the early depth test, before any fragment shading.
+        let billboard_depth =
+            DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::GREATER_OR_EQUAL, write: false };
         let scatter = GraphicsPipeline::new(
             device,
             &desc(
@@ -154,6 +161,7 @@ impl DistantPass {
                 &shaders::DISTANT_SCATTER_FRAG,
                 vk::PrimitiveTopology::TRIANGLE_STRIP,
                 Blend::Additive,
+                Some(billboard_depth),
             ),
         )?;
         let gather = GraphicsPipeline::new(
@@ -164,6 +172,7 @@ impl DistantPass {
                 &shaders::DISTANT_GATHER_FRAG,
                 vk::PrimitiveTopology::TRIANGLE_LIST,
                 Blend::Replace,
+                None,
             ),
         )?;
         Ok(DistantPass {
@@ -213,9 +222,14 @@ impl DistantPass {
                 bytemuck::bytes_of(&constants),
                 FullscreenTarget { images: &[target], clear: None },
             ),
-            DistantMode::Scatter | DistantMode::Off => {
-                self.record_scatter(cmd, &sets, &constants, target, inputs.mode == DistantMode::Off)
-            }
+            DistantMode::Scatter | DistantMode::Off => self.record_scatter(
+                cmd,
+                &sets,
+                &constants,
+                target,
+                &inputs.targets.depth_front,
+                inputs.mode == DistantMode::Off,
+            ),
         }
     }
 
@@ -226,10 +240,23 @@ impl DistantPass {
         sets: &[vk::DescriptorSet],
         constants: &DistantConstants,
         target: &crate::gpu::Image,
+        front_depth: &crate::gpu::Image,
         clear_only: bool,
     ) {
         let device = &*self.device;
-        transition(device, cmd, &[image_barrier(target, Use::DISCARD, Use::COLOR_ATTACHMENT)]);
+        transition(
+            device,
+            cmd,
+            &[
+                image_barrier(target, Use::DISCARD, Use::COLOR_ATTACHMENT),
+                image_barrier(front_depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ),
+            ],
+        );
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(front_depth.view)
+            .image_layout(vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::LOAD)
+            .store_op(vk::AttachmentStoreOp::NONE);
         let attachments = [vk::RenderingAttachmentInfo::default()
             .image_view(target.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
@@ -239,7 +266,8 @@ impl DistantPass {
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
             .layer_count(1)
-            .color_attachments(&attachments);
+            .color_attachments(&attachments)
+            .depth_attachment(&depth_attachment);
         // SAFETY: cmd is recording; pipeline, sets, buffer and image outlive the submission.
         unsafe {
             device.raw.cmd_begin_rendering(cmd, &rendering);
@@ -267,17 +295,6 @@ impl DistantPass {
         }
         transition(device, cmd, &[image_barrier(target, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
     }
-}
-
-fn write_storage_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
-    let info = [vk::DescriptorBufferInfo::default().buffer(buffer.raw).range(vk::WHOLE_SIZE)];
-    let write = vk::WriteDescriptorSet::default()
-        .dst_set(set)
-        .dst_binding(binding)
-        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-        .buffer_info(&info);
-    // SAFETY: the set is not in use by the GPU while it is written (between frames).
-    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
 
 #[cfg(test)]

@@ -110,7 +110,7 @@ impl ImageSpacePass {
             color_formats: &[AO_LOCAL_FORMAT],
             blend: Blend::Replace,
             write_masks: &[],
-            depth_format: None,
+            depth: None,
         };
         let pipeline = GraphicsPipeline::new(device, &desc("image_space", &shaders::IMAGE_SPACE_FRAG))?;
         let probe = GraphicsPipeline::new(device, &desc("fetch_probe", &shaders::FETCH_PROBE_FRAG))?;

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::DescriptorSetLayout;
-use crate::gpu::pipeline::{set_full_viewport, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device};
 use crate::renderer::geometry::{SceneGeometry, Vertex};
 use crate::renderer::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
@@ -65,7 +65,7 @@ impl NdBufferPass {
             color_formats,
             blend: Blend::Replace,
             write_masks,
-            depth_format: Some(DEPTH_FORMAT),
+            depth: Some(DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::LESS, write: true }),
         };
         let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
         let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
@@ -103,7 +103,13 @@ impl NdBufferPass {
         if layer == NdLayer::Front {
             barriers.push(image_barrier(&targets.albedo, Use::DISCARD, Use::COLOR_ATTACHMENT));
         }
-        barriers.push(image_barrier(&targets.depth, Use::DISCARD, Use::DEPTH_ATTACHMENT));
+        // Each layer has its own depth buffer; the front one is kept for the distant pass's
+        // early depth test.
+        let depth = match layer {
+            NdLayer::Front => &targets.depth_front,
+            NdLayer::Back => &targets.depth_back,
+        };
+        barriers.push(image_barrier(depth, Use::DISCARD, Use::DEPTH_ATTACHMENT));
         transition(device, cmd, &barriers);
 
         let color_attachments: Vec<_> = colors
@@ -119,10 +125,14 @@ impl NdBufferPass {
             })
             .collect();
         let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(targets.depth.view)
+            .image_view(depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .store_op(if layer == NdLayer::Front {
+                vk::AttachmentStoreOp::STORE
+            } else {
+                vk::AttachmentStoreOp::DONT_CARE
+            })
             .clear_value(vk::ClearValue {
                 depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
             });

@@ -4,7 +4,8 @@
 //! |-------------|---------------|------|-------------------|----------------------------|
 //! | nd_layers   | R32G32B32A32_UINT | 16 | nd_front (.xy), nd_back (.zw) | image_space, distant, combine |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
-//! | depth       | D32_SFLOAT    | 4    | nd_front, nd_back | (depth test only)          |
+//! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
+//! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
 //! | ao_local    | R16_SFLOAT    | 2    | image_space       | combine, readback          |
 //! | ao_distant  | R32_SFLOAT    | 4    | distant (additive blend) | combine, readback   |
 //! | ao_combined | R16_SFLOAT    | 2    | combine           | readback                   |
@@ -12,9 +13,10 @@
 //!
 //! Both ND layers live in one texel (front .xy, back .zw, see `glsl/include/nd_encoding.glsl`),
 //! so a sample of both layers is one 16-byte fetch instead of two.
-//! The two ND layers run one after the other and each clears the depth attachment before its
-//! own depth test, so one depth image serves both (4 B/px saved); the back layer's test sees
-//! back faces only and keeps the nearest one.
+//! Each ND layer has its own depth test (the back layer's sees back faces only and keeps the
+//! nearest one). The front layer's depth buffer is kept: the distant pass's billboards test
+//! against it, so the rasteriser drops background pixels and receivers behind a sphere of
+//! influence before any fragment shading.
 
 use ash::vk;
 use std::sync::Arc;
@@ -40,7 +42,8 @@ pub struct FrameTargets {
     /// Front layer in .xy, back layer in .zw.
     pub nd_layers: Image,
     pub albedo: Image,
-    pub depth: Image,
+    pub depth_front: Image,
+    pub depth_back: Image,
     pub ao_local: Image,
     /// Occlusion (not accessibility): the distant pass accumulates it additively.
     pub ao_distant: Image,
@@ -57,9 +60,16 @@ impl FrameTargets {
             extent,
             nd_layers: Image::new_2d(device, "nd_layers", ND_FORMAT, extent, sampled)?,
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
-            depth: Image::new_2d(
+            depth_front: Image::new_2d(
                 device,
-                "depth",
+                "depth_front",
+                DEPTH_FORMAT,
+                extent,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            )?,
+            depth_back: Image::new_2d(
+                device,
+                "depth_back",
                 DEPTH_FORMAT,
                 extent,
                 vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
@@ -71,11 +81,12 @@ impl FrameTargets {
         })
     }
 
-    pub fn all(&self) -> [&Image; 7] {
+    pub fn all(&self) -> [&Image; 8] {
         [
             &self.nd_layers,
             &self.albedo,
-            &self.depth,
+            &self.depth_front,
+            &self.depth_back,
             &self.ao_local,
             &self.ao_distant,
             &self.ao_combined,

@@ -86,6 +86,11 @@ impl Camera {
         Ok(Camera { width, height, eye, target, up, fov_y_deg, near, far, view, proj })
     }
 
+    /// The same view at another image size (the projection follows the new aspect ratio).
+    pub fn with_size(&self, width: u32, height: u32) -> Result<Self> {
+        Self::look_at(self.eye, self.target, self.up, self.fov_y_deg, self.near, self.far, width, height)
+    }
+
     /// Near and far planes that enclose `bounds` seen from `eye` (with margin), so depth
     /// precision is spent on the scene and nothing is clipped.
     pub fn planes_for(bounds: &Aabb, eye: Vec3) -> (f32, f32) {

@@ -1,0 +1,149 @@
+//! The bandwidth model: an analytic count of the bytes each pass reads and writes, so a pass's
+//! time can be read as achieved GB/s and compared with the device's copy bandwidth.
+//!
+//! It counts what a straightforward implementation moves, per pass:
+//! - attachments: clears as full writes, every depth test as a 4-byte read plus a 4-byte write,
+//!   colour writes at their (write-masked) size, additive blending as read + write;
+//! - texture taps: texel size × taps, the image-space taps from each pixel's own sample count
+//!   (the same rule as the shader, from the front layer's depth);
+//! - buffers: vertex and index data once per draw, spheres once per instance.
+//!
+//! Caches make real traffic lower (the sampling pattern and neighbouring ND texels are shared
+//! between pixels), so the achieved "GB/s" can exceed DRAM bandwidth: it is a model, stated as such.
+
+use serde::Serialize;
+
+use crate::output::images::FloatImage;
+use crate::params::AoParams;
+use crate::passes::DistantMode;
+use crate::scene::camera::Camera;
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Traffic {
+    pub bytes_read: u64,
+    pub bytes_written: u64,
+}
+
+/// What the model needs to know about one frame.
+pub struct FrameShape<'a> {
+    pub camera: &'a Camera,
+    pub params: &'a AoParams,
+    /// Linear depth of the front layer (0 = background), from the frame's readback.
+    pub front_depth: &'a FloatImage,
+    pub vertex_bytes: u64,
+    pub index_bytes: u64,
+    pub spheres: u64,
+}
+
+const ND_TEXEL: u64 = 16; // both layers
+const ND_HALF: u64 = 8; // one layer, write-masked
+const PATTERN_TEXEL: u64 = 8;
+const DEPTH: u64 = 4;
+const ALBEDO: u64 = 4;
+const AO_LOCAL: u64 = 2;
+const AO_DISTANT: u64 = 4;
+const AO_COMBINED: u64 = 2;
+const FINAL: u64 = 4;
+const SPHERE: u64 = 16;
+
+impl FrameShape<'_> {
+    fn pixels(&self) -> u64 {
+        self.front_depth.pixels.len() as u64
+    }
+
+    fn covered(&self) -> u64 {
+        self.front_depth.pixels.iter().filter(|d| **d > 0.0).count() as u64
+    }
+
+    /// Σ over covered pixels of the image-space sample count m (same rule as
+    /// `glsl/include/image_space_taps.glsl`).
+    pub fn image_space_samples(&self) -> u64 {
+        let pixel_focal = self.camera.proj.y_axis.y.abs() * self.camera.height as f32 * 0.5;
+        self.front_depth
+            .pixels
+            .iter()
+            .filter(|d| **d > 0.0)
+            .map(|depth| {
+                let radius_px = self.params.r_far * pixel_focal / depth;
+                (std::f32::consts::PI * radius_px * radius_px).ceil().min(self.params.max_samples as f32)
+                    as u64
+            })
+            .sum()
+    }
+
+    /// Modelled traffic of pass `name` given its fragment-shader invocation count (when the
+    /// device reports one; without it, one invocation per pixel is assumed for geometry).
+    pub fn traffic(&self, name: &str, fragments: Option<u64>) -> Traffic {
+        let pixels = self.pixels();
+        let fragments = fragments.unwrap_or(pixels);
+        let geometry = self.vertex_bytes + self.index_bytes;
+        match name {
+            "vertex_update" => Traffic { bytes_read: self.vertex_bytes, bytes_written: self.vertex_bytes },
+            "nd_front" => Traffic {
+                bytes_read: geometry + fragments * DEPTH,
+                bytes_written: pixels * (ND_TEXEL + ALBEDO + DEPTH) + fragments * (DEPTH + ND_HALF + ALBEDO),
+            },
+            "nd_back" => Traffic {
+                bytes_read: geometry + fragments * DEPTH + pixels * ND_TEXEL,
+                bytes_written: pixels * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
+            },
+            "image_space" | "fetch_probe" => Traffic {
+                bytes_read: pixels * ND_TEXEL + self.image_space_samples() * (PATTERN_TEXEL + ND_TEXEL),
+                bytes_written: pixels * AO_LOCAL,
+            },
+            "distant" => match self.params.distant {
+                DistantMode::Gather => Traffic {
+                    bytes_read: pixels * ND_TEXEL + self.covered() * self.spheres * SPHERE,
+                    bytes_written: pixels * AO_DISTANT,
+                },
+                DistantMode::Scatter | DistantMode::Off => Traffic {
+                    bytes_read: self.spheres * 4 * SPHERE + fragments * (ND_TEXEL + AO_DISTANT),
+                    bytes_written: pixels * AO_DISTANT + fragments * AO_DISTANT,
+                },
+            },
+            "combine" => Traffic {
+                bytes_read: pixels * ND_TEXEL + self.covered() * (AO_LOCAL + AO_DISTANT + ALBEDO),
+                bytes_written: pixels * (AO_COMBINED + FINAL),
+            },
+            _ => Traffic::default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn byte_counts_for_a_known_configuration() {
+        let camera =
+            Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 10.0, 4, 2).unwrap();
+        let scene = crate::scene::builtin_scene("sphere").unwrap();
+        let params = AoParams { r_far: 0.05, max_samples: 36, ..AoParams::defaults_for(&scene) };
+        // Two covered pixels at depth 5 (the others background).
+        let depth = FloatImage::new(4, 2, vec![0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let shape = FrameShape {
+            camera: &camera,
+            params: &params,
+            front_depth: &depth,
+            vertex_bytes: 240,
+            index_bytes: 120,
+            spheres: 3,
+        };
+        // R = r_far · f / depth, f = P11 · h/2 = (1/tan 30°) · 1 = 1.732: R = 0.0173 px, m = ⌈πR²⌉ = 1.
+        assert_eq!(shape.image_space_samples(), 2);
+        let image_space = shape.traffic("image_space", None);
+        assert_eq!(image_space.bytes_read, 8 * 16 + 2 * (8 + 16));
+        assert_eq!(image_space.bytes_written, 8 * 2);
+        let front = shape.traffic("nd_front", Some(5));
+        assert_eq!(front.bytes_read, 360 + 5 * 4);
+        assert_eq!(front.bytes_written, 8 * 24 + 5 * 16);
+        let distant = shape.traffic("distant", Some(10));
+        assert_eq!(distant.bytes_read, 3 * 64 + 10 * 20);
+        assert_eq!(distant.bytes_written, 8 * 4 + 10 * 4);
+        let combine = shape.traffic("combine", None);
+        assert_eq!(combine, Traffic { bytes_read: 8 * 16 + 2 * 10, bytes_written: 8 * 6 });
+        assert_eq!(shape.traffic("unknown", None), Traffic::default());
+    }
+}
