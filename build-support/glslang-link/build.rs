@@ -46,9 +46,8 @@ fn main() {
     println!("cargo:rerun-if-env-changed=GLSLANG_LIB_DIR");
     println!("cargo:rerun-if-env-changed=SHADERC_LIB_DIR");
     let dirs = search_dirs();
-    let Some(dir) = dirs
-        .iter()
-        .find(|d| d.join("libglslang.a").exists() && d.join("libSPIRV-Tools.a").exists())
+    let Some(dir) =
+        dirs.iter().find(|d| d.join("libglslang.a").exists() && d.join("libSPIRV-Tools.a").exists())
     else {
         panic!(
             "static glslang/SPIRV-Tools libraries not found in {dirs:?}.\n\
