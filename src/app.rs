@@ -7,6 +7,7 @@ use crate::error::{Error, Result};
 use crate::gpu::{Device, DeviceOptions, PassTiming};
 use crate::output::frame_json::FrameJson;
 use crate::output::images::write_png16;
+use crate::output::write_atomically;
 use crate::output::images::{write_exr, write_png8_grey, write_png8_rgb};
 use crate::params::AoParams;
 use crate::passes::NdLayer;
@@ -263,6 +264,8 @@ pub struct RenderJob {
     pub camera: Camera,
     pub params: AoParams,
     pub out_dir: PathBuf,
+    /// Also write the distant spheres of the (last) frame as `spheres.obj`.
+    pub spheres_obj: bool,
     pub device: DeviceOptions,
 }
 
@@ -368,6 +371,11 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     write_png8_rgb(&record(out("final.png")), w, h, final_rgb)?;
     let albedo_rgb: Vec<u8> = albedo.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     write_png8_rgb(&record(out("albedo.png")), w, h, albedo_rgb)?;
+    if job.spheres_obj {
+        let path = record(out("spheres.obj"));
+        let spheres = renderer.spheres().to_vec();
+        write_atomically(&path, |tmp| Ok(crate::scene::write_spheres_obj(&spheres, tmp)?))?;
+    }
     frame.write(&record(out("frame.json")))?;
 
     drop(renderer);

@@ -62,6 +62,9 @@ struct RenderArgs {
     /// Frames per second of the sequence.
     #[arg(long, default_value_t = 24.0)]
     fps: f32,
+    /// Also write the distant spheres as spheres.obj (an 80-triangle icosphere each), to inspect the sphere set.
+    #[arg(long)]
+    spheres_obj: bool,
 }
 
 #[derive(Args)]
@@ -336,7 +339,16 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 animation.validate()?;
             }
             let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
-            let job = RenderJob { animation, scene, occluders, camera, params, out_dir: args.out, device };
+            let job = RenderJob {
+                animation,
+                scene,
+                occluders,
+                camera,
+                params,
+                out_dir: args.out,
+                spheres_obj: args.spheres_obj,
+                device,
+            };
             let report = app::render(&job)?;
             print!("{}", app::timing_table(&report.device_name, &report.passes));
             println!(

@@ -177,6 +177,11 @@ impl Renderer {
         self.distant.sphere_count()
     }
 
+    /// The distant spheres as last set.
+    pub fn spheres(&self) -> &[Sphere] {
+        self.distant.spheres()
+    }
+
     /// Deformed vertices (the scene's count and order) for the next frame, copied on the GPU
     /// into the existing vertex buffer at the start of that frame (pass `vertex_update`).
     pub fn update_vertices(&mut self, vertices: &[geometry::Vertex]) -> Result<()> {

@@ -319,6 +319,18 @@ fn failed_render_leaves_existing_output_untouched() {
 // ---------------------------------------------------------------- 6: bundled bunny
 
 #[test]
+fn spheres_obj_shows_the_distant_sphere_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    render_ok(&out, &["--scene", "sphere-on-plane", "--spheres-obj"]);
+    let obj = std::fs::read_to_string(out.join("spheres.obj")).unwrap();
+    let spheres = frame_json(&out)["occluders"]["count"].as_u64().unwrap() as usize;
+    assert!(spheres > 0);
+    // One 42-vertex icosphere per sphere.
+    assert_eq!(obj.lines().filter(|l| l.starts_with("v ")).count(), 42 * spheres);
+}
+
+#[test]
 fn render_bundled_bunny() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bunny");

@@ -88,6 +88,8 @@ pub struct DistantPass {
     /// without a reallocation (it grows only when the count exceeds its capacity).
     spheres: Buffer,
     sphere_count: u32,
+    /// Host copy of what `spheres` holds (for debug output and tests).
+    host_spheres: Vec<Sphere>,
 }
 
 const SPHERE_BYTES: u64 = std::mem::size_of::<Sphere>() as u64;
@@ -185,11 +187,16 @@ impl DistantPass {
             _sampler: sampler,
             spheres,
             sphere_count: 0,
+            host_spheres: Vec::new(),
         })
     }
 
     pub fn sphere_count(&self) -> u32 {
         self.sphere_count
+    }
+
+    pub fn spheres(&self) -> &[Sphere] {
+        &self.host_spheres
     }
 
     /// Replaces the spheres (world space). Call between frames: the GPU must not be reading them.
@@ -201,6 +208,8 @@ impl DistantPass {
         }
         self.spheres.write(0, bytemuck::cast_slice(spheres));
         self.sphere_count = spheres.len() as u32;
+        self.host_spheres.clear();
+        self.host_spheres.extend_from_slice(spheres);
         Ok(())
     }
 
