@@ -226,11 +226,28 @@ struct AoOptions {
     /// Leave distant spheres whose surface is nearer than this to the image-space pass (world units; default r_far; 0 keeps all).
     #[arg(long)]
     distant_near: Option<f32>,
+    /// AO terms to compute, comma-separated: local, distant (default both); the combine always runs.
+    #[arg(long, value_delimiter = ',')]
+    passes: Option<Vec<AoTerm>>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum AoTerm {
+    /// The image-space pass.
+    Local,
+    /// The distant-occluder pass.
+    Distant,
 }
 
 impl AoOptions {
     fn resolve(&self, scene: &vkao::scene::Scene) -> AoParams {
         let defaults = AoParams::defaults_for(scene);
+        let distant_wanted = self.passes.as_ref().map_or(true, |p| p.contains(&AoTerm::Distant));
+        let distant = if distant_wanted {
+            self.distant.unwrap_or(defaults.distant)
+        } else {
+            vkao::passes::DistantMode::Off
+        };
         AoParams {
             r_far: self.r_far.unwrap_or(defaults.r_far),
             max_samples: self.max_samples.unwrap_or(defaults.max_samples),
@@ -239,10 +256,11 @@ impl AoOptions {
             sphere_scale: self.sphere_scale.unwrap_or(defaults.sphere_scale),
             layers: self.layers.unwrap_or(defaults.layers),
             epsilon: self.epsilon.unwrap_or(defaults.epsilon),
-            distant: self.distant.unwrap_or(defaults.distant),
+            distant,
             combine: self.combine.unwrap_or(defaults.combine),
             distant_accumulation: self.distant_accumulation.unwrap_or(defaults.distant_accumulation),
             distant_near: self.distant_near.unwrap_or(defaults.distant_near),
+            local: self.passes.as_ref().map_or(true, |p| p.contains(&AoTerm::Local)),
         }
     }
 }

@@ -45,6 +45,8 @@ pub struct AoParams {
     /// Distant spheres whose surface is within this distance of the receiver are left to the
     /// image-space pass (the near-field split); 0 keeps every sphere.
     pub distant_near: f32,
+    /// Whether the image-space (local) pass runs; off, ao_local reads as fully open.
+    pub local: bool,
 }
 
 /// `r_far` default as a fraction of the scene's bounding-box diagonal: local detail, not the
@@ -76,6 +78,7 @@ impl AoParams {
             combine: CombineMode::Max,
             distant_accumulation: DistantAccumulation::Multiply,
             distant_near: r_far,
+            local: true,
         }
     }
 

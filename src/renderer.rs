@@ -241,19 +241,25 @@ impl Renderer {
             self.timer.end_pass(cmd);
         }
 
-        let image_space_inputs = ImageSpaceInputs {
+        let mut image_space_inputs = ImageSpaceInputs {
             targets: &self.targets,
             frame_set: self.frame.set,
             constants: ImageSpaceConstants::new(&self.params, camera),
         };
-        if self.fetch_probe {
-            self.timer.begin_pass(cmd, "fetch_probe")?;
-            self.image_space.record_fetch_probe(cmd, &image_space_inputs);
+        if self.params.local {
+            if self.fetch_probe {
+                self.timer.begin_pass(cmd, "fetch_probe")?;
+                self.image_space.record_fetch_probe(cmd, &image_space_inputs);
+                self.timer.end_pass(cmd);
+            }
+            self.timer.begin_pass(cmd, "image_space")?;
+            self.image_space.record(cmd, &image_space_inputs);
             self.timer.end_pass(cmd);
+        } else {
+            // Local term off: the pass runs with no samples, writing accessibility 1 (untimed).
+            image_space_inputs.constants.max_samples = 0;
+            self.image_space.record(cmd, &image_space_inputs);
         }
-        self.timer.begin_pass(cmd, "image_space")?;
-        self.image_space.record(cmd, &image_space_inputs);
-        self.timer.end_pass(cmd);
 
         // With the pass off, the accumulator is still cleared, so ao_distant reads as open.
         let distant_inputs = DistantInputs {

@@ -331,6 +331,25 @@ fn spheres_obj_shows_the_distant_sphere_set() {
 }
 
 #[test]
+fn passes_selects_the_ao_terms() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("distant_only");
+    render_ok(&out, &["--scene", "sphere-on-plane", "--passes", "distant"]);
+    let names: Vec<String> = frame_json(&out)["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(names, ["nd_front", "nd_back", "distant", "combine"]);
+    assert!(read_exr(&out.join("ao_local.exr")).unwrap().pixels.iter().all(|a| *a == 1.0));
+    let out = dir.path().join("local_only");
+    render_ok(&out, &["--scene", "sphere-on-plane", "--passes", "local"]);
+    assert!(read_exr(&out.join("ao_distant.exr")).unwrap().pixels.iter().all(|a| *a == 1.0));
+    assert!(read_exr(&out.join("ao_local.exr")).unwrap().pixels.iter().any(|a| *a < 0.9));
+}
+
+#[test]
 fn render_bundled_bunny() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bunny");
