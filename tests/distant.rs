@@ -99,15 +99,6 @@ fn one_sphere_over_a_plane_matches_the_closed_form() {
     assert!(worst < 1e-4, "{worst}");
 }
 
-/// Deterministic pseudo-random numbers in [0, 1) (SplitMix64), so the cloud is the same on every run.
-fn unit_random(state: &mut u64) -> f32 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-}
-
 #[test]
 fn scatter_equals_gather_on_a_random_cloud() {
     let scene = plane_scene(10.0);
@@ -119,11 +110,11 @@ fn scatter_equals_gather_on_a_random_cloud() {
     let mut spheres: Vec<Sphere> = (0..1000)
         .map(|_| {
             let c = Vec3::new(
-                (unit_random(&mut state) - 0.5) * 16.0,
-                0.2 + unit_random(&mut state) * 3.0,
-                (unit_random(&mut state) - 0.5) * 16.0,
+                (common::unit_random(&mut state) - 0.5) * 16.0,
+                0.2 + common::unit_random(&mut state) * 3.0,
+                (common::unit_random(&mut state) - 0.5) * 16.0,
             );
-            Sphere::new(c, 0.02 + unit_random(&mut state) * 0.1)
+            Sphere::new(c, 0.02 + common::unit_random(&mut state) * 0.1)
         })
         .collect();
     // Spheres whose sphere of influence contains the camera, and ones crossing the near plane.

@@ -11,14 +11,6 @@ use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
 use vkao::scene::{ground_plane, Scene, Sphere};
 
-fn unit_random(state: &mut u64) -> f32 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-}
-
 fn settings(rays: u32) -> ReferenceSettings {
     ReferenceSettings { rays, r_far: None, seed: 3, normals: NormalMode::Interpolated, progress: false }
 }
@@ -34,11 +26,11 @@ fn distant_pass_matches_the_reference_of_its_spheres() {
     let spheres: Vec<Sphere> = (0..200)
         .map(|_| {
             let c = Vec3::new(
-                (unit_random(&mut state) - 0.5) * 8.0,
-                0.6 + unit_random(&mut state) * 1.5,
-                (unit_random(&mut state) - 0.5) * 8.0,
+                (common::unit_random(&mut state) - 0.5) * 8.0,
+                0.6 + common::unit_random(&mut state) * 1.5,
+                (common::unit_random(&mut state) - 0.5) * 8.0,
             );
-            Sphere::new(c, 0.08 + unit_random(&mut state) * 0.12)
+            Sphere::new(c, 0.08 + common::unit_random(&mut state) * 0.12)
         })
         .collect();
     let (w, h) = (80, 60);

@@ -52,13 +52,8 @@ impl Buffer {
         Ok(buffer)
     }
 
-    /// A device-local buffer filled with `data` through a staging copy (one-shot submission).
-    pub fn with_data(
-        device: &Arc<Device>,
-        name: &str,
-        data: &[u8],
-        usage: vk::BufferUsageFlags,
-    ) -> Result<Self> {
+    /// A host-visible copy source holding `data`, for uploads to device-local memory.
+    pub fn staging(device: &Arc<Device>, name: &str, data: &[u8]) -> Result<Self> {
         let mut staging = Buffer::new(
             device,
             &format!("{name} (staging)"),
@@ -67,6 +62,17 @@ impl Buffer {
             MemoryLocation::CpuToGpu,
         )?;
         staging.write(0, data);
+        Ok(staging)
+    }
+
+    /// A device-local buffer filled with `data` through a staging copy (one-shot submission).
+    pub fn with_data(
+        device: &Arc<Device>,
+        name: &str,
+        data: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Self> {
+        let staging = Buffer::staging(device, name, data)?;
         let buffer = Buffer::new(
             device,
             name,

@@ -141,14 +141,7 @@ impl Image {
             vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
         assert_eq!(texels.len(), extent.width as usize * extent.height as usize * image.texel_bytes());
-        let mut staging = Buffer::new(
-            device,
-            &format!("{name} (staging)"),
-            texels.len() as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        )?;
-        staging.write(0, texels);
+        let staging = Buffer::staging(device, name, texels)?;
         let commands = CommandContext::new(device, &format!("upload {name}"))?;
         commands.run_once(|cmd| {
             transition(device, cmd, &[image_barrier(&image, Use::DISCARD, Use::TRANSFER_DST)]);
