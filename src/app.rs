@@ -27,7 +27,7 @@ pub fn load_scene(spec: &str) -> Result<Scene> {
         _ => Err(Error::invalid(
             "--scene",
             format!(
-                "{spec:?} is neither a built-in scene ({}) nor an .obj file",
+                "{spec:?} is neither a built-in scene ({}) nor an .obj or .pdb file",
                 builtin_scene_names().join(", ")
             ),
         )),
@@ -110,6 +110,12 @@ pub fn add_ground(scene: &mut Scene) {
     ));
 }
 
+/// Name of the object that draws a molecule's atoms.
+const ATOMS_OBJECT: &str = "atoms";
+
+/// Lloyd fitting grows with spheres × voxels; beyond this a fit takes minutes.
+pub const MAX_SPHERES_PER_OBJECT: usize = 2048;
+
 /// Loads `--scene` with its distant occluders: a PDB molecule is rendered as one icosphere per
 /// atom and occludes with its exact atom spheres; a mesh gets a sphere set per object (or the
 /// spheres of `--spheres-file`).
@@ -117,8 +123,12 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     let is_pdb =
         Path::new(spec).extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("pdb"));
     if is_pdb {
+        if args.spheres_per_object.is_some() {
+            return Err(Error::invalid("--spheres", "applies to meshes; a molecule's atoms are its spheres"));
+        }
         let molecule = crate::scene::load_pdb(Path::new(spec))?;
-        let mesh = crate::scene::spheres_mesh("atoms", &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
+        let mesh =
+            crate::scene::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
         let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
         if args.ground {
             add_ground(&mut scene);
@@ -147,8 +157,13 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             Occluders::from_spheres(crate::scene::load_spheres_file(path)?, "file", 0.0, Vec::new()),
         ));
     }
-    if args.spheres_per_object == Some(0) || args.spheres_per_object.is_some_and(|k| k > 100_000) {
-        return Err(Error::invalid("--spheres", "must be 1..=100000 spheres per object"));
+    if args.spheres_per_object == Some(0)
+        || args.spheres_per_object.is_some_and(|k| k > MAX_SPHERES_PER_OBJECT)
+    {
+        return Err(Error::invalid(
+            "--spheres",
+            format!("must be 1..={MAX_SPHERES_PER_OBJECT} spheres per object"),
+        ));
     }
     let start = std::time::Instant::now();
     let options = crate::scene::SphereSetOptions::default();
@@ -202,6 +217,17 @@ pub const DEFAULT_SIZE: (u32, u32) = (1024, 768);
 pub const DEFAULT_FOV_Y_DEG: f32 = 45.0;
 
 pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
+    let bounds = scene.bounds();
+    let extent = bounds.max - bounds.min;
+    if !extent.is_finite() || extent.max_element() <= 0.0 || bounds.diagonal() >= f32::MAX / 4.0 {
+        return Err(Error::invalid(
+            "--scene",
+            format!(
+                "{}: the scene has zero or non-finite extent ({:?} to {:?})",
+                scene.source, bounds.min, bounds.max
+            ),
+        ));
+    }
     if let Some(path) = &args.camera_json {
         if args.eye.is_some() || args.target.is_some() || args.up.is_some() || args.fov_y_deg.is_some() {
             return Err(Error::invalid(
@@ -328,6 +354,19 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let front = renderer.read_nd_layer(NdLayer::Front)?;
     let back = renderer.read_nd_layer(NdLayer::Back)?;
     let albedo = renderer.read_albedo()?;
+    // A frame the validation layers objected to is not written out (nothing is published).
+    if let Some(v) = device.validation() {
+        if v.errors() > 0 {
+            return Err(Error::invalid(
+                "frame",
+                format!(
+                    "{} Vulkan validation error(s) reported (first: {})",
+                    v.errors(),
+                    v.first_error().unwrap_or_default()
+                ),
+            ));
+        }
+    }
 
     let mut frame = FrameJson::new(&job.camera, &job.scene, &device.info, stats.passes.clone());
     let covered = front.depth.pixels.iter().filter(|d| **d > 0.0).count();
@@ -753,10 +792,15 @@ pub fn reference(
     out_dir: &Path,
 ) -> Result<ReferenceReport> {
     use crate::reference::{render_reference, write_reference_outputs, ReferenceGeometry};
-    let geometry = if occluders.source == "atoms" {
-        ReferenceGeometry::Spheres(&occluders.spheres)
-    } else {
-        ReferenceGeometry::Mesh(scene)
+    // A molecule is traced as its exact atoms, with any other objects (a --ground) as triangles.
+    let others = Scene {
+        source: scene.source.clone(),
+        objects: scene.objects.iter().filter(|o| o.name != ATOMS_OBJECT).cloned().collect(),
+    };
+    let geometry = match (occluders.source == "atoms", others.objects.is_empty()) {
+        (true, true) => ReferenceGeometry::Spheres(&occluders.spheres),
+        (true, false) => ReferenceGeometry::Mixed { scene: &others, spheres: &occluders.spheres },
+        (false, _) => ReferenceGeometry::Mesh(scene),
     };
     let image = render_reference(&geometry, camera, settings)?;
     std::fs::create_dir_all(out_dir).map_err(|source| Error::Io { path: out_dir.to_path_buf(), source })?;

@@ -33,7 +33,7 @@ pub enum Error {
     Camera { path: PathBuf, message: String },
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
-    #[error("{path}: could not encode image: {message}")]
+    #[error("{path}: {message}")]
     Image { path: PathBuf, message: String },
 }
 

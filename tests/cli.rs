@@ -236,6 +236,7 @@ fn bad_input_is_one_error_line() {
         ("max_samples above the pattern", vec!["--scene", "sphere", "--max-samples", "257"]),
         ("epsilon zero", vec!["--scene", "sphere", "--epsilon", "0"]),
         ("zero spheres", vec!["--scene", "sphere", "--spheres", "0"]),
+        ("too many spheres", vec!["--scene", "sphere", "--spheres", "5000"]),
         ("size 100000x10", vec!["--scene", "sphere", "--size", "100000x10"]),
         ("eye == target", vec!["--scene", "sphere", "--eye", "1,1,1", "--target", "1,1,1"]),
         ("fov 0", vec!["--scene", "sphere", "--fov-y", "0"]),

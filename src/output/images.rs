@@ -25,7 +25,11 @@ impl FloatImage {
 }
 
 fn image_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Image { path: path.to_path_buf(), message: e.to_string() }
+    Error::Image { path: path.to_path_buf(), message: format!("could not write image: {e}") }
+}
+
+fn read_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Image { path: path.to_path_buf(), message: format!("could not read image: {e}") }
 }
 
 /// Single-channel ("Y") float32 EXR, lossless.
@@ -53,10 +57,10 @@ pub fn read_exr(path: &Path) -> Result<FloatImage> {
         .first_valid_layer()
         .all_attributes()
         .from_file(path)
-        .map_err(|e| image_error(path, e))?;
+        .map_err(|e| read_error(path, e))?;
     let layer = image.layer_data;
     let size = layer.size;
-    let channel = layer.channel_data.list.first().ok_or_else(|| image_error(path, "no channels"))?;
+    let channel = layer.channel_data.list.first().ok_or_else(|| read_error(path, "no channels"))?;
     let pixels: Vec<f32> = channel.sample_data.values_as_f32().collect();
     Ok(FloatImage::new(size.0 as u32, size.1 as u32, pixels))
 }
