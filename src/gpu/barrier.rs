@@ -68,10 +68,20 @@ impl Use {
     };
 }
 
+/// Accesses that only read: meaningless in a barrier's source scope (only writes need to be
+/// made available), so they are dropped there.
+const READ_ACCESSES: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
+    vk::AccessFlags2::SHADER_SAMPLED_READ.as_raw()
+        | vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw()
+        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
+        | vk::AccessFlags2::TRANSFER_READ.as_raw()
+        | vk::AccessFlags2::MEMORY_READ.as_raw(),
+);
+
 pub fn image_barrier(image: &Image, from: Use, to: Use) -> vk::ImageMemoryBarrier2<'static> {
     vk::ImageMemoryBarrier2::default()
         .src_stage_mask(from.stage)
-        .src_access_mask(from.access)
+        .src_access_mask(from.access & !READ_ACCESSES)
         .dst_stage_mask(to.stage)
         .dst_access_mask(to.access)
         .old_layout(from.layout)
