@@ -87,6 +87,9 @@ struct BenchArgs {
     /// spheres=4,8,16 | distant=scatter,gather. Repeat for several sweeps.
     #[arg(long)]
     sweep: Vec<app::Sweep>,
+    /// Folder for one SVG plot per sweep (sweep_KEY.svg: per-pass time against the parameter).
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -446,6 +449,19 @@ fn run(cli: Cli) -> vkao::Result<()> {
             };
             let report = app::bench(&job)?;
             print!("{}", app::bench_table(&report));
+            if let Some(dir) = &args.plot {
+                std::fs::create_dir_all(dir)
+                    .map_err(|source| vkao::Error::Io { path: dir.clone(), source })?;
+                for sweep in &args.sweep {
+                    if let Some(svg) = vkao::bench::plot::sweep_svg(&report, &sweep.key) {
+                        let path = dir.join(format!("sweep_{}.svg", sweep.key));
+                        vkao::output::write_atomically(&path, |tmp| {
+                            std::fs::write(tmp, svg)
+                                .map_err(|source| vkao::Error::Io { path: path.clone(), source })
+                        })?;
+                    }
+                }
+            }
             if let Some(path) = &args.csv {
                 let text = app::bench_csv(&report);
                 vkao::output::write_atomically(path, |tmp| {

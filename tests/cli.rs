@@ -409,6 +409,8 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
         json.to_str().unwrap(),
         "--csv",
         csv.to_str().unwrap(),
+        "--plot",
+        dir.path().to_str().unwrap(),
     ]);
     assert!(output.status.success(), "{}", describe(&output));
     assert!(!text(&output.stderr).contains("validation error"), "{}", describe(&output));
@@ -438,6 +440,9 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     }
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(rows.lines().count(), 1 + 2 * 6, "header + one row per pass and run:\n{rows}");
+    let svg = std::fs::read_to_string(dir.path().join("sweep_max_samples.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<polyline").count(), 6, "one line per pass");
     // A bad sweep is one error line.
     let bad = vkao(&["bench", "--scene", "sphere", "--sweep", "colour=red"]);
     assert!(!bad.status.success());

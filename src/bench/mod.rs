@@ -3,6 +3,7 @@
 //! timestamps, plus host time per frame.
 
 pub mod bandwidth;
+pub mod plot;
 pub mod stats;
 
 use serde::Serialize;
