@@ -1,5 +1,5 @@
 //! `cargo bench`: the fixed per-pass suite. Renders each scene for 10 warm-up and 50 timed
-//! frames at 1024×768 with the default parameters and prints the `vkao bench` table; the JSON
+//! frames (2 and 5 above a million triangles) at 1024×768 with the default parameters and prints the `vkao bench` table; the JSON
 //! of all runs goes to `target/vkao-bench.json`. Scenes: the embedded default scene, the
 //! bundled low-resolution bunny, and the full Stanford bunny and the 52K-atom `rho.pdb` when a
 //! checkout of the development models sits beside the project (`../shared/models/`).
@@ -24,6 +24,7 @@ fn main() -> anyhow::Result<()> {
     for spec in scenes {
         let occluder_args = app::OccluderArgs::default();
         let (scene, occluders) = app::load_scene_with_occluders(&spec, &occluder_args)?;
+        let triangles = scene.triangle_count();
         let camera =
             app::resolve_camera(&CameraArgs { size: Some((1024, 768)), ..Default::default() }, &scene)?;
         let job = BenchJob {
@@ -35,7 +36,12 @@ fn main() -> anyhow::Result<()> {
             occluders,
             camera,
             device: DeviceOptions { validation: false, device: None },
-            settings: BenchSettings { warmup: 10, frames: 50 },
+            // Million-triangle scenes take seconds per frame on a software rasteriser.
+            settings: if triangles > 1_000_000 {
+                BenchSettings { warmup: 2, frames: 5 }
+            } else {
+                BenchSettings { warmup: 10, frames: 50 }
+            },
             show_progress: false,
         };
         let report = app::bench(&job)?;
