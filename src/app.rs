@@ -351,8 +351,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let ao_distant = renderer.read_ao_distant()?;
     let ao_combined = renderer.read_ao_combined()?;
     let final_color = renderer.read_final()?;
-    let front = renderer.read_nd_layer(NdLayer::Front)?;
-    let back = renderer.read_nd_layer(NdLayer::Back)?;
+    let [front, back] = renderer.read_nd_layers()?;
     let albedo = renderer.read_albedo()?;
     // A frame the validation layers objected to is not written out (nothing is published).
     if let Some(v) = device.validation() {
@@ -369,8 +368,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     }
 
     let mut frame = FrameJson::new(&job.camera, &job.scene, &device.info, stats.passes.clone());
-    let covered = front.depth.pixels.iter().filter(|d| **d > 0.0).count();
-    frame.coverage = covered as f64 / front.depth.pixels.len() as f64;
+    frame.coverage = front.coverage();
     frame.params = params_json(&job.params);
     if let Some(animation) = &job.animation {
         let median = |v: &[f64]| crate::bench::stats::Summary::of(v).map_or(0.0, |s| s.median);
@@ -638,8 +636,7 @@ fn bench_run(
     })?;
     progress.finish_and_clear();
     let front = renderer.read_nd_layer(NdLayer::Front)?;
-    let coverage =
-        front.depth.pixels.iter().filter(|d| **d > 0.0).count() as f64 / front.depth.pixels.len() as f64;
+    let coverage = front.coverage();
     let shape = crate::bench::bandwidth::FrameShape {
         camera,
         params,

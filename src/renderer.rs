@@ -98,6 +98,12 @@ pub struct NdLayerImage {
 }
 
 impl NdLayerImage {
+    /// Fraction of pixels where this layer hit a surface.
+    pub fn coverage(&self) -> f64 {
+        let covered = self.depth.pixels.iter().filter(|d| **d > 0.0).count();
+        covered as f64 / self.depth.pixels.len() as f64
+    }
+
     pub fn covered(&self, col: u32, row: u32) -> bool {
         self.depth.at(col, row) > 0.0
     }
@@ -290,20 +296,28 @@ impl Renderer {
 
     /// Reads one ND layer of the last frame back to the host and decodes it.
     pub fn read_nd_layer(&self, layer: NdLayer) -> Result<NdLayerImage> {
+        let [front, back] = self.read_nd_layers()?;
+        Ok(match layer {
+            NdLayer::Front => front,
+            NdLayer::Back => back,
+        })
+    }
+
+    /// Both ND layers of the last frame, [front, back], from one readback (they share a texel).
+    pub fn read_nd_layers(&self) -> Result<[NdLayerImage; 2]> {
         let image = &self.targets.nd_layers;
         let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
         let words: &[u32] = bytemuck::cast_slice(&bytes);
         let (width, height) = (image.extent.width, image.extent.height);
-        let half = match layer {
-            NdLayer::Front => 0,
-            NdLayer::Back => 2,
+        let decode = |half: usize| {
+            let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
+                .chunks_exact(4)
+                .map(|t| (t[half], t[half + 1]))
+                .map(|(d, n)| if d == 0 { (0.0, Vec3::ZERO) } else { decode_texel(d, n) })
+                .unzip();
+            NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals }
         };
-        let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
-            .chunks_exact(4)
-            .map(|t| (t[half], t[half + 1]))
-            .map(|(d, n)| if d == 0 { (0.0, Vec3::ZERO) } else { decode_texel(d, n) })
-            .unzip();
-        Ok(NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals })
+        Ok([decode(0), decode(2)])
     }
 
     /// Local (image-space) accessibility of the last frame.
