@@ -354,18 +354,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let [front, back] = renderer.read_nd_layers()?;
     let albedo = renderer.read_albedo()?;
     // A frame the validation layers objected to is not written out (nothing is published).
-    if let Some(v) = device.validation() {
-        if v.errors() > 0 {
-            return Err(Error::invalid(
-                "frame",
-                format!(
-                    "{} Vulkan validation error(s) reported (first: {})",
-                    v.errors(),
-                    v.first_error().unwrap_or_default()
-                ),
-            ));
-        }
-    }
+    check_validation(&device)?;
 
     let mut frame = FrameJson::new(&job.camera, &job.scene, &device.info, stats.passes.clone());
     frame.coverage = front.coverage();
@@ -426,6 +415,21 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         validation_errors,
         validation_warnings,
     })
+}
+
+/// Fails when the validation layers (if on) reported any error so far.
+fn check_validation(device: &Device) -> Result<()> {
+    match device.validation() {
+        Some(v) if v.errors() > 0 => Err(Error::invalid(
+            "frame",
+            format!(
+                "{} Vulkan validation error(s) reported (first: {})",
+                v.errors(),
+                v.first_error().unwrap_or_default()
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The `params` object of frame.json: every AO parameter as used, in world units.
@@ -596,14 +600,7 @@ pub fn bench(job: &BenchJob) -> Result<BenchJson> {
             runs.push(bench_run(&device, job, &job.scene, occluders, &camera, &params, Some(label))?);
         }
     }
-    if let Some(v) = device.validation() {
-        if v.errors() > 0 {
-            return Err(Error::invalid(
-                "frame",
-                format!("{} Vulkan validation error(s) reported", v.errors()),
-            ));
-        }
-    }
+    check_validation(&device)?;
     Ok(BenchJson { device: device.info.clone(), probes: ProbesJson { copy_gb_per_s }, runs })
 }
 

@@ -454,26 +454,15 @@ fn run(cli: Cli) -> vkao::Result<()> {
                     .map_err(|source| vkao::Error::Io { path: dir.clone(), source })?;
                 for sweep in &args.sweep {
                     if let Some(svg) = vkao::bench::plot::sweep_svg(&report, &sweep.key) {
-                        let path = dir.join(format!("sweep_{}.svg", sweep.key));
-                        vkao::output::write_atomically(&path, |tmp| {
-                            std::fs::write(tmp, svg)
-                                .map_err(|source| vkao::Error::Io { path: path.clone(), source })
-                        })?;
+                        vkao::output::write_text(&dir.join(format!("sweep_{}.svg", sweep.key)), &svg)?;
                     }
                 }
             }
             if let Some(path) = &args.csv {
-                let text = app::bench_csv(&report);
-                vkao::output::write_atomically(path, |tmp| {
-                    std::fs::write(tmp, text).map_err(|source| vkao::Error::Io { path: path.clone(), source })
-                })?;
+                vkao::output::write_text(path, &app::bench_csv(&report))?;
             }
-            if let Some(path) = args.json {
-                let text = serde_json::to_string_pretty(&report).expect("bench JSON serialises");
-                vkao::output::write_atomically(&path, |tmp| {
-                    std::fs::write(tmp, text + "\n")
-                        .map_err(|source| vkao::Error::Io { path: path.clone(), source })
-                })?;
+            if let Some(path) = &args.json {
+                vkao::output::write_json(path, &report)?;
             }
             Ok(())
         }

@@ -4,8 +4,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use super::write_atomically;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::gpu::{DeviceInfo, PassTiming};
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
@@ -102,9 +101,6 @@ impl FrameJson {
     }
 
     pub fn write(&self, path: &Path) -> Result<()> {
-        let text = serde_json::to_string_pretty(self).expect("frame.json serialises");
-        write_atomically(path, |tmp| {
-            std::fs::write(tmp, text + "\n").map_err(|source| Error::Io { path: path.to_path_buf(), source })
-        })
+        super::write_json(path, self)
     }
 }
