@@ -72,12 +72,7 @@ impl Animator {
                 &mut self.normals,
             );
             object_positions.push((self.vertices.len(), self.positions.len()));
-            self.vertices.extend(
-                self.positions
-                    .iter()
-                    .zip(&self.normals)
-                    .map(|(p, n)| Vertex { position: p.to_array(), normal: n.to_array() }),
-            );
+            self.vertices.extend(self.positions.iter().zip(&self.normals).map(|(p, n)| Vertex::new(*p, *n)));
         }
         let deform_ms = start.elapsed().as_secs_f64() * 1e3;
 

@@ -58,7 +58,7 @@ impl FrameShape<'_> {
     /// Σ over covered pixels of the image-space sample count m (same rule as
     /// `glsl/include/image_space_taps.glsl`).
     pub fn image_space_samples(&self) -> u64 {
-        let pixel_focal = self.camera.proj.y_axis.y.abs() * self.camera.height as f32 * 0.5;
+        let pixel_focal = self.camera.pixel_focal();
         self.front_depth
             .pixels
             .iter()

@@ -34,10 +34,9 @@ pub struct ImageSpaceConstants {
 
 impl ImageSpaceConstants {
     pub fn new(params: &AoParams, camera: &Camera) -> Self {
-        let proj = camera.proj;
         ImageSpaceConstants {
             r_far: params.r_far,
-            pixel_focal: proj.y_axis.y.abs() * camera.height as f32 * 0.5,
+            pixel_focal: camera.pixel_focal(),
             pushback: params.pushback,
             sphere_scale: params.sphere_scale,
             max_samples: params.max_samples,

@@ -17,6 +17,10 @@ pub struct Vertex {
 }
 
 impl Vertex {
+    pub fn new(position: glam::Vec3, normal: glam::Vec3) -> Self {
+        Vertex { position: position.to_array(), normal: normal.to_array() }
+    }
+
     pub const BINDINGS: [vk::VertexInputBindingDescription; 1] = [vk::VertexInputBindingDescription {
         binding: 0,
         stride: std::mem::size_of::<Vertex>() as u32,
@@ -89,13 +93,7 @@ impl SceneGeometry {
                 vertex_offset: vertices.len() as i32,
                 albedo: object.albedo.extend(1.0).to_array(),
             });
-            vertices.extend(
-                object
-                    .positions
-                    .iter()
-                    .zip(&object.normals)
-                    .map(|(p, n)| Vertex { position: p.to_array(), normal: n.to_array() }),
-            );
+            vertices.extend(object.positions.iter().zip(&object.normals).map(|(p, n)| Vertex::new(*p, *n)));
             indices.extend_from_slice(&object.indices);
         }
         Ok(SceneGeometry {

@@ -195,6 +195,12 @@ impl Camera {
         })
     }
 
+    /// Pixels per world unit at linear view depth 1 (vertically): a length L at depth d spans
+    /// L · pixel_focal / d pixels. Used by the image-space pass and its bandwidth model alike.
+    pub fn pixel_focal(&self) -> f32 {
+        self.proj.y_axis.y.abs() * self.height as f32 * 0.5
+    }
+
     /// View-space position of pixel centre (col+0.5, row+0.5) at linear depth `depth`.
     pub fn unproject(&self, col: f32, row: f32, depth: f32) -> Vec3 {
         let ndc_x = (col + 0.5) / self.width as f32 * 2.0 - 1.0;
