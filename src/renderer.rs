@@ -22,7 +22,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::gpu::barrier::Use;
-use crate::gpu::descriptors::{write_uniform_buffer, DescriptorPool, DescriptorSetLayout};
+use crate::gpu::descriptors::{write_uniform_buffer, DescriptorBindings};
 use crate::gpu::readback::read_image;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
 use crate::output::images::FloatImage;
@@ -46,9 +46,7 @@ const MAX_PASSES: u32 = 16;
 /// Set 0 of every pass: the frame uniforms.
 struct FrameBindings {
     uniforms: Buffer,
-    layout: DescriptorSetLayout,
-    _pool: DescriptorPool,
-    set: vk::DescriptorSet,
+    bindings: DescriptorBindings,
 }
 
 impl FrameBindings {
@@ -61,20 +59,10 @@ impl FrameBindings {
             MemoryLocation::CpuToGpu,
         )?;
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let layout = DescriptorSetLayout::new(
-            device,
-            "frame set layout",
-            &[(0, vk::DescriptorType::UNIFORM_BUFFER, stages)],
-        )?;
-        let pool = DescriptorPool::new(
-            device,
-            "frame descriptor pool",
-            1,
-            &[(vk::DescriptorType::UNIFORM_BUFFER, 1)],
-        )?;
-        let set = pool.allocate(&layout, "frame set")?;
-        write_uniform_buffer(device, set, 0, &uniforms);
-        Ok(FrameBindings { uniforms, layout, _pool: pool, set })
+        let bindings =
+            DescriptorBindings::new(device, "frame", &[(0, vk::DescriptorType::UNIFORM_BUFFER, stages)])?;
+        write_uniform_buffer(device, bindings.set, 0, &uniforms);
+        Ok(FrameBindings { uniforms, bindings })
     }
 }
 
@@ -150,10 +138,10 @@ impl Renderer {
         let frame = FrameBindings::new(device)?;
         let targets = FrameTargets::new(device, vk::Extent2D { width, height })?;
         Ok(Renderer {
-            nd_pass: NdBufferPass::new(device, &frame.layout)?,
-            image_space: ImageSpacePass::new(device, &frame.layout, &targets, params.pattern_seed)?,
-            distant: DistantPass::new(device, &frame.layout, &targets)?,
-            combine: CombinePass::new(device, &frame.layout, &targets)?,
+            nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
+            image_space: ImageSpacePass::new(device, &frame.bindings.layout, &targets, params.pattern_seed)?,
+            distant: DistantPass::new(device, &frame.bindings.layout, &targets)?,
+            combine: CombinePass::new(device, &frame.bindings.layout, &targets)?,
             params: params.clone(),
             fetch_probe: false,
             targets,
@@ -240,7 +228,7 @@ impl Renderer {
             self.timer.end_pass(cmd);
         }
         let nd_inputs =
-            NdInputs { targets: &self.targets, geometry: &self.geometry, frame_set: self.frame.set };
+            NdInputs { targets: &self.targets, geometry: &self.geometry, frame_set: self.frame.bindings.set };
         for layer in [NdLayer::Front, NdLayer::Back] {
             self.timer.begin_pass(cmd, layer.pass_name())?;
             self.nd_pass.record(cmd, layer, &nd_inputs);
@@ -249,7 +237,7 @@ impl Renderer {
 
         let mut image_space_inputs = ImageSpaceInputs {
             targets: &self.targets,
-            frame_set: self.frame.set,
+            frame_set: self.frame.bindings.set,
             constants: ImageSpaceConstants::new(&self.params, camera),
         };
         if self.params.local {
@@ -270,7 +258,7 @@ impl Renderer {
         // With the pass off, the accumulator is still cleared, so ao_distant reads as open.
         let distant_inputs = DistantInputs {
             targets: &self.targets,
-            frame_set: self.frame.set,
+            frame_set: self.frame.bindings.set,
             epsilon: self.params.epsilon,
             mode: self.params.distant,
             near_distance: self.params.distant_near,
@@ -286,7 +274,7 @@ impl Renderer {
 
         self.timer.begin_pass(cmd, "combine")?;
         let combine_constants = CombineConstants::new(&self.params, camera);
-        self.combine.record(cmd, &self.targets, self.frame.set, &combine_constants);
+        self.combine.record(cmd, &self.targets, self.frame.bindings.set, &combine_constants);
         self.timer.end_pass(cmd);
 
         self.commands.submit_and_wait()?;

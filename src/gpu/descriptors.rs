@@ -84,6 +84,35 @@ impl Drop for DescriptorPool {
     }
 }
 
+/// One descriptor set with its layout and the pool it came from: what every pass needs for its
+/// own bindings (each pass allocates exactly one set, written at setup).
+pub struct DescriptorBindings {
+    pub layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    pub set: vk::DescriptorSet,
+}
+
+impl DescriptorBindings {
+    /// `bindings`: (binding, type, stages), one descriptor each; the pool is sized to match.
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        bindings: &[(u32, vk::DescriptorType, vk::ShaderStageFlags)],
+    ) -> Result<Self> {
+        let layout = DescriptorSetLayout::new(device, &format!("{name} set layout"), bindings)?;
+        let mut sizes: Vec<(vk::DescriptorType, u32)> = Vec::new();
+        for &(_, kind, _) in bindings {
+            match sizes.iter_mut().find(|(k, _)| *k == kind) {
+                Some((_, count)) => *count += 1,
+                None => sizes.push((kind, 1)),
+            }
+        }
+        let pool = DescriptorPool::new(device, &format!("{name} descriptor pool"), 1, &sizes)?;
+        let set = pool.allocate(&layout, &format!("{name} set"))?;
+        Ok(DescriptorBindings { layout, _pool: pool, set })
+    }
+}
+
 /// Writes a uniform buffer into `set` at `binding`.
 pub fn write_uniform_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
     write_buffer(device, set, binding, vk::DescriptorType::UNIFORM_BUFFER, buffer);

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use super::fullscreen::{record_fullscreen, FullscreenTarget};
 use crate::error::Result;
-use crate::gpu::descriptors::{write_sampled_image, DescriptorPool, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device};
 use crate::renderer::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
@@ -69,9 +69,7 @@ impl CombineConstants {
 pub struct CombinePass {
     device: Arc<Device>,
     pipeline: GraphicsPipeline,
-    _set_layout: DescriptorSetLayout,
-    _pool: DescriptorPool,
-    set: vk::DescriptorSet,
+    bindings: DescriptorBindings,
     _sampler: Sampler,
 }
 
@@ -83,10 +81,9 @@ impl CombinePass {
     ) -> Result<Self> {
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let bindings: Vec<_> = (0..4).map(|b| (b, sampled, fragment)).collect();
-        let set_layout = DescriptorSetLayout::new(device, "combine set layout", &bindings)?;
-        let pool = DescriptorPool::new(device, "combine descriptor pool", 1, &[(sampled, 4)])?;
-        let set = pool.allocate(&set_layout, "combine set")?;
+        let layout: Vec<_> = (0..4).map(|b| (b, sampled, fragment)).collect();
+        let bindings = DescriptorBindings::new(device, "combine", &layout)?;
+        let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "combine nearest sampler")?;
         for (binding, image) in [&targets.nd_layers, &targets.ao_local, &targets.ao_distant, &targets.albedo]
             .into_iter()
@@ -100,7 +97,7 @@ impl CombinePass {
                 name: "combine",
                 vertex: &shaders::FULLSCREEN_VERT,
                 fragment: &shaders::COMBINE_FRAG,
-                set_layouts: &[frame_layout.raw, set_layout.raw],
+                set_layouts: &[frame_layout.raw, bindings.layout.raw],
                 push_constant_bytes: std::mem::size_of::<CombineConstants>() as u32,
                 vertex_bindings: &[],
                 vertex_attributes: &[],
@@ -112,14 +109,7 @@ impl CombinePass {
                 depth: None,
             },
         )?;
-        Ok(CombinePass {
-            device: device.clone(),
-            pipeline,
-            _set_layout: set_layout,
-            _pool: pool,
-            set,
-            _sampler: sampler,
-        })
+        Ok(CombinePass { device: device.clone(), pipeline, bindings, _sampler: sampler })
     }
 
     pub fn record(
@@ -133,7 +123,7 @@ impl CombinePass {
             &self.device,
             cmd,
             &self.pipeline,
-            &[frame_set, self.set],
+            &[frame_set, self.bindings.set],
             bytemuck::bytes_of(constants),
             FullscreenTarget { images: &[&targets.ao_combined, &targets.final_color], clear: None },
         );

@@ -18,7 +18,7 @@ use super::fullscreen::{record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{
-    write_sampled_image, write_storage_buffer, DescriptorPool, DescriptorSetLayout, Sampler,
+    write_sampled_image, write_storage_buffer, DescriptorBindings, DescriptorSetLayout, Sampler,
 };
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Buffer, Device};
@@ -80,9 +80,7 @@ pub struct DistantPass {
     device: Arc<Device>,
     scatter: GraphicsPipeline,
     gather: GraphicsPipeline,
-    _set_layout: DescriptorSetLayout,
-    _pool: DescriptorPool,
-    set: vk::DescriptorSet,
+    bindings: DescriptorBindings,
     _sampler: Sampler,
     /// World-space spheres; host-visible so deforming models can move them every frame
     /// without a reallocation (it grows only when the count exceeds its capacity).
@@ -110,9 +108,9 @@ impl DistantPass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let set_layout = DescriptorSetLayout::new(
+        let bindings = DescriptorBindings::new(
             device,
-            "distant set layout",
+            "distant",
             &[
                 (0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT),
                 (
@@ -122,19 +120,13 @@ impl DistantPass {
                 ),
             ],
         )?;
-        let pool = DescriptorPool::new(
-            device,
-            "distant descriptor pool",
-            1,
-            &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1), (vk::DescriptorType::STORAGE_BUFFER, 1)],
-        )?;
-        let set = pool.allocate(&set_layout, "distant set")?;
+        let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "distant nearest sampler")?;
         write_sampled_image(device, set, 0, targets.nd_layers.view, &sampler);
         let spheres = sphere_buffer(device, 1)?;
         write_storage_buffer(device, set, 1, &spheres);
 
-        let set_layouts = [frame_layout.raw, set_layout.raw];
+        let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let desc = |name, vertex, fragment, topology, blend, depth| GraphicsPipelineDesc {
             name,
             vertex,
@@ -181,9 +173,7 @@ impl DistantPass {
             device: device.clone(),
             scatter,
             gather,
-            _set_layout: set_layout,
-            _pool: pool,
-            set,
+            bindings,
             _sampler: sampler,
             spheres,
             sphere_count: 0,
@@ -204,7 +194,7 @@ impl DistantPass {
         let needed = spheres.len() as u64 * SPHERE_BYTES;
         if needed > self.spheres.size {
             self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
-            write_storage_buffer(&self.device, self.set, 1, &self.spheres);
+            write_storage_buffer(&self.device, self.bindings.set, 1, &self.spheres);
         }
         self.spheres.write(0, bytemuck::cast_slice(spheres));
         self.sphere_count = spheres.len() as u32;
@@ -220,7 +210,7 @@ impl DistantPass {
             near_distance: inputs.near_distance,
             accumulate: (inputs.accumulation == DistantAccumulation::Multiply) as u32,
         };
-        let sets = [inputs.frame_set, self.set];
+        let sets = [inputs.frame_set, self.bindings.set];
         let target = &inputs.targets.ao_distant;
         match inputs.mode {
             DistantMode::Gather => record_fullscreen(

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use super::fullscreen::{record_fullscreen, FullscreenTarget};
 use super::sampling_pattern::{sampling_pattern, PATTERN_SIZE};
 use crate::error::Result;
-use crate::gpu::descriptors::{write_sampled_image, DescriptorPool, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, OccluderLayers};
@@ -55,9 +55,7 @@ pub struct ImageSpacePass {
     device: Arc<Device>,
     pipeline: GraphicsPipeline,
     probe: GraphicsPipeline,
-    _set_layout: DescriptorSetLayout,
-    _pool: DescriptorPool,
-    set: vk::DescriptorSet,
+    bindings: DescriptorBindings,
     sampler: Sampler,
     pattern: Image,
     pattern_seed: u64,
@@ -83,19 +81,18 @@ impl ImageSpacePass {
     ) -> Result<Self> {
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let set_layout = DescriptorSetLayout::new(
+        let bindings = DescriptorBindings::new(
             device,
-            "image_space set layout",
+            "image_space",
             &[(0, sampled, fragment), (1, sampled, fragment)],
         )?;
-        let pool = DescriptorPool::new(device, "image_space descriptor pool", 1, &[(sampled, 2)])?;
-        let set = pool.allocate(&set_layout, "image_space set")?;
+        let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
         let pattern = upload_pattern(device, pattern_seed)?;
         write_sampled_image(device, set, 0, targets.nd_layers.view, &sampler);
         write_sampled_image(device, set, 1, pattern.view, &sampler);
 
-        let set_layouts = [frame_layout.raw, set_layout.raw];
+        let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let desc = |name, fragment| GraphicsPipelineDesc {
             name,
             vertex: &shaders::FULLSCREEN_VERT,
@@ -117,9 +114,7 @@ impl ImageSpacePass {
             device: device.clone(),
             pipeline,
             probe,
-            _set_layout: set_layout,
-            _pool: pool,
-            set,
+            bindings,
             sampler,
             pattern,
             pattern_seed,
@@ -132,7 +127,7 @@ impl ImageSpacePass {
         if seed != self.pattern_seed {
             self.pattern = upload_pattern(&self.device, seed)?;
             self.pattern_seed = seed;
-            write_sampled_image(&self.device, self.set, 1, self.pattern.view, &self.sampler);
+            write_sampled_image(&self.device, self.bindings.set, 1, self.pattern.view, &self.sampler);
         }
         Ok(())
     }
@@ -157,7 +152,7 @@ impl ImageSpacePass {
             &self.device,
             cmd,
             pipeline,
-            &[inputs.frame_set, self.set],
+            &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&inputs.constants),
             FullscreenTarget { images: &[&inputs.targets.ao_local], clear: None },
         );
