@@ -245,6 +245,7 @@ enum AoTerm {
 impl AoOptions {
     fn resolve(&self, scene: &vkao::scene::Scene) -> AoParams {
         let defaults = AoParams::defaults_for(scene);
+        let r_far = self.r_far.unwrap_or(defaults.r_far);
         let distant_wanted = self.passes.as_ref().map_or(true, |p| p.contains(&AoTerm::Distant));
         let distant = if distant_wanted {
             self.distant.unwrap_or(defaults.distant)
@@ -252,7 +253,7 @@ impl AoOptions {
             vkao::passes::DistantMode::Off
         };
         AoParams {
-            r_far: self.r_far.unwrap_or(defaults.r_far),
+            r_far,
             max_samples: self.max_samples.unwrap_or(defaults.max_samples),
             pattern_seed: self.pattern_seed.unwrap_or(defaults.pattern_seed),
             pushback: self.pushback.unwrap_or(defaults.pushback),
@@ -262,7 +263,8 @@ impl AoOptions {
             distant,
             combine: self.combine.unwrap_or(defaults.combine),
             distant_accumulation: self.distant_accumulation.unwrap_or(defaults.distant_accumulation),
-            distant_near: self.distant_near.unwrap_or(defaults.distant_near),
+            // The near-field split follows the r_far actually used, not the scene default.
+            distant_near: self.distant_near.unwrap_or(r_far),
             local: self.passes.as_ref().map_or(true, |p| p.contains(&AoTerm::Local)),
         }
     }

@@ -43,7 +43,8 @@ pub struct AoParams {
     /// How the distant pass sums its spheres.
     pub distant_accumulation: DistantAccumulation,
     /// Distant spheres whose surface is within this distance of the receiver are left to the
-    /// image-space pass (the near-field split); 0 keeps every sphere.
+    /// image-space pass (the near-field split); 0 keeps every sphere. `defaults_for` sets it
+    /// to `r_far`; whoever changes `r_far` should change it too (the CLI does).
     pub distant_near: f32,
     /// Whether the image-space (local) pass runs; off, ao_local reads as fully open.
     pub local: bool,

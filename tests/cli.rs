@@ -332,6 +332,16 @@ fn spheres_obj_shows_the_distant_sphere_set() {
 }
 
 #[test]
+fn distant_near_follows_the_chosen_r_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    render_ok(&out, &["--scene", "sphere-on-plane", "--r-far", "0.25"]);
+    let params = &frame_json(&out)["params"];
+    assert_eq!(params["r_far"].as_f64(), Some(0.25));
+    assert_eq!(params["distant_near"].as_f64(), Some(0.25));
+}
+
+#[test]
 fn passes_selects_the_ao_terms() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("distant_only");
