@@ -6,12 +6,19 @@
 //! - Warnings are errors; release builds optimise for performance.
 //! - A GLSL error fails the build with `file:line: message` lines.
 //!
+//! - `#include "vkao_interface.glsl"` is generated, not read: the `#define`s of every constant in
+//!   `src/shader_interface.rs` (enum values, binding indices), so GLSL and Rust share one source.
+//!
 //! The generated `$OUT_DIR/shaders.rs` holds one `Spirv` constant per shader, 4-byte aligned
 //! so that the words can be handed to Vulkan without copying.
 
 // Keeps the static glslang link flags in this build script's link (see build-support/).
 #[cfg(feature = "system-shaderc")]
 extern crate vkao_glslang_link;
+
+#[path = "src/shader_interface.rs"]
+#[allow(dead_code)] // the build script needs only the header; the library uses the rest
+mod shader_interface;
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
@@ -53,6 +60,8 @@ fn const_name(path: &Path) -> String {
 fn main() {
     println!("cargo:rerun-if-changed={GLSL_DIR}");
     println!("cargo:rerun-if-changed={INCLUDE_DIR}");
+    println!("cargo:rerun-if-changed=src/shader_interface.rs");
+    let interface_header = shader_interface::glsl_header();
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").unwrap());
     let release = std::env::var("PROFILE").as_deref() == Ok("release");
 
@@ -77,6 +86,12 @@ fn main() {
             shaderc::OptimizationLevel::Zero
         });
         options.set_include_callback(|requested, include_type, requester, _depth| {
+            if requested == shader_interface::GLSL_HEADER_NAME {
+                return Ok(shaderc::ResolvedInclude {
+                    resolved_name: format!("<generated>/{requested}"),
+                    content: interface_header.clone(),
+                });
+            }
             let mut candidates = Vec::new();
             if include_type == shaderc::IncludeType::Relative {
                 if let Some(dir) = Path::new(requester).parent() {
@@ -128,4 +143,7 @@ fn main() {
         std::process::exit(1);
     }
     std::fs::write(out_dir.join("shaders.rs"), generated).expect("write shaders.rs");
+    // The header as compiled, for the test that checks it against the library's constants.
+    std::fs::write(out_dir.join(shader_interface::GLSL_HEADER_NAME), &interface_header)
+        .expect("write the interface header");
 }

@@ -4,18 +4,19 @@
 // plus one directional light (AO modulates only the ambient term, which is what it estimates).
 #include "frame.glsl"
 #include "nd_encoding.glsl"
+#include "vkao_interface.glsl"
 
-layout(set = 1, binding = 0) uniform usampler2D nd_layers;
-layout(set = 1, binding = 1) uniform sampler2D ao_local;    // accessibility
-layout(set = 1, binding = 2) uniform sampler2D ao_distant;  // occlusion (summed)
-layout(set = 1, binding = 3) uniform sampler2D albedo;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_COMBINE_ND_LAYERS) uniform usampler2D nd_layers;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_COMBINE_AO_LOCAL) uniform sampler2D ao_local;      // accessibility
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_COMBINE_AO_DISTANT) uniform sampler2D ao_distant;  // occlusion or optical depth
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_COMBINE_ALBEDO) uniform sampler2D albedo;
 
 // Mirrors `CombineConstants` in src/passes/combine.rs.
 layout(push_constant) uniform CombineConstants {
     vec4 light_direction;  // view space, towards the light; w unused
     vec4 light;            // rgb: directional light colour; a: ambient intensity
     vec4 background;       // rgb: colour where no surface was hit
-    uint mode;             // 0 add (paper), 1 multiply, 2 max
+    uint mode;             // VKAO_COMBINE_ADD (paper), _MULTIPLY or _MAX
     uint distant_optical_depth;  // ao_distant holds -log(accessibility) instead of occlusion
 } params;
 
@@ -41,9 +42,9 @@ void main() {
         ? 1.0 - exp(-max(distant_value, 0.0))
         : clamp(distant_value, 0.0, 1.0);
     float occlusion;
-    if (params.mode == 0u) {
+    if (params.mode == VKAO_COMBINE_ADD) {
         occlusion = local_occlusion + distant_occlusion;  // paper §6: additive
-    } else if (params.mode == 1u) {
+    } else if (params.mode == VKAO_COMBINE_MULTIPLY) {
         occlusion = 1.0 - (1.0 - local_occlusion) * (1.0 - distant_occlusion);
     } else {
         occlusion = max(local_occlusion, distant_occlusion);

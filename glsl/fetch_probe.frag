@@ -5,8 +5,8 @@
 // how far the pass is from being bound by memory, the paper's claim (§4.1).
 #include "frame.glsl"
 
-layout(set = 1, binding = 0) uniform usampler2D nd_layers;  // .xy front, .zw back
-layout(set = 1, binding = 1) uniform sampler2D sampling_pattern;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_LAYERS) uniform usampler2D nd_layers;  // .xy front, .zw back
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_PATTERN) uniform sampler2D sampling_pattern;
 
 #include "image_space_constants.glsl"
 #include "image_space_taps.glsl"

@@ -25,8 +25,8 @@
 #include "nd_encoding.glsl"
 #include "sphere_occlusion.glsl"
 
-layout(set = 1, binding = 0) uniform usampler2D nd_layers;  // .xy front, .zw back
-layout(set = 1, binding = 1) uniform sampler2D sampling_pattern;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_LAYERS) uniform usampler2D nd_layers;  // .xy front, .zw back
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_PATTERN) uniform sampler2D sampling_pattern;
 
 #include "image_space_constants.glsl"
 #include "image_space_taps.glsl"

@@ -7,18 +7,8 @@ use glam::Vec3;
 use std::time::Instant;
 
 use crate::error::Result;
-use crate::renderer::geometry::Vertex;
-use crate::scene::{deform_mesh, reposition_spheres, Aabb, Deformation, Scene, Sphere, SphereBinding};
-
-/// The spheres of one object and what moves them.
-#[derive(Debug, Clone, PartialEq)]
-pub enum SphereMotion {
-    /// Lloyd sphere set of object `object`, bound to its rest-pose vertices.
-    Bound { object: usize, rest: Vec<Sphere>, binding: SphereBinding },
-    /// Spheres that move with the deformation field itself (atoms: their centres are deformed
-    /// like any point of the object).
-    Field { object: usize, rest: Vec<Sphere> },
-}
+use crate::passes::geometry::Vertex;
+use crate::scene::{deform_mesh, reposition_spheres, Aabb, Deformation, Scene, Sphere, SphereMotion};
 
 pub struct Animator {
     deformation: Deformation,
@@ -95,6 +85,7 @@ impl Animator {
                             .map(|s| Sphere::new(self.deformation.at(bounds, time, s.center()), s.radius)),
                     );
                 }
+                SphereMotion::Static { rest } => self.spheres.extend_from_slice(rest),
             }
         }
         let spheres_ms = start.elapsed().as_secs_f64() * 1e3;

@@ -11,13 +11,18 @@ pub mod animate;
 pub mod app;
 pub mod bench;
 pub mod error;
+pub mod float_image;
 pub mod gpu;
 pub mod occlusion;
 pub mod output;
 pub mod params;
+pub mod pass_id;
 pub mod passes;
 pub mod reference;
 pub mod renderer;
 pub mod scene;
+pub mod shader_interface;
+pub mod stats;
 
 pub use error::{Error, Result};
+pub use pass_id::PassId;

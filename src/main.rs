@@ -6,10 +6,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use vkao::app::{self, BenchJob, CameraArgs, RenderJob};
+use vkao::bench::sweep::Sweep;
 use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
-use vkao::params::{AoParams, OccluderLayers};
-use vkao::passes::DistantMode;
+use vkao::output::tables::{bench_csv, bench_table, timing_table};
+use vkao::params::{AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
+use vkao::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
 
 #[derive(Parser)]
 #[command(
@@ -86,7 +88,7 @@ struct BenchArgs {
     /// Sweep one parameter, one run per value: size=512x384,1024x768 | max_samples=8,16,36 |
     /// spheres=4,8,16 | distant=scatter,gather. Repeat for several sweeps.
     #[arg(long)]
-    sweep: Vec<app::Sweep>,
+    sweep: Vec<Sweep>,
     /// Folder for one SVG plot per sweep (sweep_KEY.svg: per-pass time against the parameter).
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -222,10 +224,10 @@ struct AoOptions {
     spheres_file: Option<PathBuf>,
     /// How the local and distant terms are merged into ao.exr (default max; the paper adds).
     #[arg(long, value_enum)]
-    combine: Option<vkao::passes::CombineMode>,
+    combine: Option<CombineMode>,
     /// How the distant pass sums spheres: multiply (default: independent occluders) or add (the paper).
     #[arg(long, value_enum)]
-    distant_accumulation: Option<vkao::passes::DistantAccumulation>,
+    distant_accumulation: Option<DistantAccumulation>,
     /// Leave distant spheres whose surface is nearer than this to the image-space pass (world units; default r_far; 0 keeps all).
     #[arg(long)]
     distant_near: Option<f32>,
@@ -243,30 +245,29 @@ enum AoTerm {
 }
 
 impl AoOptions {
-    fn resolve(&self, scene: &vkao::scene::Scene) -> AoParams {
-        let defaults = AoParams::defaults_for(scene);
-        let r_far = self.r_far.unwrap_or(defaults.r_far);
-        let distant_wanted = self.passes.as_ref().map_or(true, |p| p.contains(&AoTerm::Distant));
-        let distant = if distant_wanted {
-            self.distant.unwrap_or(defaults.distant)
-        } else {
-            vkao::passes::DistantMode::Off
-        };
-        AoParams {
-            r_far,
-            max_samples: self.max_samples.unwrap_or(defaults.max_samples),
-            pattern_seed: self.pattern_seed.unwrap_or(defaults.pattern_seed),
-            pushback: self.pushback.unwrap_or(defaults.pushback),
-            sphere_scale: self.sphere_scale.unwrap_or(defaults.sphere_scale),
-            layers: self.layers.unwrap_or(defaults.layers),
-            epsilon: self.epsilon.unwrap_or(defaults.epsilon),
-            distant,
-            combine: self.combine.unwrap_or(defaults.combine),
-            distant_accumulation: self.distant_accumulation.unwrap_or(defaults.distant_accumulation),
-            // The near-field split follows the r_far actually used, not the scene default.
-            distant_near: self.distant_near.unwrap_or(r_far),
-            local: self.passes.as_ref().map_or(true, |p| p.contains(&AoTerm::Local)),
+    /// The options as given; `AoParams::resolve` fills in the rest (in the library).
+    fn overrides(&self) -> AoOverrides {
+        AoOverrides {
+            r_far: self.r_far,
+            max_samples: self.max_samples,
+            pattern_seed: self.pattern_seed,
+            pushback: self.pushback,
+            sphere_scale: self.sphere_scale,
+            layers: self.layers,
+            epsilon: self.epsilon,
+            distant: self.distant,
+            combine: self.combine,
+            distant_accumulation: self.distant_accumulation,
+            distant_near: self.distant_near,
+            terms: self.passes.as_ref().map(|terms| AoTerms {
+                local: terms.contains(&AoTerm::Local),
+                distant: terms.contains(&AoTerm::Distant),
+            }),
         }
+    }
+
+    fn occluder_args(&self, ground: bool) -> OccluderArgs {
+        OccluderArgs { ground, spheres_per_object: self.spheres, spheres_file: self.spheres_file.clone() }
     }
 }
 
@@ -294,8 +295,9 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 /// A frame's inputs, resolved from the command line.
 struct Resolved {
     scene: vkao::scene::Scene,
-    occluders: app::Occluders,
+    occluders: Occluders,
     camera: vkao::scene::camera::Camera,
+    overrides: AoOverrides,
     params: AoParams,
     device: DeviceOptions,
 }
@@ -315,20 +317,16 @@ impl CameraOptions {
 
 impl FrameArgs {
     fn resolve(self) -> vkao::Result<Resolved> {
-        let occluder_args = app::OccluderArgs {
-            ground: self.ground,
-            spheres_per_object: self.ao.spheres,
-            spheres_file: self.ao.spheres_file.clone(),
-        };
-        let (scene, occluders) = app::load_scene_with_occluders(&self.scene, &occluder_args)?;
+        let (scene, occluders) = load_scene_with_occluders(&self.scene, &self.ao.occluder_args(self.ground))?;
         let camera = app::resolve_camera(&self.camera.to_camera_args(), &scene)?;
-        let params = self.ao.resolve(&scene);
-        params.validate()?;
+        let overrides = self.ao.overrides();
+        let params = AoParams::resolve(&overrides, &scene)?;
         let validation = (DeviceOptions::default().validation || self.validation) && !self.no_validation;
         Ok(Resolved {
             scene,
             occluders,
             camera,
+            overrides,
             params,
             device: DeviceOptions { validation, device: self.gpu.device },
         })
@@ -361,7 +359,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
             if let Some(animation) = &animation {
                 animation.validate()?;
             }
-            let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
+            let Resolved { scene, occluders, camera, params, device, .. } = args.frame.resolve()?;
             let job = RenderJob {
                 animation,
                 scene,
@@ -373,7 +371,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 device,
             };
             let report = app::render(&job)?;
-            print!("{}", app::timing_table(&report.device_name, &report.passes));
+            print!("{}", timing_table(&report.device_name, &report.passes));
             println!(
                 "scene: {} ({} triangles), {}x{}, coverage {:.1}%",
                 report.frame.scene.source,
@@ -386,8 +384,8 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Reference(args) => {
-            let occluder_args = app::OccluderArgs { ground: args.ground, ..Default::default() };
-            let (scene, occluders) = app::load_scene_with_occluders(&args.scene, &occluder_args)?;
+            let occluder_args = OccluderArgs { ground: args.ground, ..Default::default() };
+            let (scene, occluders) = load_scene_with_occluders(&args.scene, &occluder_args)?;
             let camera = app::resolve_camera(&args.camera.to_camera_args(), &scene)?;
             let settings = vkao::reference::ReferenceSettings {
                 rays: args.rays,
@@ -431,12 +429,8 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 return Err(vkao::Error::invalid("--frames", "must be at least 1"));
             }
             let scene_spec = args.frame.scene.clone();
-            let occluder_args = app::OccluderArgs {
-                ground: args.frame.ground,
-                spheres_per_object: args.frame.ao.spheres,
-                spheres_file: args.frame.ao.spheres_file.clone(),
-            };
-            let Resolved { scene, occluders, camera, params, device } = args.frame.resolve()?;
+            let occluder_args = args.frame.ao.occluder_args(args.frame.ground);
+            let Resolved { scene, occluders, camera, overrides, device, .. } = args.frame.resolve()?;
             let job = BenchJob {
                 scene_spec,
                 occluder_args,
@@ -444,24 +438,25 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 scene,
                 occluders,
                 camera,
-                params,
+                overrides,
                 device,
                 settings: BenchSettings { warmup: args.warmup, frames: args.frames },
                 show_progress: true,
             };
             let report = app::bench(&job)?;
-            print!("{}", app::bench_table(&report));
+            print!("{}", bench_table(&report));
             if let Some(dir) = &args.plot {
                 std::fs::create_dir_all(dir)
                     .map_err(|source| vkao::Error::Io { path: dir.clone(), source })?;
                 for sweep in &args.sweep {
-                    if let Some(svg) = vkao::bench::plot::sweep_svg(&report, &sweep.key) {
-                        vkao::output::write_text(&dir.join(format!("sweep_{}.svg", sweep.key)), &svg)?;
+                    let key = sweep.key.name();
+                    if let Some(svg) = vkao::output::plot::sweep_svg(&report, key) {
+                        vkao::output::write_text(&dir.join(format!("sweep_{key}.svg")), &svg)?;
                     }
                 }
             }
             if let Some(path) = &args.csv {
-                vkao::output::write_text(path, &app::bench_csv(&report))?;
+                vkao::output::write_text(path, &bench_csv(&report))?;
             }
             if let Some(path) = &args.json {
                 vkao::output::write_json(path, &report)?;

@@ -10,34 +10,33 @@
 //! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
 //! The frame is one command buffer, submitted and waited on; readback happens afterwards.
 
-pub mod geometry;
-pub mod targets;
+mod readback;
 pub mod uniforms;
 
+pub use readback::{FrameImages, NdLayerImage, TargetSet};
+
 use ash::vk;
-use glam::Vec3;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::gpu::barrier::Use;
 use crate::gpu::descriptors::{write_uniform_buffer, DescriptorBindings};
-use crate::gpu::readback::read_image;
+use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
-use crate::output::images::FloatImage;
-use crate::params::AoParams;
+use crate::params::{AoParams, DistantMode};
+use crate::pass_id::PassId;
 use crate::passes::image_space::ImageSpaceConstants;
-use crate::passes::nd_buffer::decode_texel;
 use crate::passes::{
-    CombineConstants, CombinePass, DistantInputs, DistantMode, DistantPass, ImageSpaceInputs, ImageSpacePass,
+    CombineConstants, CombinePass, DistantInputs, DistantPass, ImageSpaceInputs, ImageSpacePass,
     NdBufferPass, NdInputs, NdLayer,
 };
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
 use crate::scene::Sphere;
-use geometry::SceneGeometry;
-use targets::FrameTargets;
+use crate::shader_interface::BINDING_FRAME_UNIFORMS;
+use crate::passes::geometry::{self, SceneGeometry};
+use crate::passes::targets::FrameTargets;
 use uniforms::FrameUniforms;
 
 /// Timed passes a frame may hold (room for every pass of the method plus extras).
@@ -60,8 +59,8 @@ impl FrameBindings {
         )?;
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let bindings =
-            DescriptorBindings::new(device, "frame", &[(0, vk::DescriptorType::UNIFORM_BUFFER, stages)])?;
-        write_uniform_buffer(device, bindings.set, 0, &uniforms);
+            DescriptorBindings::new(device, "frame", &[(BINDING_FRAME_UNIFORMS, vk::DescriptorType::UNIFORM_BUFFER, stages)])?;
+        write_uniform_buffer(device, bindings.set, BINDING_FRAME_UNIFORMS, &uniforms);
         Ok(FrameBindings { uniforms, bindings })
     }
 }
@@ -72,32 +71,6 @@ pub struct FrameStats {
     pub passes: Vec<PassTiming>,
     /// Host time to record, submit and wait for the frame.
     pub cpu_ms: f64,
-}
-
-/// One ND layer read back to the host.
-#[derive(Debug, Clone)]
-pub struct NdLayerImage {
-    pub width: u32,
-    pub height: u32,
-    /// Linear view depth; 0 where no surface was hit.
-    pub depth: FloatImage,
-    /// View-space unit normals (zero where no surface was hit).
-    pub normals: Vec<Vec3>,
-}
-
-impl NdLayerImage {
-    /// Fraction of pixels where this layer hit a surface.
-    pub fn coverage(&self) -> f64 {
-        let covered = self.depth.pixels.iter().filter(|d| **d > 0.0).count();
-        covered as f64 / self.depth.pixels.len() as f64
-    }
-
-    pub fn covered(&self, col: u32, row: u32) -> bool {
-        self.depth.at(col, row) > 0.0
-    }
-    pub fn normal(&self, col: u32, row: u32) -> Vec3 {
-        self.normals[(row * self.width + col) as usize]
-    }
 }
 
 pub struct Renderer {
@@ -114,6 +87,8 @@ pub struct Renderer {
     geometry: SceneGeometry,
     targets: FrameTargets,
     timer: GpuTimer,
+    /// Copies targets back between frames (`read_back`); reused by frame sequences.
+    readback: std::cell::RefCell<Readback>,
     commands: CommandContext,
     device: Arc<Device>,
 }
@@ -146,6 +121,7 @@ impl Renderer {
             fetch_probe: false,
             targets,
             timer: GpuTimer::new(device, MAX_PASSES)?,
+            readback: std::cell::RefCell::new(Readback::new(device)?),
             commands: CommandContext::new(device, "frame")?,
             frame,
             geometry,
@@ -223,14 +199,14 @@ impl Renderer {
         let cmd = self.commands.begin()?;
         self.timer.reset(cmd);
         if self.geometry.upload_is_pending() {
-            self.timer.begin_pass(cmd, "vertex_update")?;
+            self.timer.begin_pass(cmd, PassId::VertexUpdate)?;
             self.geometry.record_upload(&self.device, cmd);
             self.timer.end_pass(cmd);
         }
         let nd_inputs =
             NdInputs { targets: &self.targets, geometry: &self.geometry, frame_set: self.frame.bindings.set };
         for layer in [NdLayer::Front, NdLayer::Back] {
-            self.timer.begin_pass(cmd, layer.pass_name())?;
+            self.timer.begin_pass(cmd, layer.pass_id())?;
             self.nd_pass.record(cmd, layer, &nd_inputs);
             self.timer.end_pass(cmd);
         }
@@ -242,11 +218,11 @@ impl Renderer {
         };
         if self.params.local {
             if self.fetch_probe {
-                self.timer.begin_pass(cmd, "fetch_probe")?;
+                self.timer.begin_pass(cmd, PassId::FetchProbe)?;
                 self.image_space.record_fetch_probe(cmd, &image_space_inputs);
                 self.timer.end_pass(cmd);
             }
-            self.timer.begin_pass(cmd, "image_space")?;
+            self.timer.begin_pass(cmd, PassId::ImageSpace)?;
             self.image_space.record(cmd, &image_space_inputs);
             self.timer.end_pass(cmd);
         } else {
@@ -267,12 +243,12 @@ impl Renderer {
         if self.params.distant == DistantMode::Off {
             self.distant.record(cmd, &distant_inputs);
         } else {
-            self.timer.begin_pass(cmd, "distant")?;
+            self.timer.begin_pass(cmd, PassId::Distant)?;
             self.distant.record(cmd, &distant_inputs);
             self.timer.end_pass(cmd);
         }
 
-        self.timer.begin_pass(cmd, "combine")?;
+        self.timer.begin_pass(cmd, PassId::Combine)?;
         let combine_constants = CombineConstants::new(&self.params, camera);
         self.combine.record(cmd, &self.targets, self.frame.bindings.set, &combine_constants);
         self.timer.end_pass(cmd);
@@ -280,76 +256,6 @@ impl Renderer {
         self.commands.submit_and_wait()?;
         let passes = self.timer.read()?;
         Ok(FrameStats { passes, cpu_ms: start.elapsed().as_secs_f64() * 1e3 })
-    }
-
-    /// Reads one ND layer of the last frame back to the host and decodes it.
-    pub fn read_nd_layer(&self, layer: NdLayer) -> Result<NdLayerImage> {
-        let [front, back] = self.read_nd_layers()?;
-        Ok(match layer {
-            NdLayer::Front => front,
-            NdLayer::Back => back,
-        })
-    }
-
-    /// Both ND layers of the last frame, [front, back], from one readback (they share a texel).
-    pub fn read_nd_layers(&self) -> Result<[NdLayerImage; 2]> {
-        let image = &self.targets.nd_layers;
-        let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
-        let words: &[u32] = bytemuck::cast_slice(&bytes);
-        let (width, height) = (image.extent.width, image.extent.height);
-        let decode = |half: usize| {
-            let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
-                .chunks_exact(4)
-                .map(|t| (t[half], t[half + 1]))
-                .map(|(d, n)| if d == 0 { (0.0, Vec3::ZERO) } else { decode_texel(d, n) })
-                .unzip();
-            NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals }
-        };
-        Ok([decode(0), decode(2)])
-    }
-
-    /// Local (image-space) accessibility of the last frame.
-    pub fn read_ao_local(&self) -> Result<FloatImage> {
-        self.read_half_image(&self.targets.ao_local)
-    }
-
-    /// Combined accessibility of the last frame (what `--combine` made of both terms).
-    pub fn read_ao_combined(&self) -> Result<FloatImage> {
-        self.read_half_image(&self.targets.ao_combined)
-    }
-
-    /// The shaded frame, sRGB-encoded RGBA8 rows.
-    pub fn read_final(&self) -> Result<Vec<u8>> {
-        read_image(&self.device, &self.targets.final_color, Use::FRAGMENT_SAMPLED)
-    }
-
-    fn read_half_image(&self, image: &crate::gpu::Image) -> Result<FloatImage> {
-        let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
-        let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
-        let pixels = halves.iter().map(|h| h.to_f32()).collect();
-        Ok(FloatImage::new(image.extent.width, image.extent.height, pixels))
-    }
-
-    /// Distant-occluder accessibility of the last frame: 1 − clamp(Σ occlusion, 0, 1).
-    pub fn read_ao_distant(&self) -> Result<FloatImage> {
-        let occlusion = self.read_distant_occlusion()?;
-        let accumulation = self.params.distant_accumulation;
-        let pixels = occlusion.pixels.iter().map(|o| accumulation.accessibility(*o)).collect();
-        Ok(FloatImage::new(occlusion.width, occlusion.height, pixels))
-    }
-
-    /// The distant pass's raw accumulator (summed occlusion or optical depth, per
-    /// `distant_accumulation`), unclamped (scatter vs gather tests).
-    pub fn read_distant_occlusion(&self) -> Result<FloatImage> {
-        let image = &self.targets.ao_distant;
-        let bytes = read_image(&self.device, image, Use::FRAGMENT_SAMPLED)?;
-        let pixels: Vec<f32> = bytemuck::cast_slice(&bytes).to_vec();
-        Ok(FloatImage::new(image.extent.width, image.extent.height, pixels))
-    }
-
-    /// Albedo of the last frame as RGBA8 rows.
-    pub fn read_albedo(&self) -> Result<Vec<u8>> {
-        read_image(&self.device, &self.targets.albedo, Use::FRAGMENT_SAMPLED)
     }
 
     /// Device memory of all render targets (bytes).

@@ -17,7 +17,7 @@ use glam::Vec3;
 use std::path::{Path, PathBuf};
 
 use vkao::app::{load_scene, resolve_camera, CameraArgs};
-use vkao::renderer::geometry::SceneGeometry;
+use vkao::passes::geometry::SceneGeometry;
 use vkao::scene::obj::MAX_OBJ_TRIANGLES;
 use vkao::scene::{builtin_scene, Mesh, Scene, SceneError};
 use vkao::Error;

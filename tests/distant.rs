@@ -5,9 +5,9 @@
 mod common;
 
 use glam::Vec3;
-use vkao::output::images::FloatImage;
+use vkao::float_image::FloatImage;
 use vkao::params::AoParams;
-use vkao::passes::DistantMode;
+use vkao::params::DistantMode;
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
 use vkao::scene::{ground_plane, Scene, Sphere};
@@ -65,7 +65,7 @@ fn one_sphere_over_a_plane_matches_the_closed_form() {
     let params = AoParams {
         epsilon: 1e-6,
         distant_near: 0.0,
-        distant_accumulation: vkao::passes::DistantAccumulation::Add,
+        distant_accumulation: vkao::params::DistantAccumulation::Add,
         ..AoParams::defaults_for(&scene)
     };
     let occlusion = &distant_occlusion(&scene, &spheres, &camera, &params, &[DistantMode::Scatter])[0];
@@ -189,7 +189,7 @@ fn combine_modes_merge_the_two_terms_as_documented() {
             renderer.read_ao_combined().unwrap(),
         )
     };
-    use vkao::passes::CombineMode;
+    use vkao::params::CombineMode;
     for mode in [CombineMode::Add, CombineMode::Multiply, CombineMode::Max] {
         let (local, distant, ao) = combined(mode);
         let mut worst: f32 = 0.0;

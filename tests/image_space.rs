@@ -3,7 +3,7 @@
 mod common;
 
 use glam::Vec3;
-use vkao::output::images::FloatImage;
+use vkao::float_image::FloatImage;
 use vkao::params::{AoParams, OccluderLayers};
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;

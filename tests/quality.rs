@@ -5,7 +5,8 @@ mod common;
 
 use glam::Vec3;
 use vkao::params::AoParams;
-use vkao::passes::{DistantAccumulation, NdLayer};
+use vkao::params::DistantAccumulation;
+use vkao::passes::NdLayer;
 use vkao::reference::{compare, render_reference, NormalMode, ReferenceGeometry, ReferenceSettings};
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;

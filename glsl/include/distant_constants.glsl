@@ -3,16 +3,18 @@
 #ifndef VKAO_DISTANT_CONSTANTS_GLSL
 #define VKAO_DISTANT_CONSTANTS_GLSL
 
+#include "vkao_interface.glsl"
+
 layout(push_constant) uniform DistantConstants {
     float inv_sqrt_epsilon;  // d_far = r · inv_sqrt_epsilon
     uint sphere_count;
     float near_distance;     // spheres whose surface is nearer than this are the local pass's
-    uint accumulate;         // 0: occlusion (additive), 1: optical depth -log(1 - o) (multiplicative)
+    uint accumulate;         // VKAO_DISTANT_ACCUMULATE_OCCLUSION or _OPTICAL_DEPTH (-log(1 - o))
 } params;
 
-layout(set = 1, binding = 0) uniform usampler2D nd_layers;  // .xy: front layer
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_ND_LAYERS) uniform usampler2D nd_layers;  // .xy: front layer
 // World-space spheres: xyz centre, w radius.
-layout(std430, set = 1, binding = 1) readonly buffer Spheres {
+layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_SPHERES) readonly buffer Spheres {
     vec4 spheres[];
 };
 

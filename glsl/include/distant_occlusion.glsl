@@ -3,6 +3,7 @@
 #ifndef VKAO_DISTANT_OCCLUSION_GLSL
 #define VKAO_DISTANT_OCCLUSION_GLSL
 #include "sphere_occlusion.glsl"
+#include "vkao_interface.glsl"
 
 // Receiver p (unit normal n) and sphere (c, r) in the same space; d_far = r/sqrt(ε) is the
 // radius of the sphere of influence.
@@ -27,7 +28,7 @@ float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near
 // depth and accessibility is exp(−sum) = Π(1 − o): overlapping occluders are treated as
 // independent instead of being counted in full each time (paper §5.2's over-occlusion).
 float distant_accumuland(float occlusion, uint accumulate) {
-    return accumulate == 0u ? occlusion : -log(max(1.0 - occlusion, 1e-6));
+    return accumulate == VKAO_DISTANT_ACCUMULATE_OCCLUSION ? occlusion : -log(max(1.0 - occlusion, 1e-6));
 }
 
 #endif

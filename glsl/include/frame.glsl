@@ -3,7 +3,9 @@
 #ifndef VKAO_FRAME_GLSL
 #define VKAO_FRAME_GLSL
 
-layout(set = 0, binding = 0, std140) uniform FrameUniforms {
+#include "vkao_interface.glsl"
+
+layout(set = VKAO_SET_FRAME, binding = VKAO_BINDING_FRAME_UNIFORMS, std140) uniform FrameUniforms {
     mat4 view;         // world -> view (right-handed, looking down -Z)
     mat4 proj;         // view -> Vulkan clip space (y down, depth 0..1)
     mat4 inv_proj;     // clip -> view, to un-project ND samples

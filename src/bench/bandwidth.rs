@@ -13,9 +13,9 @@
 
 use serde::Serialize;
 
-use crate::output::images::FloatImage;
-use crate::params::AoParams;
-use crate::passes::DistantMode;
+use crate::float_image::FloatImage;
+use crate::params::{AoParams, DistantMode};
+use crate::pass_id::PassId;
 use crate::scene::camera::Camera;
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -73,25 +73,25 @@ impl FrameShape<'_> {
 
     /// Modelled traffic of pass `name` given its fragment-shader invocation count (when the
     /// device reports one; without it, one invocation per pixel is assumed for geometry).
-    pub fn traffic(&self, name: &str, fragments: Option<u64>) -> Traffic {
+    pub fn traffic(&self, pass: PassId, fragments: Option<u64>) -> Traffic {
         let pixels = self.pixels();
         let fragments = fragments.unwrap_or(pixels);
         let geometry = self.vertex_bytes + self.index_bytes;
-        match name {
-            "vertex_update" => Traffic { bytes_read: self.vertex_bytes, bytes_written: self.vertex_bytes },
-            "nd_front" => Traffic {
+        match pass {
+            PassId::VertexUpdate => Traffic { bytes_read: self.vertex_bytes, bytes_written: self.vertex_bytes },
+            PassId::NdFront => Traffic {
                 bytes_read: geometry + fragments * DEPTH,
                 bytes_written: pixels * (ND_TEXEL + ALBEDO + DEPTH) + fragments * (DEPTH + ND_HALF + ALBEDO),
             },
-            "nd_back" => Traffic {
+            PassId::NdBack => Traffic {
                 bytes_read: geometry + fragments * DEPTH + pixels * ND_TEXEL,
                 bytes_written: pixels * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
             },
-            "image_space" | "fetch_probe" => Traffic {
+            PassId::ImageSpace | PassId::FetchProbe => Traffic {
                 bytes_read: pixels * ND_TEXEL + self.image_space_samples() * (PATTERN_TEXEL + ND_TEXEL),
                 bytes_written: pixels * AO_LOCAL,
             },
-            "distant" => match self.params.distant {
+            PassId::Distant => match self.params.distant {
                 DistantMode::Gather => Traffic {
                     bytes_read: pixels * ND_TEXEL + self.covered() * self.spheres * SPHERE,
                     bytes_written: pixels * AO_DISTANT,
@@ -101,11 +101,12 @@ impl FrameShape<'_> {
                     bytes_written: pixels * AO_DISTANT + fragments * AO_DISTANT,
                 },
             },
-            "combine" => Traffic {
+            PassId::Combine => Traffic {
                 bytes_read: pixels * ND_TEXEL + self.covered() * (AO_LOCAL + AO_DISTANT + ALBEDO),
                 bytes_written: pixels * (AO_COMBINED + FINAL),
             },
-            _ => Traffic::default(),
+            // Not a frame pass: the copy probe reports its own bandwidth.
+            PassId::CopyProbe => Traffic::default(),
         }
     }
 }
@@ -133,17 +134,17 @@ mod tests {
         };
         // R = r_far · f / depth, f = P11 · h/2 = (1/tan 30°) · 1 = 1.732: R = 0.0173 px, m = ⌈πR²⌉ = 1.
         assert_eq!(shape.image_space_samples(), 2);
-        let image_space = shape.traffic("image_space", None);
+        let image_space = shape.traffic(PassId::ImageSpace, None);
         assert_eq!(image_space.bytes_read, 8 * 16 + 2 * (8 + 16));
         assert_eq!(image_space.bytes_written, 8 * 2);
-        let front = shape.traffic("nd_front", Some(5));
+        let front = shape.traffic(PassId::NdFront, Some(5));
         assert_eq!(front.bytes_read, 360 + 5 * 4);
         assert_eq!(front.bytes_written, 8 * 24 + 5 * 16);
-        let distant = shape.traffic("distant", Some(10));
+        let distant = shape.traffic(PassId::Distant, Some(10));
         assert_eq!(distant.bytes_read, 3 * 64 + 10 * 20);
         assert_eq!(distant.bytes_written, 8 * 4 + 10 * 4);
-        let combine = shape.traffic("combine", None);
+        let combine = shape.traffic(PassId::Combine, None);
         assert_eq!(combine, Traffic { bytes_read: 8 * 16 + 2 * 10, bytes_written: 8 * 6 });
-        assert_eq!(shape.traffic("unknown", None), Traffic::default());
+        assert_eq!(shape.traffic(PassId::CopyProbe, None), Traffic::default());
     }
 }

@@ -3,15 +3,16 @@
 //! timestamps, plus host time per frame.
 
 pub mod bandwidth;
-pub mod plot;
-pub mod stats;
+pub mod report;
+pub mod sweep;
 
 use serde::Serialize;
 
 use crate::error::Result;
+use crate::pass_id::PassId;
 use crate::renderer::Renderer;
 use crate::scene::camera::Camera;
-use stats::Summary;
+use crate::stats::Summary;
 
 #[derive(Debug, Clone, Copy)]
 pub struct BenchSettings {
@@ -22,7 +23,7 @@ pub struct BenchSettings {
 /// One pass over the timed frames.
 #[derive(Debug, Clone, Serialize)]
 pub struct PassReport {
-    pub name: String,
+    pub name: PassId,
     pub median_ms: f64,
     pub p5_ms: f64,
     pub p95_ms: f64,
@@ -53,7 +54,9 @@ pub fn run_frames(
     mut on_frame: impl FnMut(u32, u32),
 ) -> Result<FrameLoopReport> {
     let total = settings.warmup + settings.frames.max(1);
-    let mut per_pass: Vec<(String, Vec<f64>, Option<u64>)> = Vec::new();
+    // Keyed by pass id, in the order passes first appear: a pass that only some frames run
+    // (vertex_update) must not shift the samples of the passes after it.
+    let mut per_pass: Vec<(PassId, Vec<f64>, Option<u64>)> = Vec::new();
     let mut cpu = Vec::new();
     for frame in 0..total {
         let stats = renderer.render(camera)?;
@@ -62,12 +65,16 @@ pub fn run_frames(
             continue;
         }
         cpu.push(stats.cpu_ms);
-        for (i, pass) in stats.passes.into_iter().enumerate() {
-            if per_pass.len() <= i {
-                per_pass.push((pass.name.clone(), Vec::new(), None));
-            }
-            per_pass[i].1.push(pass.gpu_ms);
-            per_pass[i].2 = pass.fragment_invocations;
+        for pass in stats.passes {
+            let index = match per_pass.iter().position(|(id, ..)| *id == pass.name) {
+                Some(index) => index,
+                None => {
+                    per_pass.push((pass.name, Vec::new(), None));
+                    per_pass.len() - 1
+                }
+            };
+            per_pass[index].1.push(pass.gpu_ms);
+            per_pass[index].2 = pass.fragment_invocations;
         }
     }
     let passes: Vec<PassReport> = per_pass
@@ -89,7 +96,7 @@ pub fn run_frames(
         .collect();
     // Probes are measurements of the device, not part of the frame.
     let gpu_total_median_ms =
-        passes.iter().filter(|p| !p.name.ends_with("_probe")).map(|p| p.median_ms).sum();
+        passes.iter().filter(|p| !p.name.is_probe()).map(|p| p.median_ms).sum();
     Ok(FrameLoopReport {
         passes,
         cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),

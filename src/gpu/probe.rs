@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use super::{Buffer, CommandContext, Device, GpuTimer};
 use crate::error::Result;
+use crate::pass_id::PassId;
 
 /// GB/s (10⁹ bytes per second, read + written) of copying `bytes` between two device-local
 /// buffers; the median of `repeats` copies after one untimed warm-up copy.
@@ -20,7 +21,7 @@ pub fn copy_gb_per_s(device: &Arc<Device>, bytes: u64, repeats: u32) -> Result<f
     for run in 0..=repeats {
         let cmd = commands.begin()?;
         timer.reset(cmd);
-        timer.begin_pass(cmd, "copy_probe")?;
+        timer.begin_pass(cmd, PassId::CopyProbe)?;
         // SAFETY: both buffers hold `bytes`; the copy is waited on before the next one.
         unsafe {
             device.raw.cmd_copy_buffer(cmd, src.raw, dst.raw, &[vk::BufferCopy::default().size(bytes)])
@@ -32,5 +33,5 @@ pub fn copy_gb_per_s(device: &Arc<Device>, bytes: u64, repeats: u32) -> Result<f
             samples.push(2.0 * bytes as f64 / (ms * 1e-3) / 1e9);
         }
     }
-    Ok(crate::bench::stats::Summary::of(&samples).map_or(0.0, |s| s.median))
+    Ok(crate::stats::Summary::of(&samples).map_or(0.0, |s| s.median))
 }

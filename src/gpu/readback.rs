@@ -1,4 +1,6 @@
-//! Copies an image back to host memory (for output files and tests).
+//! Copies images back to host memory (output files, tests, screenshots): every requested image
+//! in one command buffer with one wait, through a staging buffer that is kept and reused while
+//! it is large enough (a frame sequence allocates it once).
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -8,37 +10,100 @@ use super::barrier::{image_barrier, transition, Use};
 use super::{Buffer, CommandContext, Device, Image};
 use crate::error::Result;
 
-/// Reads `image`, currently in state `current`, as tightly packed rows (row 0 first); the image
-/// is returned to `current` afterwards so the renderer's view of it stays true.
-pub fn read_image(device: &Arc<Device>, image: &Image, current: Use) -> Result<Vec<u8>> {
-    let bytes = image.extent.width as u64 * image.extent.height as u64 * image.texel_bytes() as u64;
-    let staging =
-        Buffer::new(device, "readback", bytes, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
-    let commands = CommandContext::new(device, "readback")?;
-    commands.run_once(|cmd| {
-        transition(device, cmd, &[image_barrier(image, current, Use::TRANSFER_SRC)]);
-        let region = vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1))
-            .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
-        // SAFETY: the buffer holds the whole image; the image is in TRANSFER_SRC_OPTIMAL.
-        unsafe {
-            device.raw.cmd_copy_image_to_buffer(
-                cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                staging.raw,
-                &[region],
-            );
+/// Reads images back. Owns its staging buffer and command buffer.
+pub struct Readback {
+    device: Arc<Device>,
+    staging: Option<Buffer>,
+    commands: CommandContext,
+}
+
+fn image_bytes(image: &Image) -> u64 {
+    image.extent.width as u64 * image.extent.height as u64 * image.texel_bytes() as u64
+}
+
+impl Readback {
+    pub fn new(device: &Arc<Device>) -> Result<Self> {
+        Ok(Readback { device: device.clone(), staging: None, commands: CommandContext::new(device, "readback")? })
+    }
+
+    /// Reads each `(image, current use)` as tightly packed rows (row 0 first), in one
+    /// submission; each image is returned to its current use afterwards, so the renderer's
+    /// view of it stays true. Must not be called while the GPU still writes the images (the
+    /// renderer calls it between frames, after the frame's fence).
+    pub fn read(&mut self, images: &[(&Image, Use)]) -> Result<Vec<Vec<u8>>> {
+        let offsets: Vec<u64> = images
+            .iter()
+            .scan(0u64, |offset, (image, _)| {
+                let start = *offset;
+                // Buffer offsets of image copies must be multiples of the texel size; 16 is.
+                *offset += image_bytes(image).div_ceil(16) * 16;
+                Some(start)
+            })
+            .collect();
+        let total = images.last().map_or(0, |(image, _)| offsets[images.len() - 1] + image_bytes(image));
+        if total == 0 {
+            return Ok(vec![Vec::new(); images.len()]);
         }
-        // The copy's writes must be made visible to host reads, and the image handed back.
-        let to_host = [vk::MemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::COPY)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-            .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-        let back = [image_barrier(image, Use::TRANSFER_SRC, current)];
-        let dependency = vk::DependencyInfo::default().memory_barriers(&to_host).image_memory_barriers(&back);
-        unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
-    })?;
-    Ok(staging.mapped().to_vec())
+        if self.staging.as_ref().map_or(true, |s| s.size < total) {
+            self.staging = Some(Buffer::new(
+                &self.device,
+                "readback staging",
+                total,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )?);
+        }
+        let staging = self.staging.as_ref().expect("allocated above");
+        let device = &self.device;
+        self.commands.run_once(|cmd| {
+            let to_copy: Vec<_> =
+                images.iter().map(|(image, current)| image_barrier(image, *current, Use::TRANSFER_SRC)).collect();
+            transition(device, cmd, &to_copy);
+            for ((image, _), offset) in images.iter().zip(&offsets) {
+                let region = vk::BufferImageCopy::default()
+                    .buffer_offset(*offset)
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
+                // SAFETY: the staging buffer holds every image at its offset; each image is in
+                // TRANSFER_SRC_OPTIMAL after the barrier above.
+                unsafe {
+                    device.raw.cmd_copy_image_to_buffer(
+                        cmd,
+                        image.raw,
+                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                        staging.raw,
+                        &[region],
+                    );
+                }
+            }
+            // The copies' writes must be made visible to host reads, and the images handed back.
+            let to_host = [vk::MemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+            let back: Vec<_> =
+                images.iter().map(|(image, current)| image_barrier(image, Use::TRANSFER_SRC, *current)).collect();
+            let dependency = vk::DependencyInfo::default().memory_barriers(&to_host).image_memory_barriers(&back);
+            // SAFETY: cmd is recording, outside any render pass instance.
+            unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
+        })?;
+        let mapped = staging.mapped();
+        Ok(images
+            .iter()
+            .zip(&offsets)
+            .map(|((image, _), offset)| {
+                let start = *offset as usize;
+                mapped[start..start + image_bytes(image) as usize].to_vec()
+            })
+            .collect())
+    }
+}
+
+/// Reads one image (a one-off readback; frames use [`Readback`] to read many at once).
+pub fn read_image(device: &Arc<Device>, image: &Image, current: Use) -> Result<Vec<u8>> {
+    let mut readback = Readback::new(device)?;
+    Ok(readback.read(&[(image, current)])?.pop().expect("one image read"))
 }

@@ -11,10 +11,12 @@ use std::sync::Arc;
 
 use super::Device;
 use crate::error::{Error, Result, VkResultExt};
+use crate::pass_id::PassId;
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize, PartialEq)]
 pub struct PassTiming {
-    pub name: String,
+    /// Serialised as the pass's contract name (`"nd_front"`, ...).
+    pub name: PassId,
     pub gpu_ms: f64,
     /// `None` when the device has no pipeline-statistics queries.
     pub fragment_invocations: Option<u64>,
@@ -25,7 +27,7 @@ pub struct GpuTimer {
     timestamps: vk::QueryPool,
     statistics: Option<vk::QueryPool>,
     capacity: u32,
-    passes: Vec<&'static str>,
+    passes: Vec<PassId>,
     open: bool,
 }
 
@@ -72,8 +74,10 @@ impl GpuTimer {
 
     /// Opens the scope of pass `name`: debug label, start timestamp, statistics query.
     /// Must be called outside a render pass instance (the pass begins its own rendering).
-    pub fn begin_pass(&mut self, cmd: vk::CommandBuffer, name: &'static str) -> Result<()> {
-        assert!(!self.open, "pass scopes do not nest: end '{}' first", self.passes.last().unwrap_or(&""));
+    pub fn begin_pass(&mut self, cmd: vk::CommandBuffer, pass: PassId) -> Result<()> {
+        if let (true, Some(open)) = (self.open, self.passes.last()) {
+            panic!("pass scopes do not nest: end '{open}' first");
+        }
         if self.passes.len() as u32 >= self.capacity {
             return Err(Error::invalid(
                 "pass count",
@@ -81,9 +85,12 @@ impl GpuTimer {
             ));
         }
         let index = self.passes.len() as u32;
-        self.passes.push(name);
+        if self.passes.contains(&pass) {
+            return Err(Error::invalid("pass", format!("'{pass}' timed twice in one frame")));
+        }
+        self.passes.push(pass);
         self.open = true;
-        self.device.begin_label(cmd, name);
+        self.device.begin_label(cmd, pass.name());
         // SAFETY: cmd is recording; the queries were reset this frame.
         unsafe {
             self.device.raw.cmd_write_timestamp2(
@@ -149,8 +156,8 @@ impl GpuTimer {
             .passes
             .iter()
             .enumerate()
-            .map(|(i, name)| PassTiming {
-                name: name.to_string(),
+            .map(|(i, pass)| PassTiming {
+                name: *pass,
                 gpu_ms: ticks_to_ms(ticks[2 * i], ticks[2 * i + 1], valid_bits, period),
                 fragment_invocations: invocations[i],
             })

@@ -7,7 +7,9 @@ use std::path::Path;
 use crate::error::Result;
 use crate::gpu::{DeviceInfo, PassTiming};
 use crate::scene::camera::Camera;
-use crate::scene::Scene;
+use crate::params::AoParams;
+use crate::scene::{Occluders, Scene};
+use crate::shader_interface::PATTERN_SIZE;
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct FrameJson {
@@ -28,7 +30,7 @@ pub struct FrameJson {
     pub target_memory_bytes: u64,
     /// The distant pass's spheres: source, count, radii, per-object quality.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub occluders: Option<crate::app::Occluders>,
+    pub occluders: Option<Occluders>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -103,4 +105,15 @@ impl FrameJson {
     pub fn write(&self, path: &Path) -> Result<()> {
         super::write_json(path, self)
     }
+}
+
+/// The `params` object of frame.json: every AO parameter as used, in world units.
+pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Value> {
+    let mut map = match serde_json::to_value(params) {
+        Ok(serde_json::Value::Object(map)) => map,
+        _ => unreachable!("AoParams serialises to an object"),
+    };
+    map.insert("pattern_size".into(), PATTERN_SIZE.into());
+    map.insert("d_far_over_r".into(), (1.0 / params.epsilon.sqrt()).into());
+    map
 }

@@ -4,25 +4,7 @@ use std::path::Path;
 
 use super::write_atomically;
 use crate::error::{Error, Result};
-
-/// A single-channel float image, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FloatImage {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<f32>,
-}
-
-impl FloatImage {
-    pub fn new(width: u32, height: u32, pixels: Vec<f32>) -> Self {
-        assert_eq!(pixels.len(), width as usize * height as usize);
-        FloatImage { width, height, pixels }
-    }
-
-    pub fn at(&self, col: u32, row: u32) -> f32 {
-        self.pixels[row as usize * self.width as usize + col as usize]
-    }
-}
+pub use crate::float_image::FloatImage;
 
 fn image_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Image { path: path.to_path_buf(), message: format!("could not write image: {e}") }

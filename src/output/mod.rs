@@ -5,6 +5,8 @@
 
 pub mod frame_json;
 pub mod images;
+pub mod plot;
+pub mod tables;
 
 use std::path::Path;
 

@@ -12,7 +12,6 @@
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use glam::{Vec3, Vec4};
-use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use super::fullscreen::{record_fullscreen, FullscreenTarget};
@@ -20,19 +19,12 @@ use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device};
-use crate::renderer::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
+use crate::params::DistantAccumulation;
+use crate::passes::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
 use crate::scene::camera::Camera;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum CombineMode {
-    /// 1 − clamp(o_local + o_distant): the paper's additive combination.
-    Add,
-    /// a_local · a_distant.
-    Multiply,
-    /// 1 − max(o_local, o_distant).
-    Max,
-}
+use crate::shader_interface::{
+    BINDING_COMBINE_ALBEDO, BINDING_COMBINE_AO_DISTANT, BINDING_COMBINE_AO_LOCAL, BINDING_COMBINE_ND_LAYERS,
+};
 
 /// Mirrors the push constants of `glsl/combine.frag`.
 #[repr(C)]
@@ -58,9 +50,8 @@ impl CombineConstants {
             // Ambient 0.6, directional 0.55: ambient dominates so the AO stays readable.
             light: Vec4::new(0.55, 0.53, 0.5, 0.6).to_array(),
             background: [0.02, 0.02, 0.025, 1.0],
-            mode: params.combine as u32,
-            distant_optical_depth: (params.distant_accumulation == super::DistantAccumulation::Multiply)
-                as u32,
+            mode: params.combine.shader_value(),
+            distant_optical_depth: (params.distant_accumulation == DistantAccumulation::Multiply) as u32,
             pad: [0; 2],
         }
     }
@@ -81,15 +72,18 @@ impl CombinePass {
     ) -> Result<Self> {
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let layout: Vec<_> = (0..4).map(|b| (b, sampled, fragment)).collect();
+        let inputs = [
+            (BINDING_COMBINE_ND_LAYERS, &targets.nd_layers),
+            (BINDING_COMBINE_AO_LOCAL, &targets.ao_local),
+            (BINDING_COMBINE_AO_DISTANT, &targets.ao_distant),
+            (BINDING_COMBINE_ALBEDO, &targets.albedo),
+        ];
+        let layout: Vec<_> = inputs.iter().map(|(binding, _)| (*binding, sampled, fragment)).collect();
         let bindings = DescriptorBindings::new(device, "combine", &layout)?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "combine nearest sampler")?;
-        for (binding, image) in [&targets.nd_layers, &targets.ao_local, &targets.ao_distant, &targets.albedo]
-            .into_iter()
-            .enumerate()
-        {
-            write_sampled_image(device, set, binding as u32, image.view, &sampler);
+        for (binding, image) in inputs {
+            write_sampled_image(device, set, binding, image.view, &sampler);
         }
         let pipeline = GraphicsPipeline::new(
             device,

@@ -11,7 +11,6 @@
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use gpu_allocator::MemoryLocation;
-use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use super::fullscreen::{record_fullscreen, FullscreenTarget};
@@ -22,20 +21,10 @@ use crate::gpu::descriptors::{
 };
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Buffer, Device};
-use crate::renderer::targets::{FrameTargets, AO_DISTANT_FORMAT, DEPTH_FORMAT};
+use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, DEPTH_FORMAT};
+use crate::params::{DistantAccumulation, DistantMode};
 use crate::scene::Sphere;
-
-/// How the distant pass runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum DistantMode {
-    /// Instanced sphere-of-influence billboards with additive blending (paper §5).
-    Scatter,
-    /// One full-screen pass looping over every sphere (baseline).
-    Gather,
-    /// No distant pass.
-    Off,
-}
+use crate::shader_interface::{BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES};
 
 /// Mirrors `glsl/include/distant_constants.glsl`.
 #[repr(C)]
@@ -45,26 +34,6 @@ pub struct DistantConstants {
     pub sphere_count: u32,
     pub near_distance: f32,
     pub accumulate: u32,
-}
-
-/// How the distant pass sums its spheres (the accumulator's meaning).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum DistantAccumulation {
-    /// Σ o (the paper): accessibility 1 − clamp(Σ o).
-    Add,
-    /// Σ −log(1 − o): accessibility exp(−Σ) = Π (1 − o), occluders treated as independent.
-    Multiply,
-}
-
-impl DistantAccumulation {
-    /// Accessibility from the accumulator value.
-    pub fn accessibility(self, accumulated: f32) -> f32 {
-        match self {
-            DistantAccumulation::Add => 1.0 - accumulated.clamp(0.0, 1.0),
-            DistantAccumulation::Multiply => (-accumulated.max(0.0)).exp(),
-        }
-    }
 }
 
 pub struct DistantInputs<'a> {
@@ -112,9 +81,9 @@ impl DistantPass {
             device,
             "distant",
             &[
-                (0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT),
+                (BINDING_DISTANT_ND_LAYERS, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT),
                 (
-                    1,
+                    BINDING_DISTANT_SPHERES,
                     vk::DescriptorType::STORAGE_BUFFER,
                     vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                 ),
@@ -122,9 +91,9 @@ impl DistantPass {
         )?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "distant nearest sampler")?;
-        write_sampled_image(device, set, 0, targets.nd_layers.view, &sampler);
+        write_sampled_image(device, set, BINDING_DISTANT_ND_LAYERS, targets.nd_layers.view, &sampler);
         let spheres = sphere_buffer(device, 1)?;
-        write_storage_buffer(device, set, 1, &spheres);
+        write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres);
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let desc = |name, vertex, fragment, topology, blend, depth| GraphicsPipelineDesc {
@@ -194,7 +163,7 @@ impl DistantPass {
         let needed = spheres.len() as u64 * SPHERE_BYTES;
         if needed > self.spheres.size {
             self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
-            write_storage_buffer(&self.device, self.bindings.set, 1, &self.spheres);
+            write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_SPHERES, &self.spheres);
         }
         self.spheres.write(0, bytemuck::cast_slice(spheres));
         self.sphere_count = spheres.len() as u32;
@@ -208,7 +177,7 @@ impl DistantPass {
             inv_sqrt_epsilon: 1.0 / inputs.epsilon.sqrt(),
             sphere_count: self.sphere_count,
             near_distance: inputs.near_distance,
-            accumulate: (inputs.accumulation == DistantAccumulation::Multiply) as u32,
+            accumulate: inputs.accumulation.shader_value(),
         };
         let sets = [inputs.frame_set, self.bindings.set];
         let target = &inputs.targets.ao_distant;

@@ -17,7 +17,8 @@ use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, Descripto
 use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, OccluderLayers};
-use crate::renderer::targets::{FrameTargets, AO_LOCAL_FORMAT};
+use crate::shader_interface::{BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN};
+use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 
 /// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 24 bytes).
@@ -84,13 +85,13 @@ impl ImageSpacePass {
         let bindings = DescriptorBindings::new(
             device,
             "image_space",
-            &[(0, sampled, fragment), (1, sampled, fragment)],
+            &[(BINDING_IMAGE_SPACE_ND_LAYERS, sampled, fragment), (BINDING_IMAGE_SPACE_PATTERN, sampled, fragment)],
         )?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
         let pattern = upload_pattern(device, pattern_seed)?;
-        write_sampled_image(device, set, 0, targets.nd_layers.view, &sampler);
-        write_sampled_image(device, set, 1, pattern.view, &sampler);
+        write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_LAYERS, targets.nd_layers.view, &sampler);
+        write_sampled_image(device, set, BINDING_IMAGE_SPACE_PATTERN, pattern.view, &sampler);
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let desc = |name, fragment| GraphicsPipelineDesc {
@@ -127,7 +128,7 @@ impl ImageSpacePass {
         if seed != self.pattern_seed {
             self.pattern = upload_pattern(&self.device, seed)?;
             self.pattern_seed = seed;
-            write_sampled_image(&self.device, self.bindings.set, 1, self.pattern.view, &self.sampler);
+            write_sampled_image(&self.device, self.bindings.set, BINDING_IMAGE_SPACE_PATTERN, self.pattern.view, &self.sampler);
         }
         Ok(())
     }

@@ -5,11 +5,13 @@
 pub mod combine;
 pub mod distant;
 pub mod fullscreen;
+pub mod geometry;
 pub mod image_space;
 pub mod nd_buffer;
 pub mod sampling_pattern;
+pub mod targets;
 
-pub use combine::{CombineConstants, CombineMode, CombinePass};
-pub use distant::{DistantAccumulation, DistantInputs, DistantMode, DistantPass};
+pub use combine::{CombineConstants, CombinePass};
+pub use distant::{DistantInputs, DistantPass};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};

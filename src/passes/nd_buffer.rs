@@ -16,8 +16,9 @@ use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::DescriptorSetLayout;
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device};
-use crate::renderer::geometry::{SceneGeometry, Vertex};
-use crate::renderer::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
+use crate::passes::geometry::{SceneGeometry, Vertex};
+use crate::pass_id::PassId;
+use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NdLayer {
@@ -26,10 +27,10 @@ pub enum NdLayer {
 }
 
 impl NdLayer {
-    pub fn pass_name(self) -> &'static str {
+    pub fn pass_id(self) -> PassId {
         match self {
-            NdLayer::Front => "nd_front",
-            NdLayer::Back => "nd_back",
+            NdLayer::Front => PassId::NdFront,
+            NdLayer::Back => PassId::NdBack,
         }
     }
 }

@@ -10,8 +10,7 @@
 //! for, 2·|offset| of an area-uniform sample's share, which averages to 1 over the disc.
 //! The seed makes the pattern reproducible; different seeds give independent jitters.
 
-/// Offsets in the pattern texture, and so the largest `--max-samples`.
-pub const PATTERN_SIZE: u32 = 256;
+pub use crate::shader_interface::PATTERN_SIZE;
 
 fn radical_inverse(mut index: u32, base: u32) -> f32 {
     let (mut result, mut scale) = (0.0f64, 1.0f64 / base as f64);

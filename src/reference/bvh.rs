@@ -23,6 +23,18 @@ const INTERSECT_COST: f32 = 1.0;
 const SAH_DEPTH: usize = 40;
 const STACK: usize = SAH_DEPTH + 40;
 
+/// A primary-ray hit. Normals are unit length but not yet oriented towards the viewer.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceHit {
+    /// Distance along the (unit) ray.
+    pub t: f32,
+    pub point: Vec3,
+    /// The true surface's normal: the face normal of a triangle, the radial one of a sphere.
+    pub geometric_normal: Vec3,
+    /// Interpolated from the vertex normals (equal to the geometric one for spheres).
+    pub shading_normal: Vec3,
+}
+
 /// A ray with a precomputed reciprocal direction for the slab test.
 #[derive(Clone, Copy, Debug)]
 pub struct Ray {

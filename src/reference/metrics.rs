@@ -8,7 +8,7 @@
 //! centres in the mask.
 
 use crate::error::{Error, Result};
-use crate::output::images::FloatImage;
+use crate::float_image::FloatImage;
 
 /// Differences `a − b` over the compared pixels. Serialises as JSON for `--json`; an infinite
 /// PSNR (identical images) becomes `null` there, as JSON has no infinity.

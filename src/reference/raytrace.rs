@@ -33,7 +33,7 @@ use super::bvh::Ray;
 use super::sampling::{cosine_hemisphere, tangent_frame, Rng, Strata};
 use super::tracer::{ReferenceGeometry, Tracer};
 use crate::error::{Error, Result};
-use crate::output::images::FloatImage;
+use crate::float_image::FloatImage;
 use crate::scene::camera::Camera;
 
 /// Most hemisphere rays per pixel accepted: the standard error is already below 5e-4 there,

@@ -3,8 +3,7 @@
 
 use glam::Vec3;
 
-use super::bvh::{Bvh, Primitives, Ray};
-use super::tracer::SurfaceHit;
+use super::bvh::{Bvh, Primitives, Ray, SurfaceHit};
 use crate::scene::{Aabb, Sphere};
 
 #[derive(Clone, Copy, Debug)]

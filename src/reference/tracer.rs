@@ -1,9 +1,7 @@
 //! What the reference ray-traces: a scene's triangles, a set of spheres, or both, behind the two
 //! queries AO needs (closest hit for primary rays, any hit within a cap for occlusion).
 
-use glam::Vec3;
-
-use super::bvh::Ray;
+use super::bvh::{Ray, SurfaceHit};
 use super::spheres::SphereSet;
 use super::triangles::TriangleSet;
 use crate::error::{Error, Result};
@@ -18,18 +16,6 @@ pub enum ReferenceGeometry<'a> {
     Spheres(&'a [Sphere]),
     /// Both at once, e.g. an analytic sphere over a triangle ground plane.
     Mixed { scene: &'a Scene, spheres: &'a [Sphere] },
-}
-
-/// A primary-ray hit. Normals are unit length but not yet oriented towards the viewer.
-#[derive(Clone, Copy, Debug)]
-pub struct SurfaceHit {
-    /// Distance along the (unit) ray.
-    pub t: f32,
-    pub point: Vec3,
-    /// The true surface's normal: the face normal of a triangle, the radial one of a sphere.
-    pub geometric_normal: Vec3,
-    /// Interpolated from the vertex normals (equal to the geometric one for spheres).
-    pub shading_normal: Vec3,
 }
 
 pub struct Tracer {

@@ -6,8 +6,7 @@
 
 use glam::Vec3;
 
-use super::bvh::{Bvh, Primitives, Ray};
-use super::tracer::SurfaceHit;
+use super::bvh::{Bvh, Primitives, Ray, SurfaceHit};
 use crate::scene::{Aabb, Scene};
 
 #[derive(Clone, Copy, Debug)]

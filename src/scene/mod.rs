@@ -7,10 +7,11 @@
 pub mod animation;
 pub mod binding;
 pub mod camera;
-pub mod error;
 pub mod lloyd;
 pub mod mesh;
+pub mod motion;
 pub mod obj;
+pub mod occluders;
 pub mod pdb;
 pub mod procedural;
 pub mod sphere;
@@ -21,9 +22,14 @@ pub mod voxel;
 
 pub use animation::{deform_mesh, Deformation};
 pub use binding::{reposition_spheres, BoundSphere, SphereBinding};
-pub use error::SceneError;
+pub use crate::error::SceneError;
 pub use mesh::{Aabb, Mesh, Scene};
+pub use motion::SphereMotion;
 pub use obj::load_obj;
+pub use occluders::{
+    add_ground, load_scene, load_scene_with_occluders, OccluderArgs, OccluderObject, Occluders, ATOMS_OBJECT,
+    MAX_SPHERES_PER_OBJECT,
+};
 pub use pdb::{load_pdb, parse_pdb, Atom, Molecule};
 pub use procedural::{
     builtin_scene, builtin_scene_names, default_scene, ground_plane, uv_sphere, uv_sphere_max_deviation,

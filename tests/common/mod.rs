@@ -6,9 +6,27 @@ use std::sync::Arc;
 use vkao::gpu::{Device, DeviceOptions};
 
 /// A validated device on whatever Vulkan implementation is present (lavapipe in CI).
+/// Panics when there is none; tests that should skip instead call [`device_or_skip`].
 pub fn validated_device() -> Arc<Device> {
     Device::new(&DeviceOptions { validation: true, device: None })
         .expect("a Vulkan 1.3 device with validation layers")
+}
+
+/// A validated device, or `None` after printing why the test is skipped, when this machine has
+/// no Vulkan loader, device or validation layers. With `VKAO_REQUIRE_GPU=1` (CI sets it) a
+/// missing device fails the test instead, so a broken install can never pass as skipped.
+pub fn device_or_skip() -> Option<Arc<Device>> {
+    match Device::new(&DeviceOptions { validation: true, device: None }) {
+        Ok(device) => Some(device),
+        Err(error @ (vkao::Error::Loader(_) | vkao::Error::NoDevice | vkao::Error::ValidationUnavailable)) => {
+            if std::env::var("VKAO_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("VKAO_REQUIRE_GPU=1 but no usable Vulkan device: {error}");
+            }
+            eprintln!("skipped: no usable Vulkan device ({error}); set VKAO_REQUIRE_GPU=1 to fail instead");
+            None
+        }
+        Err(error) => panic!("Vulkan device: {error}"),
+    }
 }
 
 /// Fails the test if the validation layers reported any error or warning so far.

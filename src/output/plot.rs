@@ -3,7 +3,8 @@
 
 use std::fmt::Write as _;
 
-use crate::app::BenchJson;
+use crate::bench::report::BenchJson;
+use crate::pass_id::PassId;
 
 const WIDTH: f64 = 720.0;
 const HEIGHT: f64 = 440.0;
@@ -29,11 +30,11 @@ pub fn sweep_svg(report: &BenchJson, key: &str) -> Option<String> {
     if runs.is_empty() {
         return None;
     }
-    let mut passes: Vec<&str> = Vec::new();
+    let mut passes: Vec<PassId> = Vec::new();
     for (_, run) in &runs {
         for p in &run.passes {
-            if !passes.contains(&p.name.as_str()) {
-                passes.push(&p.name);
+            if !passes.contains(&p.name) {
+                passes.push(p.name);
             }
         }
     }
@@ -119,7 +120,7 @@ pub fn sweep_svg(report: &BenchJson, key: &str) -> Option<String> {
             r#"<rect x="{legend_x}" y="{}" width="12" height="3" fill="{colour}"/>"#,
             legend_y - 4.0
         );
-        let _ = writeln!(svg, r#"<text x="{}" y="{legend_y}">{}</text>"#, legend_x + 18.0, escape(pass));
+        let _ = writeln!(svg, r#"<text x="{}" y="{legend_y}">{}</text>"#, legend_x + 18.0, escape(pass.name()));
     }
     svg.push_str("</svg>\n");
     Some(svg)

@@ -3,7 +3,8 @@
 use ash::vk;
 use std::path::PathBuf;
 
-use crate::scene::SceneError;
+mod scene;
+pub use scene::SceneError;
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

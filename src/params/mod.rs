@@ -3,20 +3,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-use crate::passes::sampling_pattern::PATTERN_SIZE;
-use crate::passes::{CombineMode, DistantAccumulation, DistantMode};
-use crate::scene::Scene;
+mod modes;
+mod overrides;
+pub use modes::{CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
+pub use overrides::{AoOverrides, AoTerms};
 
-/// Which ND layers the image-space pass takes occluders from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum OccluderLayers {
-    /// Front and back faces (paper §4.1): hidden sides of occluders count.
-    Both,
-    /// Front faces only (for comparison).
-    Front,
-}
+use crate::error::{Error, Result};
+use crate::shader_interface::PATTERN_SIZE;
+use crate::scene::Scene;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AoParams {
@@ -43,8 +37,8 @@ pub struct AoParams {
     /// How the distant pass sums its spheres.
     pub distant_accumulation: DistantAccumulation,
     /// Distant spheres whose surface is within this distance of the receiver are left to the
-    /// image-space pass (the near-field split); 0 keeps every sphere. `defaults_for` sets it
-    /// to `r_far`; whoever changes `r_far` should change it too (the CLI does).
+    /// image-space pass (the near-field split); 0 keeps every sphere. Unless given, it is the
+    /// `r_far` in use (see [`AoParams::resolve`]).
     pub distant_near: f32,
     /// Whether the image-space (local) pass runs; off, ao_local reads as fully open.
     pub local: bool,
@@ -133,7 +127,16 @@ mod tests {
     fn defaults_are_valid_and_scene_derived() {
         let p = params();
         p.validate().unwrap();
-        assert!((p.r_far - 2.0 * 3f32.sqrt() * R_FAR_FRACTION_OF_DIAGONAL).abs() < 1e-3);
+        // Literal values, not the constants: a changed default must fail here. The unit
+        // sphere's bounding-box diagonal is 2·√3, and r_far is 4% of it.
+        assert!((p.r_far - 0.138_564).abs() < 1e-5, "r_far {}", p.r_far);
+        assert_eq!(p.distant_near, p.r_far);
+        assert_eq!((p.max_samples, p.pattern_seed, p.pushback, p.sphere_scale), (36, 1, 0.0, 1.0));
+        assert!((p.epsilon - 0.003_921_57).abs() < 1e-8);
+        assert_eq!(
+            (p.layers, p.distant, p.combine, p.distant_accumulation, p.local),
+            (OccluderLayers::Both, DistantMode::Scatter, CombineMode::Max, DistantAccumulation::Multiply, true)
+        );
     }
 
     #[test]

@@ -1,0 +1,155 @@
+//! `vkao bench --sweep KEY=V1,V2,...`: one benchmark run per value. Values are parsed and
+//! checked when the arguments are parsed, so a bad one fails before any device is created.
+
+use crate::params::{AoOverrides, DistantMode};
+use crate::scene::MAX_SPHERES_PER_OBJECT;
+use crate::shader_interface::PATTERN_SIZE;
+
+/// The parameter a sweep varies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SweepKey {
+    Size,
+    MaxSamples,
+    Spheres,
+    Distant,
+}
+
+impl SweepKey {
+    pub const ALL: [SweepKey; 4] = [SweepKey::Size, SweepKey::MaxSamples, SweepKey::Spheres, SweepKey::Distant];
+
+    /// As written on the command line and in `config.sweep` (`max_samples=16`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            SweepKey::Size => "size",
+            SweepKey::MaxSamples => "max_samples",
+            SweepKey::Spheres => "spheres",
+            SweepKey::Distant => "distant",
+        }
+    }
+}
+
+/// What one sweep point changes in the benchmarked frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SweepChange {
+    /// The image size (the camera keeps its view).
+    Size { width: u32, height: u32 },
+    /// Distant spheres per mesh object (the sphere sets are refitted).
+    SpheresPerObject(usize),
+    /// AO parameters, over the command line's.
+    Params(AoOverrides),
+}
+
+/// One run of a sweep: the value as written and what it changes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    pub value: String,
+    pub change: SweepChange,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    pub key: SweepKey,
+    pub points: Vec<SweepPoint>,
+}
+
+impl Sweep {
+    /// `key=value` of each point, as recorded in `config.sweep`.
+    pub fn label(&self, point: &SweepPoint) -> String {
+        format!("{}={}", self.key.name(), point.value)
+    }
+}
+
+/// Largest image side a sweep accepts (devices allow at most this much, typically less; the
+/// renderer checks the device's own limit).
+const MAX_SIDE: u32 = 16384;
+
+fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
+    match key {
+        SweepKey::Size => {
+            let (w, h) = value
+                .split_once(['x', 'X'])
+                .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
+                .ok_or_else(|| format!("size {value:?} is not WxH"))?;
+            if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE {
+                return Err(format!("size {value:?}: sides must be 1..={MAX_SIDE}"));
+            }
+            Ok(SweepChange::Size { width: w, height: h })
+        }
+        SweepKey::MaxSamples => match value.parse::<u32>() {
+            Ok(m) if (1..=PATTERN_SIZE).contains(&m) => {
+                Ok(SweepChange::Params(AoOverrides { max_samples: Some(m), ..Default::default() }))
+            }
+            _ => Err(format!("max_samples {value:?}: must be 1..={PATTERN_SIZE}")),
+        },
+        SweepKey::Spheres => match value.parse::<usize>() {
+            Ok(k) if (1..=MAX_SPHERES_PER_OBJECT).contains(&k) => Ok(SweepChange::SpheresPerObject(k)),
+            _ => Err(format!("spheres {value:?}: must be 1..={MAX_SPHERES_PER_OBJECT} per object")),
+        },
+        SweepKey::Distant => {
+            let mode = <DistantMode as clap::ValueEnum>::from_str(value, true)
+                .map_err(|_| format!("distant {value:?}: scatter, gather or off"))?;
+            Ok(SweepChange::Params(AoOverrides { distant: Some(mode), ..Default::default() }))
+        }
+    }
+}
+
+impl std::str::FromStr for Sweep {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (key, values) = text.split_once('=').ok_or_else(|| format!("expected KEY=V1,V2,..., got {text:?}"))?;
+        let names: Vec<&str> = SweepKey::ALL.iter().map(|k| k.name()).collect();
+        let key = SweepKey::ALL
+            .into_iter()
+            .find(|k| k.name() == key)
+            .ok_or_else(|| format!("unknown sweep {key:?} ({})", names.join(", ")))?;
+        let points = values
+            .split(',')
+            .map(str::trim)
+            .filter(|v| !v.is_empty())
+            .map(|value| Ok(SweepPoint { value: value.to_string(), change: parse_change(key, value)? }))
+            .collect::<Result<Vec<_>, String>>()?;
+        if points.is_empty() {
+            return Err(format!("sweep {:?} has no values", key.name()));
+        }
+        Ok(Sweep { key, points })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_parse_into_typed_changes() {
+        let sweep: Sweep = "size=320x240, 64X48".parse().unwrap();
+        assert_eq!(sweep.key, SweepKey::Size);
+        assert_eq!(sweep.points[1].change, SweepChange::Size { width: 64, height: 48 });
+        assert_eq!(sweep.label(&sweep.points[0]), "size=320x240");
+        let sweep: Sweep = "distant=gather".parse().unwrap();
+        assert_eq!(
+            sweep.points[0].change,
+            SweepChange::Params(AoOverrides { distant: Some(DistantMode::Gather), ..Default::default() })
+        );
+        let sweep: Sweep = "spheres=4,16".parse().unwrap();
+        assert_eq!(sweep.points[1].change, SweepChange::SpheresPerObject(16));
+    }
+
+    #[test]
+    fn bad_values_fail_at_parsing() {
+        for bad in [
+            "size=abc",
+            "size=0x10",
+            "size=10",
+            "max_samples=0",
+            "max_samples=257",
+            "max_samples=x",
+            "spheres=0",
+            "distant=sideways",
+            "colour=red",
+            "size=",
+            "size",
+        ] {
+            assert!(bad.parse::<Sweep>().is_err(), "{bad} was accepted");
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! The method's modes: small enums that the CLI parses (clap), frame.json records (serde,
+//! lowercase) and the passes turn into shader constants.
+
+use serde::{Deserialize, Serialize};
+
+use crate::shader_interface::{
+    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH,
+};
+
+/// Which ND layers the image-space pass takes occluders from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum OccluderLayers {
+    /// Front and back faces (paper §4.1): hidden sides of occluders count.
+    Both,
+    /// Front faces only (for comparison).
+    Front,
+}
+
+/// How the distant pass runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DistantMode {
+    /// Instanced sphere-of-influence billboards with additive blending (paper §5).
+    Scatter,
+    /// One full-screen pass looping over every sphere (baseline).
+    Gather,
+    /// No distant pass.
+    Off,
+}
+
+/// How the distant pass sums its spheres (the accumulator's meaning).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DistantAccumulation {
+    /// Σ o (the paper): accessibility 1 − clamp(Σ o).
+    Add,
+    /// Σ −log(1 − o): accessibility exp(−Σ) = Π (1 − o), occluders treated as independent.
+    Multiply,
+}
+
+impl DistantAccumulation {
+    /// `DistantConstants::accumulate`: what the shader accumulates.
+    pub fn shader_value(self) -> u32 {
+        match self {
+            DistantAccumulation::Add => DISTANT_ACCUMULATE_OCCLUSION,
+            DistantAccumulation::Multiply => DISTANT_ACCUMULATE_OPTICAL_DEPTH,
+        }
+    }
+
+    /// Accessibility from the accumulator value.
+    pub fn accessibility(self, accumulated: f32) -> f32 {
+        match self {
+            DistantAccumulation::Add => 1.0 - accumulated.clamp(0.0, 1.0),
+            DistantAccumulation::Multiply => (-accumulated.max(0.0)).exp(),
+        }
+    }
+}
+
+/// How the local and distant terms are merged into one accessibility (paper §6: add).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum CombineMode {
+    /// 1 − clamp(o_local + o_distant): the paper's additive combination.
+    Add,
+    /// a_local · a_distant.
+    Multiply,
+    /// 1 − max(o_local, o_distant).
+    Max,
+}
+
+impl CombineMode {
+    /// `CombineConstants::mode`: the branch `combine.frag` takes.
+    pub fn shader_value(self) -> u32 {
+        match self {
+            CombineMode::Add => COMBINE_ADD,
+            CombineMode::Multiply => COMBINE_MULTIPLY,
+            CombineMode::Max => COMBINE_MAX,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shader_interface::GLSL_DEFINES;
+
+    fn define(name: &str) -> u32 {
+        GLSL_DEFINES.iter().find(|(n, _)| *n == name).map(|(_, v)| *v).expect("defined")
+    }
+
+    #[test]
+    fn modes_map_to_the_shader_constants_by_name() {
+        assert_eq!(CombineMode::Add.shader_value(), define("VKAO_COMBINE_ADD"));
+        assert_eq!(CombineMode::Multiply.shader_value(), define("VKAO_COMBINE_MULTIPLY"));
+        assert_eq!(CombineMode::Max.shader_value(), define("VKAO_COMBINE_MAX"));
+        assert_eq!(DistantAccumulation::Add.shader_value(), define("VKAO_DISTANT_ACCUMULATE_OCCLUSION"));
+        assert_eq!(
+            DistantAccumulation::Multiply.shader_value(),
+            define("VKAO_DISTANT_ACCUMULATE_OPTICAL_DEPTH")
+        );
+    }
+}

@@ -1,0 +1,135 @@
+//! AO parameters as a user gave them: every field optional. [`AoParams::resolve`] is the one
+//! place that turns them into the parameters a frame uses (scene-derived defaults, derived
+//! rules, validation), for the CLI, sweeps, tests and the library alike.
+
+use super::{AoParams, CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
+use crate::error::Result;
+use crate::scene::Scene;
+
+/// Which AO terms a frame computes (`--passes local,distant`); the combine always runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AoTerms {
+    pub local: bool,
+    pub distant: bool,
+}
+
+/// Unset fields take the scene's defaults when resolved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AoOverrides {
+    pub r_far: Option<f32>,
+    pub max_samples: Option<u32>,
+    pub pattern_seed: Option<u64>,
+    pub pushback: Option<f32>,
+    pub sphere_scale: Option<f32>,
+    pub layers: Option<OccluderLayers>,
+    pub epsilon: Option<f32>,
+    pub distant: Option<DistantMode>,
+    pub combine: Option<CombineMode>,
+    pub distant_accumulation: Option<DistantAccumulation>,
+    pub distant_near: Option<f32>,
+    pub terms: Option<AoTerms>,
+}
+
+impl AoOverrides {
+    /// `self`, with every field that `top` sets taken from `top` (a sweep point over the
+    /// command line's options).
+    pub fn with(&self, top: &AoOverrides) -> AoOverrides {
+        AoOverrides {
+            r_far: top.r_far.or(self.r_far),
+            max_samples: top.max_samples.or(self.max_samples),
+            pattern_seed: top.pattern_seed.or(self.pattern_seed),
+            pushback: top.pushback.or(self.pushback),
+            sphere_scale: top.sphere_scale.or(self.sphere_scale),
+            layers: top.layers.or(self.layers),
+            epsilon: top.epsilon.or(self.epsilon),
+            distant: top.distant.or(self.distant),
+            combine: top.combine.or(self.combine),
+            distant_accumulation: top.distant_accumulation.or(self.distant_accumulation),
+            distant_near: top.distant_near.or(self.distant_near),
+            terms: top.terms.or(self.terms),
+        }
+    }
+}
+
+impl AoParams {
+    /// The parameters of a frame of `scene`: `overrides` where given, the scene's defaults
+    /// ([`AoParams::defaults_for`]) elsewhere, then the derived rules, then validation.
+    ///
+    /// Derived rules (written here and nowhere else):
+    /// - the near-field split `distant_near` follows the `r_far` actually used, unless given;
+    /// - with the distant term not requested (`terms.distant == false`), the distant pass is off.
+    pub fn resolve(overrides: &AoOverrides, scene: &Scene) -> Result<AoParams> {
+        let defaults = AoParams::defaults_for(scene);
+        let r_far = overrides.r_far.unwrap_or(defaults.r_far);
+        let terms = overrides.terms.unwrap_or(AoTerms { local: true, distant: true });
+        let params = AoParams {
+            r_far,
+            max_samples: overrides.max_samples.unwrap_or(defaults.max_samples),
+            pattern_seed: overrides.pattern_seed.unwrap_or(defaults.pattern_seed),
+            pushback: overrides.pushback.unwrap_or(defaults.pushback),
+            sphere_scale: overrides.sphere_scale.unwrap_or(defaults.sphere_scale),
+            layers: overrides.layers.unwrap_or(defaults.layers),
+            epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
+            distant: if terms.distant { overrides.distant.unwrap_or(defaults.distant) } else { DistantMode::Off },
+            combine: overrides.combine.unwrap_or(defaults.combine),
+            distant_accumulation: overrides.distant_accumulation.unwrap_or(defaults.distant_accumulation),
+            distant_near: overrides.distant_near.unwrap_or(r_far),
+            local: terms.local,
+        };
+        params.validate()?;
+        Ok(params)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Error;
+
+    fn sphere() -> Scene {
+        crate::scene::builtin_scene("sphere").unwrap()
+    }
+
+    #[test]
+    fn no_overrides_resolve_to_the_scene_defaults() {
+        let scene = sphere();
+        assert_eq!(AoParams::resolve(&AoOverrides::default(), &scene).unwrap(), AoParams::defaults_for(&scene));
+    }
+
+    #[test]
+    fn distant_near_follows_the_r_far_used_unless_given() {
+        let scene = sphere();
+        let p = AoParams::resolve(&AoOverrides { r_far: Some(0.3), ..Default::default() }, &scene).unwrap();
+        assert_eq!((p.r_far, p.distant_near), (0.3, 0.3));
+        let given = AoOverrides { r_far: Some(0.3), distant_near: Some(0.0), ..Default::default() };
+        assert_eq!(AoParams::resolve(&given, &scene).unwrap().distant_near, 0.0);
+    }
+
+    #[test]
+    fn terms_switch_the_passes_off() {
+        let scene = sphere();
+        let only_local = AoOverrides {
+            distant: Some(DistantMode::Gather),
+            terms: Some(AoTerms { local: true, distant: false }),
+            ..Default::default()
+        };
+        let p = AoParams::resolve(&only_local, &scene).unwrap();
+        assert_eq!((p.local, p.distant), (true, DistantMode::Off));
+        let only_distant = AoOverrides { terms: Some(AoTerms { local: false, distant: true }), ..Default::default() };
+        let p = AoParams::resolve(&only_distant, &scene).unwrap();
+        assert_eq!((p.local, p.distant), (false, DistantMode::Scatter));
+    }
+
+    #[test]
+    fn top_overrides_win_and_resolve_validates() {
+        let cli = AoOverrides { max_samples: Some(16), r_far: Some(0.2), ..Default::default() };
+        let point = AoOverrides { max_samples: Some(8), ..Default::default() };
+        let merged = cli.with(&point);
+        assert_eq!((merged.max_samples, merged.r_far), (Some(8), Some(0.2)));
+        let bad = AoOverrides { max_samples: Some(0), ..Default::default() };
+        assert!(matches!(
+            AoParams::resolve(&bad, &sphere()),
+            Err(Error::InvalidParameter { name: "--max-samples", .. })
+        ));
+    }
+}

@@ -1,0 +1,210 @@
+//! The last frame's targets on the host: whichever are requested, copied in one command buffer
+//! with one wait ([`Renderer::read_back`]), then decoded (ND texels to depth and normals, half
+//! floats to f32, the distant accumulator to accessibility).
+
+use glam::Vec3;
+
+use super::Renderer;
+use crate::error::Result;
+use crate::float_image::FloatImage;
+use crate::gpu::barrier::Use;
+use crate::gpu::Image;
+use crate::passes::nd_buffer::decode_texel;
+use crate::passes::NdLayer;
+
+/// Which of the last frame's targets to read back.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TargetSet {
+    /// Both ND layers (they share a texel).
+    pub nd_layers: bool,
+    pub ao_local: bool,
+    /// The distant accumulator (`FrameImages::distant_accumulator`, and `ao_distant` from it).
+    pub ao_distant: bool,
+    pub ao_combined: bool,
+    pub albedo: bool,
+    pub final_color: bool,
+}
+
+impl TargetSet {
+    pub const ALL: TargetSet = TargetSet {
+        nd_layers: true,
+        ao_local: true,
+        ao_distant: true,
+        ao_combined: true,
+        albedo: true,
+        final_color: true,
+    };
+    pub const NONE: TargetSet = TargetSet {
+        nd_layers: false,
+        ao_local: false,
+        ao_distant: false,
+        ao_combined: false,
+        albedo: false,
+        final_color: false,
+    };
+}
+
+/// The targets of the last frame that were asked for; `None` for the others.
+#[derive(Debug, Clone, Default)]
+pub struct FrameImages {
+    pub nd_front: Option<NdLayerImage>,
+    pub nd_back: Option<NdLayerImage>,
+    /// Local (image-space) accessibility.
+    pub ao_local: Option<FloatImage>,
+    /// Distant-occluder accessibility (from the accumulator, as `distant_accumulation` says).
+    pub ao_distant: Option<FloatImage>,
+    /// The distant pass's raw accumulator (summed occlusion or optical depth), unclamped.
+    pub distant_accumulator: Option<FloatImage>,
+    /// Combined accessibility (what `--combine` made of both terms).
+    pub ao_combined: Option<FloatImage>,
+    /// Albedo, RGBA8 rows.
+    pub albedo: Option<Vec<u8>>,
+    /// The shaded frame, sRGB-encoded RGBA8 rows.
+    pub final_color: Option<Vec<u8>>,
+}
+
+/// One ND layer read back to the host.
+#[derive(Debug, Clone)]
+pub struct NdLayerImage {
+    pub width: u32,
+    pub height: u32,
+    /// Linear view depth; 0 where no surface was hit.
+    pub depth: FloatImage,
+    /// View-space unit normals (zero where no surface was hit).
+    pub normals: Vec<Vec3>,
+}
+
+impl NdLayerImage {
+    /// Fraction of pixels where this layer hit a surface.
+    pub fn coverage(&self) -> f64 {
+        let covered = self.depth.pixels.iter().filter(|d| **d > 0.0).count();
+        covered as f64 / self.depth.pixels.len() as f64
+    }
+
+    pub fn covered(&self, col: u32, row: u32) -> bool {
+        self.depth.at(col, row) > 0.0
+    }
+    pub fn normal(&self, col: u32, row: u32) -> Vec3 {
+        self.normals[(row * self.width + col) as usize]
+    }
+}
+
+
+fn half_image(image: &Image, bytes: &[u8]) -> FloatImage {
+    let halves: &[half::f16] = bytemuck::cast_slice(bytes);
+    FloatImage::new(image.extent.width, image.extent.height, halves.iter().map(|h| h.to_f32()).collect())
+}
+
+fn float_image(image: &Image, bytes: &[u8]) -> FloatImage {
+    FloatImage::new(image.extent.width, image.extent.height, bytemuck::cast_slice(bytes).to_vec())
+}
+
+/// Both ND layers from their shared texels: [front, back].
+fn nd_layers(image: &Image, bytes: &[u8]) -> [NdLayerImage; 2] {
+    let words: &[u32] = bytemuck::cast_slice(bytes);
+    let (width, height) = (image.extent.width, image.extent.height);
+    let decode = |half: usize| {
+        let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
+            .chunks_exact(4)
+            .map(|t| (t[half], t[half + 1]))
+            .map(|(d, n)| if d == 0 { (0.0, Vec3::ZERO) } else { decode_texel(d, n) })
+            .unzip();
+        NdLayerImage { width, height, depth: FloatImage::new(width, height, depths), normals }
+    };
+    [decode(0), decode(2)]
+}
+
+impl Renderer {
+    /// Copies the requested targets of the last frame back, in one submission, and decodes them.
+    pub fn read_back(&self, wanted: TargetSet) -> Result<FrameImages> {
+        let targets = &self.targets;
+        let mut images: Vec<&Image> = Vec::new();
+        for (want, image) in [
+            (wanted.nd_layers, &targets.nd_layers),
+            (wanted.ao_local, &targets.ao_local),
+            (wanted.ao_distant, &targets.ao_distant),
+            (wanted.ao_combined, &targets.ao_combined),
+            (wanted.albedo, &targets.albedo),
+            (wanted.final_color, &targets.final_color),
+        ] {
+            if want {
+                images.push(image);
+            }
+        }
+        // Every pass leaves the images it wrote ready for fragment sampling (passes/mod.rs).
+        let requests: Vec<(&Image, Use)> = images.iter().map(|i| (*i, Use::FRAGMENT_SAMPLED)).collect();
+        let mut bytes = self.readback.borrow_mut().read(&requests)?.into_iter();
+        let mut next = || bytes.next().expect("one buffer per requested image");
+        let mut frame = FrameImages::default();
+        if wanted.nd_layers {
+            let [front, back] = nd_layers(&targets.nd_layers, &next());
+            (frame.nd_front, frame.nd_back) = (Some(front), Some(back));
+        }
+        if wanted.ao_local {
+            frame.ao_local = Some(half_image(&targets.ao_local, &next()));
+        }
+        if wanted.ao_distant {
+            let accumulator = float_image(&targets.ao_distant, &next());
+            let accumulation = self.params.distant_accumulation;
+            let pixels = accumulator.pixels.iter().map(|o| accumulation.accessibility(*o)).collect();
+            frame.ao_distant = Some(FloatImage::new(accumulator.width, accumulator.height, pixels));
+            frame.distant_accumulator = Some(accumulator);
+        }
+        if wanted.ao_combined {
+            frame.ao_combined = Some(half_image(&targets.ao_combined, &next()));
+        }
+        if wanted.albedo {
+            frame.albedo = Some(next());
+        }
+        if wanted.final_color {
+            frame.final_color = Some(next());
+        }
+        Ok(frame)
+    }
+
+    /// One ND layer of the last frame.
+    pub fn read_nd_layer(&self, layer: NdLayer) -> Result<NdLayerImage> {
+        let [front, back] = self.read_nd_layers()?;
+        Ok(match layer {
+            NdLayer::Front => front,
+            NdLayer::Back => back,
+        })
+    }
+
+    /// Both ND layers of the last frame, [front, back].
+    pub fn read_nd_layers(&self) -> Result<[NdLayerImage; 2]> {
+        let frame = self.read_back(TargetSet { nd_layers: true, ..TargetSet::NONE })?;
+        Ok([frame.nd_front.expect("requested"), frame.nd_back.expect("requested")])
+    }
+
+    /// Local (image-space) accessibility of the last frame.
+    pub fn read_ao_local(&self) -> Result<FloatImage> {
+        Ok(self.read_back(TargetSet { ao_local: true, ..TargetSet::NONE })?.ao_local.expect("requested"))
+    }
+
+    /// Distant-occluder accessibility of the last frame.
+    pub fn read_ao_distant(&self) -> Result<FloatImage> {
+        Ok(self.read_back(TargetSet { ao_distant: true, ..TargetSet::NONE })?.ao_distant.expect("requested"))
+    }
+
+    /// The distant pass's raw accumulator of the last frame, unclamped (scatter vs gather tests).
+    pub fn read_distant_occlusion(&self) -> Result<FloatImage> {
+        let frame = self.read_back(TargetSet { ao_distant: true, ..TargetSet::NONE })?;
+        Ok(frame.distant_accumulator.expect("requested"))
+    }
+
+    /// Combined accessibility of the last frame.
+    pub fn read_ao_combined(&self) -> Result<FloatImage> {
+        Ok(self.read_back(TargetSet { ao_combined: true, ..TargetSet::NONE })?.ao_combined.expect("requested"))
+    }
+
+    /// The shaded frame, sRGB-encoded RGBA8 rows.
+    pub fn read_final(&self) -> Result<Vec<u8>> {
+        Ok(self.read_back(TargetSet { final_color: true, ..TargetSet::NONE })?.final_color.expect("requested"))
+    }
+
+    /// Albedo of the last frame as RGBA8 rows.
+    pub fn read_albedo(&self) -> Result<Vec<u8>> {
+        Ok(self.read_back(TargetSet { albedo: true, ..TargetSet::NONE })?.albedo.expect("requested"))
+    }
+}

@@ -1,0 +1,198 @@
+//! A scene as the CLI names it (`--scene`, `--ground`) loaded together with its distant
+//! occluders: a molecule's atoms, a sphere set per mesh object, or the spheres of a file.
+
+use std::path::{Path, PathBuf};
+
+use super::{builtin_scene, builtin_scene_names, load_obj, Scene, Sphere, SphereMotion};
+use crate::error::{Error, Result};
+
+/// Loads `--scene`: a built-in name (`default`, ...) or a path to an `.obj` file.
+pub fn load_scene(spec: &str) -> Result<Scene> {
+    if let Some(scene) = builtin_scene(spec) {
+        return Ok(scene);
+    }
+    let path = Path::new(spec);
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("obj") => Ok(load_obj(path)?),
+        _ => Err(Error::invalid(
+            "--scene",
+            format!(
+                "{spec:?} is neither a built-in scene ({}) nor an .obj or .pdb file",
+                builtin_scene_names().join(", ")
+            ),
+        )),
+    }
+}
+
+/// Where the distant pass's spheres come from.
+#[derive(Debug, Clone, Default)]
+pub struct OccluderArgs {
+    /// Put the scene on a ground plane (`--ground`).
+    pub ground: bool,
+    /// Spheres per mesh object (Lloyd clustering); default: derived from each object.
+    pub spheres_per_object: Option<usize>,
+    /// A file of `x y z r` lines instead.
+    pub spheres_file: Option<PathBuf>,
+}
+
+/// The distant occluders of a scene and how they were obtained (recorded in frame.json).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Occluders {
+    #[serde(skip)]
+    pub spheres: Vec<Sphere>,
+    pub count: usize,
+    /// "atoms", "lloyd" or "file".
+    pub source: String,
+    pub build_seconds: f64,
+    /// Per mesh object: name, spheres, volume coverage of the sphere set (lloyd only).
+    pub objects: Vec<OccluderObject>,
+    pub radius_min: f32,
+    pub radius_max: f32,
+    /// How the spheres follow a deforming model (`--animate`).
+    #[serde(skip)]
+    pub motions: Vec<SphereMotion>,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OccluderObject {
+    pub name: String,
+    pub spheres: usize,
+    pub volume_coverage: f32,
+    /// Why the object has no spheres, when it has none (e.g. a flat ground plane has no volume).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skipped: Option<String>,
+}
+
+impl Occluders {
+    /// Spheres from a file of `x y z r` lines. They are bound to no vertex, so a deforming
+    /// model leaves them where the file puts them.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let spheres = super::load_spheres_file(path)?;
+        let mut occluders = Occluders::from_spheres(spheres.clone(), "file", 0.0, Vec::new());
+        occluders.motions = vec![SphereMotion::Static { rest: spheres }];
+        Ok(occluders)
+    }
+
+    fn from_spheres(
+        spheres: Vec<Sphere>,
+        source: &str,
+        build_seconds: f64,
+        objects: Vec<OccluderObject>,
+    ) -> Self {
+        let radius_min = spheres.iter().map(|s| s.radius).fold(f32::INFINITY, f32::min);
+        let radius_max = spheres.iter().map(|s| s.radius).fold(0.0, f32::max);
+        Occluders {
+            count: spheres.len(),
+            spheres,
+            source: source.into(),
+            build_seconds,
+            objects,
+            radius_min: if radius_min.is_finite() { radius_min } else { 0.0 },
+            radius_max,
+            motions: Vec::new(),
+        }
+    }
+}
+
+/// Adds a ground plane under `scene` (touching its lowest point), three times as wide as the
+/// scene, so that any model can be shown standing on the ground (contact occlusion).
+pub fn add_ground(scene: &mut Scene) {
+    let bounds = scene.bounds();
+    let extent = (bounds.max - bounds.min).max_element().max(1e-3);
+    let centre = glam::Vec3::new(bounds.center().x, bounds.min.y, bounds.center().z);
+    scene.objects.push(super::ground_plane(
+        "ground",
+        centre,
+        1.5 * extent,
+        32,
+        glam::Vec3::splat(0.8),
+    ));
+}
+
+/// Name of the object that draws a molecule's atoms.
+pub const ATOMS_OBJECT: &str = "atoms";
+
+/// Lloyd fitting grows with spheres × voxels; beyond this a fit takes minutes.
+pub const MAX_SPHERES_PER_OBJECT: usize = 2048;
+
+/// Loads `--scene` with its distant occluders: a PDB molecule is rendered as one icosphere per
+/// atom and occludes with its exact atom spheres; a mesh gets a sphere set per object (or the
+/// spheres of `--spheres-file`).
+pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Scene, Occluders)> {
+    let is_pdb =
+        Path::new(spec).extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("pdb"));
+    if is_pdb {
+        if args.spheres_per_object.is_some() {
+            return Err(Error::invalid("--spheres", "applies to meshes; a molecule's atoms are its spheres"));
+        }
+        let molecule = super::load_pdb(Path::new(spec))?;
+        let mesh =
+            super::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
+        let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
+        if args.ground {
+            add_ground(&mut scene);
+        }
+        let occluders = match &args.spheres_file {
+            Some(path) => Occluders::from_file(path)?,
+            None => {
+                let mut occluders =
+                    Occluders::from_spheres(molecule.spheres.clone(), "atoms", 0.0, Vec::new());
+                occluders.motions =
+                    vec![SphereMotion::Field { object: 0, rest: molecule.spheres }];
+                occluders
+            }
+        };
+        return Ok((scene, occluders));
+    }
+    let mut scene = load_scene(spec)?;
+    if args.ground {
+        add_ground(&mut scene);
+    }
+    if let Some(path) = &args.spheres_file {
+        return Ok((scene, Occluders::from_file(path)?));
+    }
+    if args.spheres_per_object == Some(0)
+        || args.spheres_per_object.is_some_and(|k| k > MAX_SPHERES_PER_OBJECT)
+    {
+        return Err(Error::invalid(
+            "--spheres",
+            format!("must be 1..={MAX_SPHERES_PER_OBJECT} spheres per object"),
+        ));
+    }
+    let start = std::time::Instant::now();
+    let options = super::SphereSetOptions::default();
+    let mut spheres = Vec::new();
+    let mut objects = Vec::new();
+    let mut motions = Vec::new();
+    for (object, mesh) in scene.objects.iter().enumerate() {
+        let k = args.spheres_per_object.unwrap_or_else(|| super::default_sphere_count(mesh));
+        match super::build_sphere_set(mesh, k, &options) {
+            Ok(set) => {
+                objects.push(OccluderObject {
+                    name: mesh.name.clone(),
+                    spheres: set.spheres.len(),
+                    volume_coverage: set.quality.volume_coverage,
+                    skipped: None,
+                });
+                spheres.extend_from_slice(&set.spheres);
+                motions.push(SphereMotion::Bound {
+                    object,
+                    rest: set.spheres,
+                    binding: set.binding,
+                });
+            }
+            // Objects without volume (a ground plane) cannot be approximated by spheres; the
+            // image-space pass still sees them as occluders.
+            Err(e) => objects.push(OccluderObject {
+                name: mesh.name.clone(),
+                spheres: 0,
+                volume_coverage: 0.0,
+                skipped: Some(e.to_string()),
+            }),
+        }
+    }
+    let mut occluders = Occluders::from_spheres(spheres, "lloyd", start.elapsed().as_secs_f64(), objects);
+    occluders.motions = motions;
+    Ok((scene, occluders))
+}
