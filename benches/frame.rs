@@ -6,10 +6,13 @@
 
 use std::path::Path;
 
-use vkao::app::{self, BenchJob, BenchJson, CameraArgs};
+use vkao::app::{self, BenchJob, CameraArgs};
+use vkao::bench::report::BenchJson;
 use vkao::bench::BenchSettings;
 use vkao::gpu::DeviceOptions;
-use vkao::params::AoParams;
+use vkao::output::tables::bench_table;
+use vkao::params::AoOverrides;
+use vkao::scene::{load_scene_with_occluders, OccluderArgs};
 
 fn main() -> anyhow::Result<()> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -22,8 +25,8 @@ fn main() -> anyhow::Result<()> {
     }
     let mut all: Option<BenchJson> = None;
     for spec in scenes {
-        let occluder_args = app::OccluderArgs::default();
-        let (scene, occluders) = app::load_scene_with_occluders(&spec, &occluder_args)?;
+        let occluder_args = OccluderArgs::default();
+        let (scene, occluders) = load_scene_with_occluders(&spec, &occluder_args)?;
         let triangles = scene.triangle_count();
         let camera =
             app::resolve_camera(&CameraArgs { size: Some((1024, 768)), ..Default::default() }, &scene)?;
@@ -31,7 +34,7 @@ fn main() -> anyhow::Result<()> {
             scene_spec: spec.clone(),
             occluder_args,
             sweeps: Vec::new(),
-            params: AoParams::defaults_for(&scene),
+            overrides: AoOverrides::default(),
             scene,
             occluders,
             camera,
@@ -45,7 +48,7 @@ fn main() -> anyhow::Result<()> {
             show_progress: false,
         };
         let report = app::bench(&job)?;
-        print!("{}", app::bench_table(&report));
+        print!("{}", bench_table(&report));
         match &mut all {
             Some(all) => all.runs.extend(report.runs),
             None => all = Some(report),

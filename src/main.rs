@@ -87,8 +87,9 @@ struct BenchArgs {
     csv: Option<PathBuf>,
     /// Sweep one parameter, one run per value: size=512x384,1024x768 | max_samples=8,16,36 |
     /// spheres=4,8,16 | distant=scatter,gather. Repeat for several sweeps.
+    /// (Parsed with the other arguments, before anything runs: a bad value is one error line.)
     #[arg(long)]
-    sweep: Vec<Sweep>,
+    sweep: Vec<String>,
     /// Folder for one SVG plot per sweep (sweep_KEY.svg: per-pass time against the parameter).
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -425,6 +426,12 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Bench(args) => {
+            // Sweeps first: a bad value must fail before a scene is loaded or a device created.
+            let sweeps = args
+                .sweep
+                .iter()
+                .map(|text| text.parse::<Sweep>().map_err(|message| vkao::Error::invalid("--sweep", message)))
+                .collect::<vkao::Result<Vec<Sweep>>>()?;
             if args.frames == 0 {
                 return Err(vkao::Error::invalid("--frames", "must be at least 1"));
             }
@@ -434,7 +441,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
             let job = BenchJob {
                 scene_spec,
                 occluder_args,
-                sweeps: args.sweep.clone(),
+                sweeps: sweeps.clone(),
                 scene,
                 occluders,
                 camera,
@@ -448,7 +455,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
             if let Some(dir) = &args.plot {
                 std::fs::create_dir_all(dir)
                     .map_err(|source| vkao::Error::Io { path: dir.clone(), source })?;
-                for sweep in &args.sweep {
+                for sweep in &sweeps {
                     let key = sweep.key.name();
                     if let Some(svg) = vkao::output::plot::sweep_svg(&report, key) {
                         vkao::output::write_text(&dir.join(format!("sweep_{key}.svg")), &svg)?;

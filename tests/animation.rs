@@ -5,7 +5,8 @@ mod common;
 
 use glam::Vec3;
 use vkao::animate::Animator;
-use vkao::app::{load_scene_with_occluders, OccluderArgs};
+use vkao::scene::{load_scene_with_occluders, OccluderArgs};
+use vkao::PassId;
 use vkao::params::AoParams;
 use vkao::passes::NdLayer;
 use vkao::renderer::Renderer;
@@ -36,9 +37,9 @@ fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
     animated.update_vertices(&vertices).unwrap();
     animated.set_spheres(&spheres).unwrap();
     let stats = animated.render(&camera).unwrap();
-    assert_eq!(stats.passes[0].name, "vertex_update");
+    assert_eq!(stats.passes[0].name, PassId::VertexUpdate);
     let names: Vec<_> = animated.render(&camera).unwrap().passes.into_iter().map(|p| p.name).collect();
-    assert!(!names.contains(&"vertex_update".to_string()), "an update is copied once, not every frame");
+    assert!(!names.contains(&PassId::VertexUpdate), "an update is copied once, not every frame");
 
     // Reference: the deformed scene uploaded from scratch.
     let mut deformed = scene.clone();
@@ -82,4 +83,21 @@ fn animation_options_are_validated() {
     assert!(job(3, 0.0).validate().is_err());
     assert!(job(3, 24.0).validate().is_ok());
     assert!(!scene.objects.is_empty());
+}
+
+/// Spheres read from a file are bound to no vertex: an animated frame keeps them where the file
+/// puts them (they used to be dropped, leaving the distant term empty in every animated frame).
+#[test]
+fn file_spheres_stay_put_in_animated_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("spheres.txt");
+    std::fs::write(&file, "0 1 0 0.5\n1.5 0.5 0 0.25\n").unwrap();
+    let args = OccluderArgs { spheres_file: Some(file), ..Default::default() };
+    let (scene, occluders) = load_scene_with_occluders("sphere-on-plane", &args).unwrap();
+    assert_eq!(occluders.count, 2);
+    let mut animator = Animator::new(&scene, occluders.motions.clone(), Deformation::from_name("twist").unwrap());
+    for time in [0.0, 0.5, 1.25] {
+        let frame = animator.frame(time).unwrap();
+        assert_eq!(frame.spheres, &occluders.spheres[..], "at t = {time}");
+    }
 }

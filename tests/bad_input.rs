@@ -1,6 +1,6 @@
 //! Bad input through the library API: every case must come back as the typed error, never a panic.
 //!
-//! Scenes go through `vkao::app::load_scene` (what `--scene` calls) and cameras through
+//! Scenes go through `vkao::scene::load_scene` (what `--scene` calls) and cameras through
 //! `vkao::app::resolve_camera` (what `--eye`/`--target`/`--size`/`--camera-json` call). Files are
 //! written into a fresh `tempfile::tempdir()` per test. Only `geometry_upload_*` needs a Vulkan device.
 //!
@@ -16,7 +16,8 @@
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
-use vkao::app::{load_scene, resolve_camera, CameraArgs};
+use vkao::app::{resolve_camera, CameraArgs};
+use vkao::scene::load_scene;
 use vkao::passes::geometry::SceneGeometry;
 use vkao::scene::obj::MAX_OBJ_TRIANGLES;
 use vkao::scene::{builtin_scene, Mesh, Scene, SceneError};

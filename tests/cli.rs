@@ -331,6 +331,20 @@ fn spheres_obj_shows_the_distant_sphere_set() {
     assert_eq!(obj.lines().filter(|l| l.starts_with("v ")).count(), 42 * spheres);
 }
 
+/// `--spheres-file` with `--animate`: every animated frame has the file's distant occlusion.
+#[test]
+fn file_spheres_occlude_in_animated_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let spheres = write(dir.path(), "spheres.txt", "0 0.6 0 0.5\n");
+    let out = dir.path().join("out");
+    let args = ["--scene", "sphere-on-plane", "--spheres-file", path_str(&spheres), "--animate", "twist"];
+    render_ok(&out, &[&args[..], &["--frames", "2", "--passes", "distant"]].concat());
+    let distant = read_exr(&out.join("ao_distant.exr")).unwrap();
+    let darkest = distant.pixels.iter().copied().fold(1.0f32, f32::min);
+    assert!(darkest < 0.9, "no distant occlusion in the animated frame (darkest {darkest})");
+    assert_eq!(frame_json(&out)["scene"]["spheres"], 1);
+}
+
 #[test]
 fn distant_near_follows_the_chosen_r_far() {
     let dir = tempfile::tempdir().unwrap();
@@ -448,12 +462,51 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
             assert!(pass["bytes_read"].as_u64().unwrap() + pass["bytes_written"].as_u64().unwrap() > 0);
         }
     }
-    let rows = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(rows.lines().count(), 1 + 2 * 6, "header + one row per pass and run:\n{rows}");
+    // RFC 4180, read back with a CSV reader: same lowercase names and values as the JSON.
+    let mut reader = csv::Reader::from_path(&csv).expect("open csv");
+    let header: Vec<String> = reader.headers().expect("csv header").iter().map(String::from).collect();
+    assert_eq!(header[..10], ["device", "scene", "sweep", "width", "height", "max_samples", "spheres", "distant", "coverage", "pass"]);
+    let records: Vec<csv::StringRecord> = reader.records().collect::<Result<_, _>>().expect("well-formed csv");
+    assert_eq!(records.len(), 2 * 6, "one row per pass and run");
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for (row, record) in records.iter().enumerate() {
+        let (run, pass) = (&runs[row / 6], &runs[row / 6]["passes"][row % 6]);
+        assert_eq!(&record[column("device")], report["device"]["name"].as_str().unwrap());
+        assert_eq!(&record[column("scene")], run["config"]["scene"].as_str().unwrap());
+        assert_eq!(&record[column("sweep")], run["config"]["sweep"].as_str().unwrap());
+        assert_eq!(&record[column("distant")], run["config"]["distant"].as_str().unwrap());
+        assert_eq!(&record[column("pass")], pass["name"].as_str().unwrap());
+        let median: f64 = record[column("median_ms")].parse().unwrap();
+        assert!((median - pass["median_ms"].as_f64().unwrap()).abs() < 1e-3);
+    }
     let svg = std::fs::read_to_string(dir.path().join("sweep_max_samples.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches("<polyline").count(), 6, "one line per pass");
     // A bad sweep is one error line.
     let bad = vkao(&["bench", "--scene", "sphere", "--sweep", "colour=red"]);
-    assert!(!bad.status.success());
+    assert_one_line_error(&bad, "unknown sweep key");
+}
+
+#[test]
+fn bad_sweep_value_fails_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    // The scene does not exist either: the error names the sweep, so sweeps were parsed first,
+    // before any scene was loaded or device created.
+    let missing_scene = dir.path().join("missing.obj");
+    let output = vkao(&[
+        "bench",
+        "--scene",
+        path_str(&missing_scene),
+        "--sweep",
+        "max_samples=8,16",
+        "--sweep",
+        "size=abc",
+        "--json",
+        path_str(&json),
+    ]);
+    assert_one_line_error(&output, "bad sweep value");
+    assert!(text(&output.stderr).contains("--sweep") && text(&output.stderr).contains("abc"), "{}", describe(&output));
+    assert!(!json.exists(), "a failed bench wrote its JSON");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
 }

@@ -81,7 +81,7 @@ fn distant_pass_matches_the_reference_of_its_spheres() {
 #[test]
 fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
     let (scene, occluders) =
-        vkao::app::load_scene_with_occluders("sphere-on-plane", &Default::default()).unwrap();
+        vkao::scene::load_scene_with_occluders("sphere-on-plane", &Default::default()).unwrap();
     let (w, h) = (96, 72);
     let camera =
         Camera::look_at(Vec3::new(0.0, 3.0, 5.0), Vec3::new(0.0, 0.6, 0.0), Vec3::Y, 45.0, 0.1, 30.0, w, h)
