@@ -10,7 +10,9 @@ use vkao::bench::sweep::Sweep;
 use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
 use vkao::output::tables::{bench_csv, bench_table, timing_table};
-use vkao::params::{AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
+use vkao::params::{
+    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers,
+};
 use vkao::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
 
 #[derive(Parser)]

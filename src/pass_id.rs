@@ -93,7 +93,16 @@ mod tests {
         let names: Vec<&str> = PassId::ALL.iter().map(|id| id.name()).collect();
         assert_eq!(
             names,
-            ["vertex_update", "nd_front", "nd_back", "fetch_probe", "image_space", "distant", "combine", "copy_probe"]
+            [
+                "vertex_update",
+                "nd_front",
+                "nd_back",
+                "fetch_probe",
+                "image_space",
+                "distant",
+                "combine",
+                "copy_probe"
+            ]
         );
         assert_eq!(PassId::from_name("nope"), None);
     }

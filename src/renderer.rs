@@ -26,7 +26,9 @@ use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
 use crate::params::{AoParams, DistantMode};
 use crate::pass_id::PassId;
+use crate::passes::geometry::{self, SceneGeometry};
 use crate::passes::image_space::ImageSpaceConstants;
+use crate::passes::targets::FrameTargets;
 use crate::passes::{
     CombineConstants, CombinePass, DistantInputs, DistantPass, ImageSpaceInputs, ImageSpacePass,
     NdBufferPass, NdInputs, NdLayer,
@@ -35,8 +37,6 @@ use crate::scene::camera::Camera;
 use crate::scene::Scene;
 use crate::scene::Sphere;
 use crate::shader_interface::BINDING_FRAME_UNIFORMS;
-use crate::passes::geometry::{self, SceneGeometry};
-use crate::passes::targets::FrameTargets;
 use uniforms::FrameUniforms;
 
 /// Timed passes a frame may hold (room for every pass of the method plus extras).
@@ -58,9 +58,13 @@ impl FrameBindings {
             MemoryLocation::CpuToGpu,
         )?;
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let bindings =
-            DescriptorBindings::new(device, "frame", &[(BINDING_FRAME_UNIFORMS, vk::DescriptorType::UNIFORM_BUFFER, stages)])?;
-        write_uniform_buffer(device, bindings.set, BINDING_FRAME_UNIFORMS, &uniforms);
+        let bindings = DescriptorBindings::new(
+            device,
+            "frame",
+            &[(BINDING_FRAME_UNIFORMS, vk::DescriptorType::UNIFORM_BUFFER, stages)],
+        )?;
+        // SAFETY: the set was just allocated; no command buffer has bound it yet.
+        unsafe { write_uniform_buffer(device, bindings.set, BINDING_FRAME_UNIFORMS, &uniforms) };
         Ok(FrameBindings { uniforms, bindings })
     }
 }
@@ -132,7 +136,8 @@ impl Renderer {
     /// Changes the AO parameters for the following frames (no pipelines are rebuilt).
     pub fn set_params(&mut self, params: &AoParams) -> Result<()> {
         params.validate()?;
-        self.image_space.set_pattern_seed(params.pattern_seed)?;
+        // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
+        unsafe { self.image_space.set_pattern_seed(params.pattern_seed)? };
         self.params = params.clone();
         Ok(())
     }
@@ -140,7 +145,8 @@ impl Renderer {
     /// The distant occluders (world space) for the following frames; may change every frame
     /// (deforming models) without reallocating unless the count grows.
     pub fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
-        self.distant.set_spheres(spheres)
+        // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
+        unsafe { self.distant.set_spheres(spheres) }
     }
 
     pub fn sphere_count(&self) -> u32 {
@@ -155,7 +161,8 @@ impl Renderer {
     /// Deformed vertices (the scene's count and order) for the next frame, copied on the GPU
     /// into the existing vertex buffer at the start of that frame (pass `vertex_update`).
     pub fn update_vertices(&mut self, vertices: &[geometry::Vertex]) -> Result<()> {
-        self.geometry.stage_vertices(&self.device, vertices)
+        // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
+        unsafe { self.geometry.stage_vertices(&self.device, vertices) }
     }
 
     /// Adds the pass `fetch_probe` (the image-space taps without the AO maths) to every frame,
@@ -193,8 +200,8 @@ impl Renderer {
             ));
         }
         let start = Instant::now();
-        // The previous frame was waited on, so the GPU is not reading the uniforms.
-        self.frame.uniforms.write(0, bytemuck::bytes_of(&FrameUniforms::from_camera(camera)));
+        // SAFETY: the previous frame was waited on, so the GPU is not reading the uniforms.
+        unsafe { self.frame.uniforms.write(0, bytemuck::bytes_of(&FrameUniforms::from_camera(camera))) };
 
         let cmd = self.commands.begin()?;
         self.timer.reset(cmd);

@@ -5,16 +5,19 @@ mod common;
 
 use glam::Vec3;
 use vkao::animate::Animator;
-use vkao::scene::{load_scene_with_occluders, OccluderArgs};
-use vkao::PassId;
 use vkao::params::AoParams;
 use vkao::passes::NdLayer;
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
+use vkao::scene::{load_scene_with_occluders, OccluderArgs};
 use vkao::scene::{Deformation, Scene};
+use vkao::PassId;
 
 #[test]
 fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
+    if !common::gpu_available() {
+        return;
+    }
     let (scene, occluders) = load_scene_with_occluders("sphere-on-plane", &OccluderArgs::default()).unwrap();
     assert!(occluders.count > 0, "the sphere needs a sphere set");
     let camera =
@@ -95,7 +98,8 @@ fn file_spheres_stay_put_in_animated_frames() {
     let args = OccluderArgs { spheres_file: Some(file), ..Default::default() };
     let (scene, occluders) = load_scene_with_occluders("sphere-on-plane", &args).unwrap();
     assert_eq!(occluders.count, 2);
-    let mut animator = Animator::new(&scene, occluders.motions.clone(), Deformation::from_name("twist").unwrap());
+    let mut animator =
+        Animator::new(&scene, occluders.motions.clone(), Deformation::from_name("twist").unwrap());
     for time in [0.0, 0.5, 1.25] {
         let frame = animator.frame(time).unwrap();
         assert_eq!(frame.spheres, &occluders.spheres[..], "at t = {time}");

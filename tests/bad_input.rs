@@ -17,8 +17,8 @@ use glam::Vec3;
 use std::path::{Path, PathBuf};
 
 use vkao::app::{resolve_camera, CameraArgs};
-use vkao::scene::load_scene;
 use vkao::passes::geometry::SceneGeometry;
+use vkao::scene::load_scene;
 use vkao::scene::obj::MAX_OBJ_TRIANGLES;
 use vkao::scene::{builtin_scene, Mesh, Scene, SceneError};
 use vkao::Error;
@@ -142,6 +142,17 @@ fn out_of_range_face_index_is_an_error() {
             matches!(error, Some(Error::Scene(SceneError::Obj { .. } | SceneError::IndexOutOfRange { .. }))),
             "{text:?}: {error:?}"
         );
+    }
+    // The message names the line and what it refers to (the parser alone would not).
+    for (text, expected) in [
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n", "line 4: face refers to vertex 99, but only 3 are defined"),
+        (
+            "v 0 0 0\nv 1 0 0\n\nv 0 1 0\nf -9 -8 -7\n",
+            "line 5: face refers to vertex -9, but only 3 are defined",
+        ),
+    ] {
+        let message = load_text(text).err().expect("rejected").to_string();
+        assert!(message.contains(expected), "{text:?}: {message}");
     }
 }
 

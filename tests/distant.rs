@@ -45,6 +45,9 @@ fn distant_occlusion(
 
 #[test]
 fn one_sphere_over_a_plane_matches_the_closed_form() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = plane_scene(20.0);
     let (r, h) = (0.5f32, 2.0f32);
     let spheres = [Sphere::new(Vec3::new(0.0, h, 0.0), r)];
@@ -101,6 +104,9 @@ fn one_sphere_over_a_plane_matches_the_closed_form() {
 
 #[test]
 fn scatter_equals_gather_on_a_random_cloud() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = plane_scene(10.0);
     let eye = Vec3::new(0.0, 1.5, 6.0);
     let camera = Camera::look_at(eye, Vec3::new(0.0, 0.0, 0.0), Vec3::Y, 60.0, 0.1, 40.0, 128, 96).unwrap();
@@ -156,6 +162,9 @@ fn scatter_equals_gather_on_a_random_cloud() {
 
 #[test]
 fn distant_off_reads_as_fully_open() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = plane_scene(5.0);
     let camera = Camera::framing(&scene.bounds(), 32, 24, 45.0).unwrap();
     let spheres = [Sphere::new(Vec3::new(0.0, 0.5, 0.0), 0.3)];
@@ -172,6 +181,9 @@ fn distant_off_reads_as_fully_open() {
 
 #[test]
 fn combine_modes_merge_the_two_terms_as_documented() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = vkao::scene::builtin_scene("sphere-on-plane").unwrap();
     let camera =
         Camera::look_at(Vec3::new(0.0, 2.5, 4.5), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 45.0, 0.1, 30.0, 96, 72)
@@ -207,4 +219,33 @@ fn combine_modes_merge_the_two_terms_as_documented() {
     }
     drop(renderer);
     common::assert_validation_clean(&device);
+}
+
+/// The near-field split: a sphere whose *surface* is within `distant_near` of the receiver is
+/// left to the image-space pass; one just beyond it still counts in full. Under a sphere of
+/// radius 0.5 centred 2 above the plane, the surface is 1.5 away.
+#[test]
+fn near_split_is_measured_to_the_sphere_surface() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(20.0);
+    let (r, h) = (0.5f32, 2.0f32);
+    let spheres = [Sphere::new(Vec3::new(0.0, h, 0.0), r)];
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 1.2, 6.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 50.0, 160, 120).unwrap();
+    let (col, row, _) = camera.project(Vec3::ZERO);
+    for (near, expected) in [(1.4f32, (r / h).powi(2)), (1.6, 0.0)] {
+        let params = AoParams {
+            epsilon: 1e-6,
+            distant_near: near,
+            distant_accumulation: vkao::params::DistantAccumulation::Add,
+            ..AoParams::defaults_for(&scene)
+        };
+        let modes = [DistantMode::Scatter, DistantMode::Gather];
+        for (image, mode) in distant_occlusion(&scene, &spheres, &camera, &params, &modes).iter().zip(modes) {
+            let under = image.at(col as u32, row as u32);
+            assert!((under - expected).abs() < 2e-3, "{mode:?}, near {near}: {under}, expected {expected}");
+        }
+    }
 }

@@ -57,6 +57,9 @@ fn params_with(scene: &Scene, r_far: f32) -> AoParams {
 
 #[test]
 fn flat_plane_does_not_occlude_itself() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = Scene {
         source: "plane".into(),
         objects: vec![grid("floor", Vec3::new(-8.0, 0.0, 8.0), Vec3::X * 16.0, Vec3::NEG_Z * 16.0, 16)],
@@ -78,6 +81,22 @@ fn flat_plane_does_not_occlude_itself() {
     }
 }
 
+/// Pins of the local term (default parameters, seed 1), measured on lavapipe; the output is
+/// deterministic for a seed, and other devices differ from it by rounding only.
+const PIN_MAE: f32 = 0.005;
+const CREASE_PINNED: &[f32] = &[
+    0.4724, 0.4309, 0.6582, 0.6919, 0.6958, 0.7354, 0.7612, 0.8198, 0.8315, 0.8579, 0.8818, 0.8960, 0.9155,
+    0.9604, 0.9849, 0.9883, 1.0000, 1.0000, 1.0000, 1.0000, 1.0000, 1.0000, 1.0000, 1.0000,
+];
+const SPHERE_ON_PLANE_PINNED: &[f32] = &[
+    0.0000, 0.8008, 0.6519, 0.7402, 0.1917, 0.8589, 0.6401, 0.0134, 0.3411, 0.9482, 0.9380, 0.9370, 0.9561,
+    0.9600, 0.9702, 0.0833, 0.9604, 0.9482, 0.9658, 0.8804, 0.9458, 0.1088, 0.9355, 0.9644, 0.7329, 0.7837,
+    0.9214, 0.2150, 0.9238, 0.6021, 0.8115, 0.9966, 0.8413, 0.8096, 0.3613, 0.8164, 0.6689, 0.8135, 0.3049,
+    0.6948, 0.7749, 0.2766, 0.4326, 0.7168, 0.8208, 0.3313, 0.7622, 0.8892, 0.7085, 0.8862, 0.3435, 0.8608,
+    0.6655, 0.8740, 0.9453, 0.5361, 0.2610, 0.9741, 0.3472, 0.9292, 0.8540, 0.9746, 0.9995, 0.9658, 0.9746,
+    0.9316, 0.9604, 0.9995, 0.8770, 0.0000, 0.4160, 0.9097, 0.0253, 0.6025, 0.8994,
+];
+
 /// Capped AO on a floor at distance `x` from an infinite wall: with cosine-weighted
 /// directions projected to the unit disc (uniform), a ray reaches the wall within `r_far` iff
 /// its component toward the wall is ≥ x / r_far, a circular segment of the disc.
@@ -88,6 +107,9 @@ fn crease_occlusion(x: f32, r_far: f32) -> f32 {
 
 #[test]
 fn floor_wall_crease_matches_integrated_ao() {
+    if !common::gpu_available() {
+        return;
+    }
     // Floor y = 0 for x in [0, 6]; wall x = 0 facing +x, 6 high; both 12 deep in z.
     let floor = grid("floor", Vec3::new(0.0, 0.0, 6.0), Vec3::X * 6.0, Vec3::NEG_Z * 12.0, 24);
     let wall = grid("wall", Vec3::new(0.0, 0.0, -6.0), Vec3::Y * 6.0, Vec3::Z * 12.0, 24);
@@ -99,7 +121,7 @@ fn floor_wall_crease_matches_integrated_ao() {
             .unwrap();
     let ao = render_ao(&scene, &camera, &params_with(&scene, r_far));
 
-    let mut errors = Vec::new();
+    let (mut errors, mut values) = (Vec::new(), Vec::new());
     for i in 0..24 {
         let x = 0.02 + i as f32 * 0.03; // 0.02 .. 0.71: across r_far and beyond
         let (col, row, _) = camera.project(Vec3::new(x, 0.0, 0.0));
@@ -107,7 +129,9 @@ fn floor_wall_crease_matches_integrated_ao() {
         let truth = 1.0 - crease_occlusion(x, r_far);
         println!("x {x:.2}: gpu {gpu:.3} integrated {truth:.3}");
         errors.push((gpu - truth).abs());
+        values.push(gpu);
     }
+    common::assert_pinned("crease", &values, CREASE_PINNED, PIN_MAE);
     let mean = errors.iter().sum::<f32>() / errors.len() as f32;
     let max = errors.iter().cloned().fold(0.0, f32::max);
     println!("crease: mean |error| {mean:.3}, max {max:.3}");
@@ -143,6 +167,9 @@ fn plane_point_ao(p: Vec3, centre: Vec3, radius: f32, r_far: f32) -> f32 {
 
 #[test]
 fn back_layer_reduces_error_under_a_sphere() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = builtin_scene("sphere-on-plane").unwrap();
     let r_far = 1.0;
     let (w, h) = (160, 120);
@@ -155,7 +182,7 @@ fn back_layer_reduces_error_under_a_sphere() {
     let front = render_ao(&scene, &camera, &AoParams { layers: OccluderLayers::Front, ..base.clone() });
 
     // Plane points on a ring around the contact point, on the camera's side and beside it.
-    let (mut err_both, mut err_front, mut n) = (0.0, 0.0, 0);
+    let (mut err_both, mut err_front, mut n, mut values) = (0.0, 0.0, 0, Vec::new());
     for k in 0..24 {
         let angle = k as f32 / 24.0 * std::f32::consts::PI; // the half facing the camera
         for radius in [0.5f32, 0.7, 0.9, 1.1] {
@@ -168,6 +195,7 @@ fn back_layer_reduces_error_under_a_sphere() {
             }
             let truth = plane_point_ao(p, Vec3::Y, 1.0, r_far);
             err_both += (both.at(col, row) - truth).abs();
+            values.push(both.at(col, row));
             err_front += (front.at(col, row) - truth).abs();
             n += 1;
         }
@@ -178,10 +206,14 @@ fn back_layer_reduces_error_under_a_sphere() {
     );
     assert!(n > 30, "too few visible plane points: {n}");
     assert!(err_both < err_front, "the back layer did not help: {err_both} vs {err_front}");
+    common::assert_pinned("sphere on plane", &values, SPHERE_ON_PLANE_PINNED, PIN_MAE);
 }
 
 #[test]
 fn more_samples_converge_monotonically_and_seeds_reproduce() {
+    if !common::gpu_available() {
+        return;
+    }
     let scene = builtin_scene("sphere-on-plane").unwrap();
     let camera = Camera::look_at(
         Vec3::new(0.0, 2.2, 4.5),

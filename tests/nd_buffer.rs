@@ -23,6 +23,9 @@ fn ray_unit_sphere(origin: Vec3, dir: Vec3) -> Option<(f32, f32)> {
 
 #[test]
 fn sphere_layers_match_the_analytic_intersection() {
+    if !common::gpu_available() {
+        return;
+    }
     let device = common::validated_device();
     let scene = builtin_scene("sphere").unwrap();
     let camera =
@@ -87,6 +90,9 @@ fn sphere_layers_match_the_analytic_intersection() {
 
 #[test]
 fn every_pass_is_timed_in_order() {
+    if !common::gpu_available() {
+        return;
+    }
     let device = common::validated_device();
     let scene = builtin_scene("sphere-on-plane").unwrap();
     let camera = Camera::framing(&scene.bounds(), 64, 48, 45.0).unwrap();

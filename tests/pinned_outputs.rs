@@ -34,7 +34,9 @@ const PINNED: &[(&str, u64)] = &[
 ];
 
 fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
-    bytes.into_iter().fold(0xcbf2_9ce4_8422_2325u64, |hash, byte| (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
+    bytes
+        .into_iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |hash, byte| (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// Digest of the pixels (not the container bytes, which an encoder update may change).
@@ -50,7 +52,10 @@ fn pixel_digest(path: &Path) -> u64 {
 
 #[test]
 fn default_scene_outputs_are_pinned() {
-    let Some(device) = common::device_or_skip() else { return };
+    if !common::gpu_available() {
+        return;
+    }
+    let device = common::validated_device();
     let on_lavapipe = device.info.name.contains("llvmpipe");
     drop(device);
     let out = tempfile::tempdir().expect("temp dir");

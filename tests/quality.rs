@@ -18,6 +18,9 @@ fn settings(rays: u32) -> ReferenceSettings {
 
 #[test]
 fn distant_pass_matches_the_reference_of_its_spheres() {
+    if !common::gpu_available() {
+        return;
+    }
     // 200 spheres floating over a plane, separated enough that they rarely shadow each other.
     let scene = Scene {
         source: "plane".into(),
@@ -80,6 +83,9 @@ fn distant_pass_matches_the_reference_of_its_spheres() {
 
 #[test]
 fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
+    if !common::gpu_available() {
+        return;
+    }
     let (scene, occluders) =
         vkao::scene::load_scene_with_occluders("sphere-on-plane", &Default::default()).unwrap();
     let (w, h) = (96, 72);

@@ -417,3 +417,24 @@ fn bunny_timing() {
         write_reference_outputs(&image, Path::new(&dir)).unwrap();
     }
 }
+
+/// A surface seen from behind, with interpolated normals: the shading normal (which faces
+/// away from the viewer, like the geometric one before orientation) must be flipped to the
+/// viewer's side, or the hemisphere is built on the wrong side of the surface. Here the plane
+/// is seen from below with a sphere under it: accessibility 1 − (r/h)², not an open 1.
+#[test]
+fn back_faces_with_interpolated_normals_are_shaded_on_the_viewer_side() {
+    let (radius, depth) = (1.0f32, 2.0f32);
+    let plane = scene(vec![ground_plane("ground", Vec3::ZERO, 10.0, 1, GREY)]);
+    let spheres = [Sphere::new(Vec3::NEG_Y * depth, radius)];
+    let geometry = ReferenceGeometry::Mixed { scene: &plane, spheres: &spheres };
+    let camera = Camera::look_at(Vec3::NEG_Y * 0.5, Vec3::ZERO, Vec3::Z, 30.0, 0.005, 5.0, 1, 1).unwrap();
+    let rays = 1 << 14;
+    let interpolated = ReferenceSettings { normals: NormalMode::Interpolated, ..settings(rays) };
+    let image = render_reference(&geometry, &camera, &interpolated).unwrap();
+    assert!(image.mask[0]);
+    let expected = below_sphere(radius as f64, (depth - image.ray_offset) as f64);
+    let got = image.accessibility.pixels[0] as f64;
+    let tolerance = 3.0 * standard_error(expected, rays);
+    assert!((got - expected).abs() <= tolerance, "got {got}, expected {expected} ± {tolerance}");
+}

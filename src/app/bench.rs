@@ -64,7 +64,9 @@ fn plan_runs(job: &BenchJob) -> Result<Vec<RunPlan>> {
         for point in &sweep.points {
             let mut plan = RunPlan { sweep: Some(sweep.label(point)), ..base()? };
             match &point.change {
-                SweepChange::Size { width, height } => plan.camera = plan.camera.with_size(*width, *height)?,
+                SweepChange::Size { width, height } => {
+                    plan.camera = plan.camera.with_size(*width, *height)?
+                }
                 SweepChange::Params(overrides) => {
                     plan.params = AoParams::resolve(&job.overrides.with(overrides), &job.scene)?;
                 }
@@ -118,9 +120,8 @@ fn bench_run(
             .progress_chars("=> "),
     );
     progress.set_message(sweep.clone().unwrap_or_else(|| scene.source.clone()));
-    let mut report = run_frames(&mut renderer, camera, job.settings, |done, _| {
-        progress.set_position(done as u64)
-    })?;
+    let mut report =
+        run_frames(&mut renderer, camera, job.settings, |done, _| progress.set_position(done as u64))?;
     progress.finish_and_clear();
     let front = renderer.read_nd_layer(NdLayer::Front)?;
     let coverage = front.coverage();
@@ -128,8 +129,7 @@ fn bench_run(
         camera,
         params,
         front_depth: &front.depth,
-        vertex_bytes: scene.vertex_count() as u64
-            * std::mem::size_of::<Vertex>() as u64,
+        vertex_bytes: scene.vertex_count() as u64 * std::mem::size_of::<Vertex>() as u64,
         index_bytes: scene.triangle_count() as u64 * 12,
         spheres: occluders.count as u64,
     };

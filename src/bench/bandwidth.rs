@@ -78,7 +78,9 @@ impl FrameShape<'_> {
         let fragments = fragments.unwrap_or(pixels);
         let geometry = self.vertex_bytes + self.index_bytes;
         match pass {
-            PassId::VertexUpdate => Traffic { bytes_read: self.vertex_bytes, bytes_written: self.vertex_bytes },
+            PassId::VertexUpdate => {
+                Traffic { bytes_read: self.vertex_bytes, bytes_written: self.vertex_bytes }
+            }
             PassId::NdFront => Traffic {
                 bytes_read: geometry + fragments * DEPTH,
                 bytes_written: pixels * (ND_TEXEL + ALBEDO + DEPTH) + fragments * (DEPTH + ND_HALF + ALBEDO),

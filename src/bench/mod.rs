@@ -95,8 +95,7 @@ pub fn run_frames(
         })
         .collect();
     // Probes are measurements of the device, not part of the frame.
-    let gpu_total_median_ms =
-        passes.iter().filter(|p| !p.name.is_probe()).map(|p| p.median_ms).sum();
+    let gpu_total_median_ms = passes.iter().filter(|p| !p.name.is_probe()).map(|p| p.median_ms).sum();
     Ok(FrameLoopReport {
         passes,
         cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),

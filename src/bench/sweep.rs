@@ -15,7 +15,8 @@ pub enum SweepKey {
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 4] = [SweepKey::Size, SweepKey::MaxSamples, SweepKey::Spheres, SweepKey::Distant];
+    pub const ALL: [SweepKey; 4] =
+        [SweepKey::Size, SweepKey::MaxSamples, SweepKey::Spheres, SweepKey::Distant];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
     pub const fn name(self) -> &'static str {
@@ -96,7 +97,8 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
 impl std::str::FromStr for Sweep {
     type Err = String;
     fn from_str(text: &str) -> Result<Self, String> {
-        let (key, values) = text.split_once('=').ok_or_else(|| format!("expected KEY=V1,V2,..., got {text:?}"))?;
+        let (key, values) =
+            text.split_once('=').ok_or_else(|| format!("expected KEY=V1,V2,..., got {text:?}"))?;
         let names: Vec<&str> = SweepKey::ALL.iter().map(|k| k.name()).collect();
         let key = SweepKey::ALL
             .into_iter()

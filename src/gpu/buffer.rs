@@ -29,6 +29,7 @@ impl Buffer {
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: valid create info; the buffer is destroyed in Drop or below on failure.
         let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+        // SAFETY: `raw` is the live buffer just created.
         let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
         let allocation = device.allocator().allocate(&AllocationCreateDesc {
             name,
@@ -40,6 +41,7 @@ impl Buffer {
         let allocation = match allocation {
             Ok(a) => a,
             Err(e) => {
+                // SAFETY: the buffer was never bound to memory nor used.
                 unsafe { device.raw.destroy_buffer(raw, None) };
                 return Err(e.into());
             }
@@ -61,7 +63,8 @@ impl Buffer {
             vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::CpuToGpu,
         )?;
-        staging.write(0, data);
+        // SAFETY: the buffer was just created; no command buffer has used it yet.
+        unsafe { staging.write(0, data) };
         Ok(staging)
     }
 
@@ -96,7 +99,12 @@ impl Buffer {
         &slice[..self.size as usize]
     }
 
-    pub fn write(&mut self, offset: usize, data: &[u8]) {
+    /// Copies `data` into the mapped memory at `offset`.
+    ///
+    /// # Safety
+    /// No submitted command buffer that reads or writes this buffer may still be executing:
+    /// the host write would race with the GPU (call it at setup or after the frame's fence).
+    pub unsafe fn write(&mut self, offset: usize, data: &[u8]) {
         let allocation = self.allocation.as_mut().expect("live buffer");
         let slice = allocation.mapped_slice_mut().expect("buffer is not host-visible");
         slice[offset..offset + data.len()].copy_from_slice(data);

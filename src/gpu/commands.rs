@@ -33,8 +33,10 @@ impl CommandContext {
             .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        // SAFETY: the pool is live and owned by this context, which frees it in Drop.
         context.cmd =
             unsafe { device.raw.allocate_command_buffers(&alloc_info) }.vk("vkAllocateCommandBuffers")?[0];
+        // SAFETY: a plain fence on a live device, destroyed in Drop.
         context.fence =
             unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) }.vk("vkCreateFence")?;
         device.set_name(pool, &format!("{name} pool"));

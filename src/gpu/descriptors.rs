@@ -114,16 +114,30 @@ impl DescriptorBindings {
 }
 
 /// Writes a uniform buffer into `set` at `binding`.
-pub fn write_uniform_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
-    write_buffer(device, set, binding, vk::DescriptorType::UNIFORM_BUFFER, buffer);
+///
+/// # Safety
+/// No submitted command buffer that binds `set` may still be executing, and none recorded
+/// before this call may be submitted after it (descriptor updates are not synchronised with
+/// the GPU: write at setup, or between frames after the frame's fence).
+pub unsafe fn write_uniform_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
+    // SAFETY: the caller upholds this function's contract.
+    unsafe { write_buffer(device, set, binding, vk::DescriptorType::UNIFORM_BUFFER, buffer) };
 }
 
 /// Writes a storage buffer into `set` at `binding`.
-pub fn write_storage_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
-    write_buffer(device, set, binding, vk::DescriptorType::STORAGE_BUFFER, buffer);
+///
+/// # Safety
+/// No submitted command buffer that binds `set` may still be executing, and none recorded
+/// before this call may be submitted after it (descriptor updates are not synchronised with
+/// the GPU: write at setup, or between frames after the frame's fence).
+pub unsafe fn write_storage_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer) {
+    // SAFETY: the caller upholds this function's contract.
+    unsafe { write_buffer(device, set, binding, vk::DescriptorType::STORAGE_BUFFER, buffer) };
 }
 
-fn write_buffer(
+/// # Safety
+/// As for [`write_uniform_buffer`].
+unsafe fn write_buffer(
     device: &Device,
     set: vk::DescriptorSet,
     binding: u32,
@@ -136,13 +150,17 @@ fn write_buffer(
         .dst_binding(binding)
         .descriptor_type(kind)
         .buffer_info(&info);
-    // SAFETY: callers write sets only while the GPU is not using them (at setup, or between
-    // frames after the fence).
+    // SAFETY: the caller guarantees the GPU is not using `set`; the info outlives the call.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
 
 /// Writes a combined image sampler (image in SHADER_READ_ONLY_OPTIMAL) into `set` at `binding`.
-pub fn write_sampled_image(
+///
+/// # Safety
+/// No submitted command buffer that binds `set` may still be executing, and none recorded
+/// before this call may be submitted after it (descriptor updates are not synchronised with
+/// the GPU: write at setup, or between frames after the frame's fence).
+pub unsafe fn write_sampled_image(
     device: &Device,
     set: vk::DescriptorSet,
     binding: u32,
@@ -158,7 +176,7 @@ pub fn write_sampled_image(
         .dst_binding(binding)
         .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
         .image_info(&info);
-    // SAFETY: as above.
+    // SAFETY: the caller guarantees the GPU is not using `set`; the info outlives the call.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
 

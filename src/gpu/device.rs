@@ -109,7 +109,7 @@ impl Device {
         let name = summaries[chosen].name.clone();
         let raw_instance = &instance.raw;
 
-        // SAFETY (this block): queries on a live instance and one of its physical devices.
+        // SAFETY: queries on a live instance and one of its physical devices.
         let props = unsafe { raw_instance.get_physical_device_properties(physical) };
         let missing = |what: &str| Error::MissingFeature { device: name.clone(), missing: what.to_string() };
         if props.api_version < vk::API_VERSION_1_3 {
@@ -118,6 +118,7 @@ impl Device {
 
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
         let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
+        // SAFETY: `physical` was enumerated from this instance; the chain lives on the stack.
         unsafe { raw_instance.get_physical_device_features2(physical, &mut features2) };
         let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
         // The front ND pass writes half of the ND texel and all of albedo: per-attachment write
@@ -132,6 +133,7 @@ impl Device {
             return Err(missing("synchronization2"));
         }
 
+        // SAFETY: queries of a physical device enumerated from this live instance.
         let families = unsafe { raw_instance.get_physical_device_queue_family_properties(physical) };
         let graphics = families
             .iter()
@@ -142,6 +144,7 @@ impl Device {
             return Err(missing("timestamp queries on its graphics queue (per-pass GPU timing needs them)"));
         }
         for (format, needed, what) in REQUIRED_FORMATS {
+            // SAFETY: as above.
             let fp = unsafe { raw_instance.get_physical_device_format_properties(physical, *format) };
             if !fp.optimal_tiling_features.contains(*needed) {
                 return Err(missing(what));
@@ -150,6 +153,7 @@ impl Device {
 
         let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
         let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+        // SAFETY: as above; the chain lives on the stack.
         unsafe { raw_instance.get_physical_device_properties2(physical, &mut props2) };
         let driver = format!(
             "{} {}",
@@ -159,6 +163,7 @@ impl Device {
         .trim()
         .to_string();
 
+        // SAFETY: as above.
         let memory = unsafe { raw_instance.get_physical_device_memory_properties(physical) };
         let device_local_bytes = memory.memory_heaps[..memory.memory_heap_count as usize]
             .iter()
@@ -182,6 +187,7 @@ impl Device {
             .push_next(&mut enable13);
         // SAFETY: create_info only points at locals that outlive the call.
         let raw = unsafe { raw_instance.create_device(physical, &create_info, None) }.vk("vkCreateDevice")?;
+        // SAFETY: the device was created with one queue of family `graphics`.
         let queue = unsafe { raw.get_device_queue(graphics as u32, 0) };
 
         let allocator = Allocator::new(&AllocatorCreateDesc {

@@ -46,6 +46,7 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: valid create info; destroyed in Drop (the partially built value drops on error).
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
+        // SAFETY: `raw` is the live image just created.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         let allocation = match device.allocator().allocate(&AllocationCreateDesc {
             name,
@@ -56,6 +57,7 @@ impl Image {
         }) {
             Ok(a) => a,
             Err(e) => {
+                // SAFETY: the image was never bound to memory nor used.
                 unsafe { device.raw.destroy_image(raw, None) };
                 return Err(e.into());
             }
@@ -80,6 +82,7 @@ impl Image {
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
             .subresource_range(Self::range(aspect));
+        // SAFETY: the image is live and bound; the view is destroyed before it in Drop.
         image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
         device.set_name(raw, name);
         device.set_name(image.view, &format!("{name} view"));

@@ -62,6 +62,7 @@ unsafe extern "system" fn debug_callback(
     // SAFETY: the layer passes back the pointer we registered, which lives as long as the messenger,
     // and a valid callback-data struct for the duration of the call.
     let counters = unsafe { &*(user as *const ValidationCounters) };
+    // SAFETY: `data` is valid for the duration of the call (see above).
     let message =
         unsafe { (*data).message_as_c_str() }.map(|m| m.to_string_lossy().into_owned()).unwrap_or_default();
     let is_validation = kind.intersects(
@@ -154,6 +155,7 @@ impl Instance {
             .into_iter()
             .enumerate()
             .map(|(index, pd)| {
+                // SAFETY: `pd` was just enumerated from this live instance.
                 let props = unsafe { self.raw.get_physical_device_properties(pd) };
                 let name = props
                     .device_name_as_c_str()

@@ -23,7 +23,11 @@ fn image_bytes(image: &Image) -> u64 {
 
 impl Readback {
     pub fn new(device: &Arc<Device>) -> Result<Self> {
-        Ok(Readback { device: device.clone(), staging: None, commands: CommandContext::new(device, "readback")? })
+        Ok(Readback {
+            device: device.clone(),
+            staging: None,
+            commands: CommandContext::new(device, "readback")?,
+        })
     }
 
     /// Reads each `(image, current use)` as tightly packed rows (row 0 first), in one
@@ -56,8 +60,10 @@ impl Readback {
         let staging = self.staging.as_ref().expect("allocated above");
         let device = &self.device;
         self.commands.run_once(|cmd| {
-            let to_copy: Vec<_> =
-                images.iter().map(|(image, current)| image_barrier(image, *current, Use::TRANSFER_SRC)).collect();
+            let to_copy: Vec<_> = images
+                .iter()
+                .map(|(image, current)| image_barrier(image, *current, Use::TRANSFER_SRC))
+                .collect();
             transition(device, cmd, &to_copy);
             for ((image, _), offset) in images.iter().zip(&offsets) {
                 let region = vk::BufferImageCopy::default()
@@ -65,7 +71,11 @@ impl Readback {
                     .image_subresource(
                         vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1),
                     )
-                    .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
+                    .image_extent(vk::Extent3D {
+                        width: image.extent.width,
+                        height: image.extent.height,
+                        depth: 1,
+                    });
                 // SAFETY: the staging buffer holds every image at its offset; each image is in
                 // TRANSFER_SRC_OPTIMAL after the barrier above.
                 unsafe {
@@ -84,9 +94,12 @@ impl Readback {
                 .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
                 .dst_stage_mask(vk::PipelineStageFlags2::HOST)
                 .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-            let back: Vec<_> =
-                images.iter().map(|(image, current)| image_barrier(image, Use::TRANSFER_SRC, *current)).collect();
-            let dependency = vk::DependencyInfo::default().memory_barriers(&to_host).image_memory_barriers(&back);
+            let back: Vec<_> = images
+                .iter()
+                .map(|(image, current)| image_barrier(image, Use::TRANSFER_SRC, *current))
+                .collect();
+            let dependency =
+                vk::DependencyInfo::default().memory_barriers(&to_host).image_memory_barriers(&back);
             // SAFETY: cmd is recording, outside any render pass instance.
             unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
         })?;

@@ -52,6 +52,7 @@ impl GpuTimer {
                 .query_type(vk::QueryType::PIPELINE_STATISTICS)
                 .pipeline_statistics(vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS)
                 .query_count(capacity);
+            // SAFETY: as for the timestamp pool.
             let pool = unsafe { device.raw.create_query_pool(&stats_info, None) }.vk("vkCreateQueryPool")?;
             device.set_name(pool, "pass fragment invocations");
             timer.statistics = Some(pool);
@@ -142,6 +143,7 @@ impl GpuTimer {
         let mut invocations = vec![None; count];
         if let Some(pool) = self.statistics {
             let mut counts = vec![0u64; count];
+            // SAFETY: queries 0..count were begun and ended in the waited-on submission.
             unsafe {
                 self.device
                     .raw

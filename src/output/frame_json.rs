@@ -6,8 +6,8 @@ use std::path::Path;
 
 use crate::error::Result;
 use crate::gpu::{DeviceInfo, PassTiming};
-use crate::scene::camera::Camera;
 use crate::params::AoParams;
+use crate::scene::camera::Camera;
 use crate::scene::{Occluders, Scene};
 use crate::shader_interface::PATTERN_SIZE;
 

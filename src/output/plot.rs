@@ -120,7 +120,8 @@ pub fn sweep_svg(report: &BenchJson, key: &str) -> Option<String> {
             r#"<rect x="{legend_x}" y="{}" width="12" height="3" fill="{colour}"/>"#,
             legend_y - 4.0
         );
-        let _ = writeln!(svg, r#"<text x="{}" y="{legend_y}">{}</text>"#, legend_x + 18.0, escape(pass.name()));
+        let _ =
+            writeln!(svg, r#"<text x="{}" y="{legend_y}">{}</text>"#, legend_x + 18.0, escape(pass.name()));
     }
     svg.push_str("</svg>\n");
     Some(svg)

@@ -17,14 +17,28 @@ pub fn timing_table(device_name: &str, passes: &[PassTiming]) -> String {
     table
 }
 
-
 /// One CSV row per pass per run (`vkao bench --csv`): RFC 4180 (comma-separated, CRLF line
 /// ends, fields quoted when they hold a comma, quote or line break, quotes doubled), with the
 /// same lowercase names as the JSON.
 pub fn bench_csv(report: &BenchJson) -> String {
     const HEADER: [&str; 18] = [
-        "device", "scene", "sweep", "width", "height", "max_samples", "spheres", "distant", "coverage", "pass",
-        "median_ms", "p5_ms", "p95_ms", "min_ms", "fragment_invocations", "bytes_read", "bytes_written",
+        "device",
+        "scene",
+        "sweep",
+        "width",
+        "height",
+        "max_samples",
+        "spheres",
+        "distant",
+        "coverage",
+        "pass",
+        "median_ms",
+        "p5_ms",
+        "p95_ms",
+        "min_ms",
+        "fragment_invocations",
+        "bytes_read",
+        "bytes_written",
         "gb_per_s",
     ];
     let mut out = csv_row(HEADER.iter().map(|h| h.to_string()));
@@ -58,16 +72,17 @@ pub fn bench_csv(report: &BenchJson) -> String {
 
 /// One RFC 4180 record, CRLF-terminated.
 fn csv_row(fields: impl IntoIterator<Item = String>) -> String {
-    let quoted: Vec<String> = fields
-        .into_iter()
-        .map(|f| {
-            if f.contains([',', '"', '\r', '\n']) {
-                format!("\"{}\"", f.replace('"', "\"\""))
-            } else {
-                f
-            }
-        })
-        .collect();
+    let quoted: Vec<String> =
+        fields
+            .into_iter()
+            .map(|f| {
+                if f.contains([',', '"', '\r', '\n']) {
+                    format!("\"{}\"", f.replace('"', "\"\""))
+                } else {
+                    f
+                }
+            })
+            .collect();
     quoted.join(",") + "\r\n"
 }
 

@@ -9,8 +9,8 @@ pub use modes::{CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
 pub use overrides::{AoOverrides, AoTerms};
 
 use crate::error::{Error, Result};
-use crate::shader_interface::PATTERN_SIZE;
 use crate::scene::Scene;
+use crate::shader_interface::PATTERN_SIZE;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AoParams {
@@ -135,7 +135,13 @@ mod tests {
         assert!((p.epsilon - 0.003_921_57).abs() < 1e-8);
         assert_eq!(
             (p.layers, p.distant, p.combine, p.distant_accumulation, p.local),
-            (OccluderLayers::Both, DistantMode::Scatter, CombineMode::Max, DistantAccumulation::Multiply, true)
+            (
+                OccluderLayers::Both,
+                DistantMode::Scatter,
+                CombineMode::Max,
+                DistantAccumulation::Multiply,
+                true
+            )
         );
     }
 

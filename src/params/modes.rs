@@ -4,7 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::shader_interface::{
-    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH,
+    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION,
+    DISTANT_ACCUMULATE_OPTICAL_DEPTH,
 };
 
 /// Which ND layers the image-space pass takes occluders from.

@@ -70,7 +70,11 @@ impl AoParams {
             sphere_scale: overrides.sphere_scale.unwrap_or(defaults.sphere_scale),
             layers: overrides.layers.unwrap_or(defaults.layers),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
-            distant: if terms.distant { overrides.distant.unwrap_or(defaults.distant) } else { DistantMode::Off },
+            distant: if terms.distant {
+                overrides.distant.unwrap_or(defaults.distant)
+            } else {
+                DistantMode::Off
+            },
             combine: overrides.combine.unwrap_or(defaults.combine),
             distant_accumulation: overrides.distant_accumulation.unwrap_or(defaults.distant_accumulation),
             distant_near: overrides.distant_near.unwrap_or(r_far),
@@ -93,7 +97,10 @@ mod tests {
     #[test]
     fn no_overrides_resolve_to_the_scene_defaults() {
         let scene = sphere();
-        assert_eq!(AoParams::resolve(&AoOverrides::default(), &scene).unwrap(), AoParams::defaults_for(&scene));
+        assert_eq!(
+            AoParams::resolve(&AoOverrides::default(), &scene).unwrap(),
+            AoParams::defaults_for(&scene)
+        );
     }
 
     #[test]
@@ -115,7 +122,8 @@ mod tests {
         };
         let p = AoParams::resolve(&only_local, &scene).unwrap();
         assert_eq!((p.local, p.distant), (true, DistantMode::Off));
-        let only_distant = AoOverrides { terms: Some(AoTerms { local: false, distant: true }), ..Default::default() };
+        let only_distant =
+            AoOverrides { terms: Some(AoTerms { local: false, distant: true }), ..Default::default() };
         let p = AoParams::resolve(&only_distant, &scene).unwrap();
         assert_eq!((p.local, p.distant), (false, DistantMode::Scatter));
     }

@@ -83,7 +83,8 @@ impl CombinePass {
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "combine nearest sampler")?;
         for (binding, image) in inputs {
-            write_sampled_image(device, set, binding, image.view, &sampler);
+            // SAFETY: the set was just allocated; no command buffer has bound it yet.
+            unsafe { write_sampled_image(device, set, binding, image.view, &sampler) };
         }
         let pipeline = GraphicsPipeline::new(
             device,

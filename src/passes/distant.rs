@@ -21,8 +21,8 @@ use crate::gpu::descriptors::{
 };
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Buffer, Device};
-use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, DEPTH_FORMAT};
 use crate::params::{DistantAccumulation, DistantMode};
+use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, DEPTH_FORMAT};
 use crate::scene::Sphere;
 use crate::shader_interface::{BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES};
 
@@ -81,7 +81,11 @@ impl DistantPass {
             device,
             "distant",
             &[
-                (BINDING_DISTANT_ND_LAYERS, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT),
+                (
+                    BINDING_DISTANT_ND_LAYERS,
+                    vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                    vk::ShaderStageFlags::FRAGMENT,
+                ),
                 (
                     BINDING_DISTANT_SPHERES,
                     vk::DescriptorType::STORAGE_BUFFER,
@@ -91,9 +95,13 @@ impl DistantPass {
         )?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "distant nearest sampler")?;
-        write_sampled_image(device, set, BINDING_DISTANT_ND_LAYERS, targets.nd_layers.view, &sampler);
+        // SAFETY: the set was just allocated; no command buffer has bound it yet.
+        unsafe {
+            write_sampled_image(device, set, BINDING_DISTANT_ND_LAYERS, targets.nd_layers.view, &sampler)
+        };
         let spheres = sphere_buffer(device, 1)?;
-        write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres);
+        // SAFETY: as above.
+        unsafe { write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres) };
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let desc = |name, vertex, fragment, topology, blend, depth| GraphicsPipelineDesc {
@@ -158,14 +166,22 @@ impl DistantPass {
         &self.host_spheres
     }
 
-    /// Replaces the spheres (world space). Call between frames: the GPU must not be reading them.
-    pub fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
+    /// Replaces the spheres (world space).
+    ///
+    /// # Safety
+    /// No submitted frame that uses this pass may still be executing (the sphere buffer and
+    /// its descriptor are rewritten in place): call it between frames, after the fence.
+    pub unsafe fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
         let needed = spheres.len() as u64 * SPHERE_BYTES;
         if needed > self.spheres.size {
             self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
-            write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_SPHERES, &self.spheres);
+            // SAFETY: the caller guarantees no frame using the set is in flight.
+            unsafe {
+                write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_SPHERES, &self.spheres)
+            };
         }
-        self.spheres.write(0, bytemuck::cast_slice(spheres));
+        // SAFETY: as above: the GPU is not reading the sphere buffer.
+        unsafe { self.spheres.write(0, bytemuck::cast_slice(spheres)) };
         self.sphere_count = spheres.len() as u32;
         self.host_spheres.clear();
         self.host_spheres.extend_from_slice(spheres);

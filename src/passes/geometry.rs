@@ -119,9 +119,12 @@ impl SceneGeometry {
 }
 
 impl SceneGeometry {
-    /// Stages new vertex data (same count and order as uploaded) for the next frame. The GPU
-    /// must be idle (between frames).
-    pub fn stage_vertices(&mut self, device: &Arc<Device>, vertices: &[Vertex]) -> Result<()> {
+    /// Stages new vertex data (same count and order as uploaded) for the next frame.
+    ///
+    /// # Safety
+    /// No submitted frame may still be executing: the staging buffer it copies from is
+    /// overwritten in place (call it between frames, after the fence).
+    pub unsafe fn stage_vertices(&mut self, device: &Arc<Device>, vertices: &[Vertex]) -> Result<()> {
         if vertices.len() != self.vertex_count {
             return Err(Error::invalid(
                 "vertices",
@@ -137,7 +140,8 @@ impl SceneGeometry {
                 gpu_allocator::MemoryLocation::CpuToGpu,
             )?);
         }
-        self.staging.as_mut().expect("created above").write(0, bytemuck::cast_slice(vertices));
+        // SAFETY: the caller guarantees no frame (and so no staging copy) is in flight.
+        unsafe { self.staging.as_mut().expect("created above").write(0, bytemuck::cast_slice(vertices)) };
         self.upload_pending = true;
         Ok(())
     }

@@ -17,9 +17,9 @@ use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, Descripto
 use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, OccluderLayers};
-use crate::shader_interface::{BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
+use crate::shader_interface::{BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN};
 
 /// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 24 bytes).
 #[repr(C)]
@@ -85,13 +85,19 @@ impl ImageSpacePass {
         let bindings = DescriptorBindings::new(
             device,
             "image_space",
-            &[(BINDING_IMAGE_SPACE_ND_LAYERS, sampled, fragment), (BINDING_IMAGE_SPACE_PATTERN, sampled, fragment)],
+            &[
+                (BINDING_IMAGE_SPACE_ND_LAYERS, sampled, fragment),
+                (BINDING_IMAGE_SPACE_PATTERN, sampled, fragment),
+            ],
         )?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
         let pattern = upload_pattern(device, pattern_seed)?;
-        write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_LAYERS, targets.nd_layers.view, &sampler);
-        write_sampled_image(device, set, BINDING_IMAGE_SPACE_PATTERN, pattern.view, &sampler);
+        // SAFETY: the set was just allocated; no command buffer has bound it yet.
+        unsafe {
+            write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_LAYERS, targets.nd_layers.view, &sampler);
+            write_sampled_image(device, set, BINDING_IMAGE_SPACE_PATTERN, pattern.view, &sampler);
+        }
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let desc = |name, fragment| GraphicsPipelineDesc {
@@ -122,13 +128,25 @@ impl ImageSpacePass {
         })
     }
 
-    /// Regenerates the sampling pattern when the seed changed. The GPU must not be using the
-    /// pass (the renderer calls this between frames, after the frame's fence).
-    pub fn set_pattern_seed(&mut self, seed: u64) -> Result<()> {
+    /// Regenerates the sampling pattern when the seed changed.
+    ///
+    /// # Safety
+    /// No submitted frame that uses this pass may still be executing (the pattern and its
+    /// descriptor are replaced): call it between frames, after the fence.
+    pub unsafe fn set_pattern_seed(&mut self, seed: u64) -> Result<()> {
         if seed != self.pattern_seed {
             self.pattern = upload_pattern(&self.device, seed)?;
             self.pattern_seed = seed;
-            write_sampled_image(&self.device, self.bindings.set, BINDING_IMAGE_SPACE_PATTERN, self.pattern.view, &self.sampler);
+            // SAFETY: the caller guarantees no frame using the set is in flight.
+            unsafe {
+                write_sampled_image(
+                    &self.device,
+                    self.bindings.set,
+                    BINDING_IMAGE_SPACE_PATTERN,
+                    self.pattern.view,
+                    &self.sampler,
+                )
+            };
         }
         Ok(())
     }

@@ -16,8 +16,8 @@ use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::DescriptorSetLayout;
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device};
-use crate::passes::geometry::{SceneGeometry, Vertex};
 use crate::pass_id::PassId;
+use crate::passes::geometry::{SceneGeometry, Vertex};
 use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

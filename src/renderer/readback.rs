@@ -89,7 +89,6 @@ impl NdLayerImage {
     }
 }
 
-
 fn half_image(image: &Image, bytes: &[u8]) -> FloatImage {
     let halves: &[half::f16] = bytemuck::cast_slice(bytes);
     FloatImage::new(image.extent.width, image.extent.height, halves.iter().map(|h| h.to_f32()).collect())
@@ -195,12 +194,18 @@ impl Renderer {
 
     /// Combined accessibility of the last frame.
     pub fn read_ao_combined(&self) -> Result<FloatImage> {
-        Ok(self.read_back(TargetSet { ao_combined: true, ..TargetSet::NONE })?.ao_combined.expect("requested"))
+        Ok(self
+            .read_back(TargetSet { ao_combined: true, ..TargetSet::NONE })?
+            .ao_combined
+            .expect("requested"))
     }
 
     /// The shaded frame, sRGB-encoded RGBA8 rows.
     pub fn read_final(&self) -> Result<Vec<u8>> {
-        Ok(self.read_back(TargetSet { final_color: true, ..TargetSet::NONE })?.final_color.expect("requested"))
+        Ok(self
+            .read_back(TargetSet { final_color: true, ..TargetSet::NONE })?
+            .final_color
+            .expect("requested"))
     }
 
     /// Albedo of the last frame as RGBA8 rows.

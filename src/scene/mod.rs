@@ -20,9 +20,9 @@ pub mod sphere_set;
 mod text_file;
 pub mod voxel;
 
+pub use crate::error::SceneError;
 pub use animation::{deform_mesh, Deformation};
 pub use binding::{reposition_spheres, BoundSphere, SphereBinding};
-pub use crate::error::SceneError;
 pub use mesh::{Aabb, Mesh, Scene};
 pub use motion::SphereMotion;
 pub use obj::load_obj;

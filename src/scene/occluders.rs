@@ -101,13 +101,7 @@ pub fn add_ground(scene: &mut Scene) {
     let bounds = scene.bounds();
     let extent = (bounds.max - bounds.min).max_element().max(1e-3);
     let centre = glam::Vec3::new(bounds.center().x, bounds.min.y, bounds.center().z);
-    scene.objects.push(super::ground_plane(
-        "ground",
-        centre,
-        1.5 * extent,
-        32,
-        glam::Vec3::splat(0.8),
-    ));
+    scene.objects.push(super::ground_plane("ground", centre, 1.5 * extent, 32, glam::Vec3::splat(0.8)));
 }
 
 /// Name of the object that draws a molecule's atoms.
@@ -127,8 +121,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             return Err(Error::invalid("--spheres", "applies to meshes; a molecule's atoms are its spheres"));
         }
         let molecule = super::load_pdb(Path::new(spec))?;
-        let mesh =
-            super::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
+        let mesh = super::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
         let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
         if args.ground {
             add_ground(&mut scene);
@@ -138,8 +131,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             None => {
                 let mut occluders =
                     Occluders::from_spheres(molecule.spheres.clone(), "atoms", 0.0, Vec::new());
-                occluders.motions =
-                    vec![SphereMotion::Field { object: 0, rest: molecule.spheres }];
+                occluders.motions = vec![SphereMotion::Field { object: 0, rest: molecule.spheres }];
                 occluders
             }
         };
@@ -176,11 +168,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
                     skipped: None,
                 });
                 spheres.extend_from_slice(&set.spheres);
-                motions.push(SphereMotion::Bound {
-                    object,
-                    rest: set.spheres,
-                    binding: set.binding,
-                });
+                motions.push(SphereMotion::Bound { object, rest: set.spheres, binding: set.binding });
             }
             // Objects without volume (a ground plane) cannot be approximated by spheres; the
             // image-space pass still sees them as occluders.

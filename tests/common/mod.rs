@@ -12,20 +12,29 @@ pub fn validated_device() -> Arc<Device> {
         .expect("a Vulkan 1.3 device with validation layers")
 }
 
-/// A validated device, or `None` after printing why the test is skipped, when this machine has
-/// no Vulkan loader, device or validation layers. With `VKAO_REQUIRE_GPU=1` (CI sets it) a
-/// missing device fails the test instead, so a broken install can never pass as skipped.
-pub fn device_or_skip() -> Option<Arc<Device>> {
-    match Device::new(&DeviceOptions { validation: true, device: None }) {
-        Ok(device) => Some(device),
-        Err(error @ (vkao::Error::Loader(_) | vkao::Error::NoDevice | vkao::Error::ValidationUnavailable)) => {
-            if std::env::var("VKAO_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("VKAO_REQUIRE_GPU=1 but no usable Vulkan device: {error}");
-            }
-            eprintln!("skipped: no usable Vulkan device ({error}); set VKAO_REQUIRE_GPU=1 to fail instead");
-            None
+/// Whether this machine can run the GPU tests. When it cannot (no Vulkan loader, device or
+/// validation layers), prints why and returns `false`, so the test returns early as skipped;
+/// with `VKAO_REQUIRE_GPU=1` (CI sets it) it panics instead, so a broken install can never
+/// pass as skipped. Every GPU test starts with `if !common::gpu_available() { return; }`.
+pub fn gpu_available() -> bool {
+    static AVAILABLE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    let probe =
+        AVAILABLE.get_or_init(|| match Device::new(&DeviceOptions { validation: true, device: None }) {
+            Ok(_) => Ok(()),
+            Err(
+                error @ (vkao::Error::Loader(_) | vkao::Error::NoDevice | vkao::Error::ValidationUnavailable),
+            ) => Err(error.to_string()),
+            Err(error) => panic!("Vulkan device: {error}"),
+        });
+    match probe {
+        Ok(()) => true,
+        Err(why) if std::env::var("VKAO_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("VKAO_REQUIRE_GPU=1 but no usable Vulkan device: {why}")
         }
-        Err(error) => panic!("Vulkan device: {error}"),
+        Err(why) => {
+            eprintln!("skipped: no usable Vulkan device ({why}); set VKAO_REQUIRE_GPU=1 to fail instead");
+            false
+        }
     }
 }
 
@@ -48,4 +57,22 @@ pub fn unit_random(state: &mut u64) -> f32 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+}
+
+/// Checks a deterministic GPU result against the values it was pinned to: the mean absolute
+/// difference must stay within `max_mae`. Bounds derived from the error against a closed form
+/// are loose by necessity; a pin catches a small change of the model itself (a scaled term, a
+/// wrong sample size). Re-pin after an intended change from the values this prints.
+pub fn assert_pinned(what: &str, values: &[f32], pinned: &[f32], max_mae: f32) {
+    let listing = values.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", ");
+    assert_eq!(
+        values.len(),
+        pinned.len(),
+        "{what}: {} values, {} pinned; now: [{listing}]",
+        values.len(),
+        pinned.len()
+    );
+    let mae = values.iter().zip(pinned).map(|(a, b)| (a - b).abs()).sum::<f32>() / values.len() as f32;
+    println!("{what}: MAE {mae:.5} against the pinned values");
+    assert!(mae <= max_mae, "{what}: MAE {mae:.5} against the pinned values > {max_mae}; now: [{listing}]");
 }
