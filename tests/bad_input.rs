@@ -151,7 +151,7 @@ fn out_of_range_face_index_is_an_error() {
             "line 5: face refers to vertex -9, but only 3 are defined",
         ),
     ] {
-        let message = load_text(text).err().expect("rejected").to_string();
+        let message = load_text(text).expect_err("rejected").to_string();
         assert!(message.contains(expected), "{text:?}: {message}");
     }
 }

@@ -9,6 +9,7 @@ pub mod sweep;
 use serde::Serialize;
 
 use crate::error::Result;
+use crate::gpu::PassTiming;
 use crate::pass_id::PassId;
 use crate::renderer::Renderer;
 use crate::scene::camera::Camera;
@@ -54,33 +55,45 @@ pub fn run_frames(
     mut on_frame: impl FnMut(u32, u32),
 ) -> Result<FrameLoopReport> {
     let total = settings.warmup + settings.frames.max(1);
-    // Keyed by pass id, in the order passes first appear: a pass that only some frames run
-    // (vertex_update) must not shift the samples of the passes after it.
-    let mut per_pass: Vec<(PassId, Vec<f64>, Option<u64>)> = Vec::new();
+    let mut timed = Vec::new();
     let mut cpu = Vec::new();
     for frame in 0..total {
         let stats = renderer.render(camera)?;
         on_frame(frame + 1, total);
-        if frame < settings.warmup {
-            continue;
-        }
-        cpu.push(stats.cpu_ms);
-        for pass in stats.passes {
-            let index = match per_pass.iter().position(|(id, ..)| *id == pass.name) {
-                Some(index) => index,
-                None => {
-                    per_pass.push((pass.name, Vec::new(), None));
-                    per_pass.len() - 1
-                }
-            };
-            per_pass[index].1.push(pass.gpu_ms);
-            per_pass[index].2 = pass.fragment_invocations;
+        if frame >= settings.warmup {
+            cpu.push(stats.cpu_ms);
+            timed.push(stats.passes);
         }
     }
-    let passes: Vec<PassReport> = per_pass
+    let passes = summarise_passes(&timed);
+    // Probes are measurements of the device, not part of the frame.
+    let gpu_total_median_ms = passes.iter().filter(|p| !p.name.is_probe()).map(|p| p.median_ms).sum();
+    Ok(FrameLoopReport {
+        passes,
+        cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),
+        gpu_total_median_ms,
+    })
+}
+
+/// Per-pass statistics over frames, keyed by pass id, in the order passes first appear: a
+/// pass that only some frames run (`vertex_update`) must not shift the samples of the others.
+pub fn summarise_passes(frames: &[Vec<PassTiming>]) -> Vec<PassReport> {
+    let mut per_pass: Vec<(PassId, Vec<f64>, Option<u64>)> = Vec::new();
+    for pass in frames.iter().flatten() {
+        let index = match per_pass.iter().position(|(id, ..)| *id == pass.name) {
+            Some(index) => index,
+            None => {
+                per_pass.push((pass.name, Vec::new(), None));
+                per_pass.len() - 1
+            }
+        };
+        per_pass[index].1.push(pass.gpu_ms);
+        per_pass[index].2 = pass.fragment_invocations;
+    }
+    per_pass
         .into_iter()
         .map(|(name, samples, fragments)| {
-            let s = Summary::of(&samples).expect("at least one timed frame");
+            let s = Summary::of(&samples).expect("a pass has at least one sample");
             PassReport {
                 name,
                 median_ms: s.median,
@@ -93,12 +106,34 @@ pub fn run_frames(
                 gb_per_s: 0.0,
             }
         })
-        .collect();
-    // Probes are measurements of the device, not part of the frame.
-    let gpu_total_median_ms = passes.iter().filter(|p| !p.name.is_probe()).map(|p| p.median_ms).sum();
-    Ok(FrameLoopReport {
-        passes,
-        cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),
-        gpu_total_median_ms,
-    })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timing(name: PassId, gpu_ms: f64) -> PassTiming {
+        PassTiming { name, gpu_ms, fragment_invocations: None }
+    }
+
+    #[test]
+    fn statistics_are_keyed_by_pass_not_by_position() {
+        // The first frame uploads deformed vertices; the others do not.
+        let frames = vec![
+            vec![
+                timing(PassId::VertexUpdate, 0.5),
+                timing(PassId::NdFront, 10.0),
+                timing(PassId::Combine, 3.0),
+            ],
+            vec![timing(PassId::NdFront, 12.0), timing(PassId::Combine, 3.0)],
+            vec![timing(PassId::NdFront, 11.0), timing(PassId::Combine, 3.0)],
+        ];
+        let passes = summarise_passes(&frames);
+        let get = |id| passes.iter().find(|p| p.name == id).expect("pass present");
+        assert_eq!(passes.len(), 3);
+        assert_eq!(get(PassId::NdFront).median_ms, 11.0);
+        assert_eq!((get(PassId::Combine).min_ms, get(PassId::Combine).median_ms), (3.0, 3.0));
+        assert_eq!(get(PassId::VertexUpdate).median_ms, 0.5);
+    }
 }

@@ -13,6 +13,7 @@ pub mod motion;
 pub mod obj;
 pub mod occluders;
 pub mod pdb;
+pub mod primitives;
 pub mod procedural;
 pub mod sphere;
 pub mod sphere_file;
@@ -31,9 +32,8 @@ pub use occluders::{
     MAX_SPHERES_PER_OBJECT,
 };
 pub use pdb::{load_pdb, parse_pdb, Atom, Molecule};
-pub use procedural::{
-    builtin_scene, builtin_scene_names, default_scene, ground_plane, uv_sphere, uv_sphere_max_deviation,
-};
+pub use primitives::{ground_plane, uv_sphere, uv_sphere_max_deviation};
+pub use procedural::{builtin_scene, builtin_scene_names, default_scene};
 pub use sphere::Sphere;
 pub use sphere_file::{load_spheres_file, parse_spheres, spheres_mesh, write_spheres_obj};
 pub use sphere_set::{build_sphere_set, default_sphere_count, SphereSet, SphereSetOptions, SphereSetQuality};
