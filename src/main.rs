@@ -32,6 +32,8 @@ enum Command {
     Render(RenderArgs),
     /// Time the passes over many frames: median, p5, p95, min per pass.
     Bench(BenchArgs),
+    /// The evaluation suite: GPU AO against ray-traced references on many scenes, one table.
+    Eval(EvalArgs),
     /// CPU ray-traced ground-truth AO of the same scene and camera.
     Reference(ReferenceArgs),
     /// Compare two AO images: MAE, RMSE, PSNR, SSIM over their masks.
@@ -95,6 +97,44 @@ struct BenchArgs {
     /// Folder for one SVG plot per sweep (sweep_KEY.svg: per-pass time against the parameter).
     #[arg(long)]
     plot: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    #[command(flatten)]
+    ao: AoOptions,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// Image size WxH of every case.
+    #[arg(long, value_parser = parse_size, default_value = "320x240")]
+    size: (u32, u32),
+    /// Reference rays per pixel (cosine-weighted, stratified).
+    #[arg(long, default_value_t = 512)]
+    rays: u32,
+    /// Leave out pixels within N pixels of a silhouette (of either image).
+    #[arg(long, default_value_t = 2)]
+    erode: u32,
+    /// Run only these cases (comma-separated names, see the table).
+    #[arg(long, value_delimiter = ',')]
+    only: Option<Vec<String>>,
+    /// Folder of the development models (default: ../shared/models when it exists).
+    #[arg(long)]
+    models: Option<PathBuf>,
+    /// Only the cases that ship with the code.
+    #[arg(long, conflicts_with = "models")]
+    no_models: bool,
+    /// Where ray-traced references are cached (keyed by everything they depend on).
+    #[arg(long, default_value = "target/vkao-eval-cache")]
+    cache: PathBuf,
+    /// Trace every reference anew and cache nothing.
+    #[arg(long)]
+    no_cache: bool,
+    /// Also write the results as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Enable Vulkan validation (with synchronization validation).
+    #[arg(long)]
+    validation: bool,
 }
 
 #[derive(Args)]
@@ -406,6 +446,48 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 report.written.len(),
                 args.out.display()
             );
+            Ok(())
+        }
+        Command::Eval(args) => {
+            let models =
+                if args.no_models { None } else { app::eval::suite::models_dir(args.models.as_deref()) };
+            let mut cases = app::eval::suite::available_cases(models.as_deref());
+            if let Some(only) = &args.only {
+                let known: Vec<&str> = cases.iter().map(|(c, _)| c.name).collect();
+                if let Some(unknown) = only.iter().find(|n| !known.contains(&n.as_str())) {
+                    return Err(vkao::Error::invalid(
+                        "--only",
+                        format!("no case {unknown:?} here (cases: {})", known.join(", ")),
+                    ));
+                }
+                cases.retain(|(c, _)| only.iter().any(|n| n == c.name));
+            }
+            if args.rays == 0 || args.rays > vkao::reference::MAX_RAYS {
+                return Err(vkao::Error::invalid(
+                    "--rays",
+                    format!("must be 1..={}", vkao::reference::MAX_RAYS),
+                ));
+            }
+            let job = app::eval::EvalJob {
+                cases,
+                width: args.size.0,
+                height: args.size.1,
+                rays: args.rays,
+                erode: args.erode,
+                overrides: args.ao.overrides(),
+                spheres_per_object: args.ao.spheres,
+                cache: (!args.no_cache).then(|| args.cache.clone()),
+                device: DeviceOptions {
+                    validation: DeviceOptions::default().validation || args.validation,
+                    device: args.gpu.device,
+                },
+                show_progress: true,
+            };
+            let report = app::eval::eval(&job)?;
+            print!("{}", report.table());
+            if let Some(path) = &args.json {
+                vkao::output::write_json(path, &report)?;
+            }
             Ok(())
         }
         Command::Compare(args) => {

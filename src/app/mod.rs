@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod eval;
 pub mod reference;
 pub mod render;
 

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::output::frame_json::FrameJson;
+use crate::reference::{render_reference, ReferenceGeometry, ReferenceImage, ReferenceSettings};
 use crate::scene::camera::Camera;
 use crate::scene::{Occluders, Scene, ATOMS_OBJECT};
 
@@ -21,21 +22,11 @@ pub fn reference(
     scene: &Scene,
     occluders: &Occluders,
     camera: &Camera,
-    settings: &crate::reference::ReferenceSettings,
+    settings: &ReferenceSettings,
     out_dir: &Path,
 ) -> Result<ReferenceReport> {
-    use crate::reference::{render_reference, write_reference_outputs, ReferenceGeometry};
-    // A molecule is traced as its exact atoms, with any other objects (a --ground) as triangles.
-    let others = Scene {
-        source: scene.source.clone(),
-        objects: scene.objects.iter().filter(|o| o.name != ATOMS_OBJECT).cloned().collect(),
-    };
-    let geometry = match (occluders.source == "atoms", others.objects.is_empty()) {
-        (true, true) => ReferenceGeometry::Spheres(&occluders.spheres),
-        (true, false) => ReferenceGeometry::Mixed { scene: &others, spheres: &occluders.spheres },
-        (false, _) => ReferenceGeometry::Mesh(scene),
-    };
-    let image = render_reference(&geometry, camera, settings)?;
+    use crate::reference::write_reference_outputs;
+    let image = trace(scene, occluders, camera, settings)?;
     std::fs::create_dir_all(out_dir).map_err(|source| Error::Io { path: out_dir.to_path_buf(), source })?;
     let mut written = write_reference_outputs(&image, out_dir)?;
     let device = crate::gpu::DeviceInfo::cpu_reference();
@@ -60,4 +51,24 @@ pub fn reference(
         seconds: image.seconds,
         written,
     })
+}
+
+/// The reference image of `scene` as `vkao reference` traces it: a molecule as its exact atom
+/// spheres (with any other object, a `--ground`, as triangles), anything else as triangles.
+pub fn trace(
+    scene: &Scene,
+    occluders: &Occluders,
+    camera: &Camera,
+    settings: &ReferenceSettings,
+) -> Result<ReferenceImage> {
+    let others = Scene {
+        source: scene.source.clone(),
+        objects: scene.objects.iter().filter(|o| o.name != ATOMS_OBJECT).cloned().collect(),
+    };
+    let geometry = match (occluders.source == "atoms", others.objects.is_empty()) {
+        (true, true) => ReferenceGeometry::Spheres(&occluders.spheres),
+        (true, false) => ReferenceGeometry::Mixed { scene: &others, spheres: &occluders.spheres },
+        (false, _) => ReferenceGeometry::Mesh(scene),
+    };
+    render_reference(&geometry, camera, settings)
 }

@@ -7,26 +7,38 @@ use crate::error::Result;
 use crate::scene::Scene;
 
 /// Which AO terms a frame computes (`--passes local,distant`); the combine always runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct AoTerms {
     pub local: bool,
     pub distant: bool,
 }
 
-/// Unset fields take the scene's defaults when resolved.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// Unset fields take the scene's defaults when resolved (and are left out when serialised).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct AoOverrides {
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub r_far: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub max_samples: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub pattern_seed: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub pushback: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub sphere_scale: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub layers: Option<OccluderLayers>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub distant: Option<DistantMode>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub combine: Option<CombineMode>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub distant_accumulation: Option<DistantAccumulation>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub distant_near: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub terms: Option<AoTerms>,
 }
 

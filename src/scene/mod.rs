@@ -18,6 +18,7 @@ pub mod procedural;
 pub mod sphere;
 pub mod sphere_file;
 pub mod sphere_set;
+pub mod suite;
 mod text_file;
 pub mod voxel;
 

@@ -12,7 +12,10 @@ use glam::{Quat, Vec3};
 use super::primitives::{add_box, add_fan_cap, append, empty_mesh, smoothstep, wrapped_grid_indices};
 use super::{ground_plane, uv_sphere, Mesh, Scene};
 
-const NAMES: &[&str] = &["default", "sphere", "sphere-on-plane"];
+/// The built-ins: the showcase, two analytic test scenes, and the evaluation suite's scenes
+/// (`super::suite`).
+const NAMES: &[&str] =
+    &["default", "sphere", "sphere-on-plane", "slots", "poles", "stairs", "room", "courtyard", "blocks"];
 
 /// Names accepted by [`builtin_scene`].
 pub fn builtin_scene_names() -> &'static [&'static str] {
@@ -36,7 +39,7 @@ pub fn builtin_scene(name: &str) -> Option<Scene> {
             ground_plane("ground", Vec3::ZERO, 6.0, 48, grey),
             uv_sphere("sphere", Vec3::Y, 1.0, 96, 192, Vec3::new(0.75, 0.75, 0.7)),
         ],
-        _ => return None,
+        _ => return super::suite::suite_scene(name),
     };
     Some(Scene { source: name.to_string(), objects })
 }
