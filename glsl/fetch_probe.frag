@@ -22,6 +22,7 @@ void main() {
         return;
     }
     SearchDisc disc = search_disc(depth);
+    decorrelate(pixel, disc);
     // Every fetched word feeds the result, so no tap can be optimised away.
     uint folded = receiver.y;
     for (uint i = 0u; i < disc.samples; ++i) {

@@ -55,6 +55,13 @@ float sample_occlusion(uvec2 texel, vec3 ray, float ray_inv_length, vec3 p, vec3
     float facing_camera = max(abs(dot(ns, ray)) * ray_inv_length, MIN_FACING);
     // r² = A·cosφ/π with A = area_scale·depth²/facing (π is folded into area_scale).
     float radius2 = area_scale * depth * depth * toward_receiver / facing_camera;
+    if (params.sample_spheres == VKAO_SAMPLE_SPHERES_DISC) {
+        // The sphere that occludes what a disc of that area facing P occludes on its axis:
+        // r'² = r²d²/(r² + d²). Far away (r ≪ d) it is the same sphere; close by it grows to
+        // at most touch P, so a large patch next to P (the far wall of a groove, the floor at
+        // a crease) occludes nearly a half-space instead of being dropped as "P is inside".
+        radius2 = radius2 * distance2 / (radius2 + distance2);
+    }
     vec3 to_centre = -to_receiver;
     float centre_distance2 = distance2;
     float inv_centre_distance = inv_distance;
@@ -84,6 +91,7 @@ void main() {
     float area_per_pixel = params.sphere_scale * params.sphere_scale / (VKAO_PI * params.pixel_focal * params.pixel_focal);
 
     SearchDisc disc = search_disc(depth);
+    decorrelate(pixel, disc);
     float occlusion = 0.0;
     for (uint i = 0u; i < disc.samples; ++i) {
         ivec2 q;

@@ -11,7 +11,8 @@ use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
 use vkao::output::tables::{bench_csv, bench_table, timing_table};
 use vkao::params::{
-    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers,
+    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode,
+    SampleSpheres,
 };
 use vkao::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
 
@@ -253,6 +254,16 @@ struct AoOptions {
     /// ND layers the image-space pass takes occluders from.
     #[arg(long, value_enum)]
     layers: Option<OccluderLayers>,
+    /// How each pixel uses the sampling pattern: fixed (the paper: one pattern for every pixel),
+    /// rotated (per-pixel noise) or interleaved (4×4 ordered rotations).
+    #[arg(long, value_enum)]
+    pattern: Option<PatternMode>,
+    /// Sample spheres sized by area alone (area) or bounded to a disc's occlusion (disc).
+    #[arg(long, value_enum)]
+    sample_spheres: Option<SampleSpheres>,
+    /// Edge-aware denoising of the local term: on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    denoise: Option<bool>,
     /// Distant pass: billboards (the paper's scatter), the gather baseline, or off.
     #[arg(long, value_enum)]
     distant: Option<DistantMode>,
@@ -297,6 +308,9 @@ impl AoOptions {
             pushback: self.pushback,
             sphere_scale: self.sphere_scale,
             layers: self.layers,
+            pattern: self.pattern,
+            sample_spheres: self.sample_spheres,
+            denoise: self.denoise,
             epsilon: self.epsilon,
             distant: self.distant,
             combine: self.combine,
@@ -327,6 +341,14 @@ fn parse_vec3(text: &str) -> Result<Vec3, String> {
         }
     }
     Ok(Vec3::from(v))
+}
+
+fn parse_on_off(text: &str) -> Result<bool, String> {
+    match text {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("expected on or off, got {text:?}")),
+    }
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {

@@ -14,6 +14,20 @@ pub const COMBINE_ADD: u32 = 0;
 pub const COMBINE_MULTIPLY: u32 = 1;
 pub const COMBINE_MAX: u32 = 2;
 
+/// `ImageSpaceConstants::pattern`: how each pixel uses the shared sampling pattern.
+/// The paper's: every pixel the same offsets.
+pub const PATTERN_FIXED: u32 = 0;
+/// Rotated and radially shifted per pixel by interleaved gradient noise.
+pub const PATTERN_ROTATED: u32 = 1;
+/// Rotated and radially shifted by a 4×4 ordered (Bayer) index: 16 patterns per 4×4 block.
+pub const PATTERN_INTERLEAVED: u32 = 2;
+
+/// `ImageSpaceConstants::sample_spheres`: how a sample's stand-in sphere is sized.
+/// Its area as seen from the receiver; skipped when the receiver falls inside it.
+pub const SAMPLE_SPHERES_AREA: u32 = 0;
+/// The same, bounded so it occludes what a disc of that area occludes (never contains P).
+pub const SAMPLE_SPHERES_DISC: u32 = 1;
+
 /// `DistantConstants::accumulate`: what the distant accumulator holds.
 /// Occlusion, summed (the paper's additive blending).
 pub const DISTANT_ACCUMULATE_OCCLUSION: u32 = 0;
@@ -46,6 +60,11 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("VKAO_COMBINE_ADD", COMBINE_ADD),
     ("VKAO_COMBINE_MULTIPLY", COMBINE_MULTIPLY),
     ("VKAO_COMBINE_MAX", COMBINE_MAX),
+    ("VKAO_PATTERN_FIXED", PATTERN_FIXED),
+    ("VKAO_PATTERN_ROTATED", PATTERN_ROTATED),
+    ("VKAO_PATTERN_INTERLEAVED", PATTERN_INTERLEAVED),
+    ("VKAO_SAMPLE_SPHERES_AREA", SAMPLE_SPHERES_AREA),
+    ("VKAO_SAMPLE_SPHERES_DISC", SAMPLE_SPHERES_DISC),
     ("VKAO_DISTANT_ACCUMULATE_OCCLUSION", DISTANT_ACCUMULATE_OCCLUSION),
     ("VKAO_DISTANT_ACCUMULATE_OPTICAL_DEPTH", DISTANT_ACCUMULATE_OPTICAL_DEPTH),
     ("VKAO_SET_FRAME", SET_FRAME),
@@ -112,6 +131,8 @@ mod tests {
         for group in [
             &[COMBINE_ADD, COMBINE_MULTIPLY, COMBINE_MAX][..],
             &[DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH],
+            &[PATTERN_FIXED, PATTERN_ROTATED, PATTERN_INTERLEAVED],
+            &[SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC],
             &[
                 BINDING_COMBINE_ND_LAYERS,
                 BINDING_COMBINE_AO_LOCAL,

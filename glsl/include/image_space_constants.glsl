@@ -10,6 +10,8 @@ layout(push_constant) uniform ImageSpaceConstants {
     float sphere_scale;
     uint max_samples;
     uint use_back_layer;
+    uint pattern;         // VKAO_PATTERN_FIXED, _ROTATED or _INTERLEAVED (per-pixel decorrelation)
+    uint sample_spheres;  // VKAO_SAMPLE_SPHERES_AREA or _DISC (how a sample's sphere is sized)
 } params;
 
 #endif

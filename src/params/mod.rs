@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 mod modes;
 mod overrides;
-pub use modes::{CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
+pub use modes::{CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode, SampleSpheres};
 pub use overrides::{AoOverrides, AoTerms};
 
 use crate::error::{Error, Result};
@@ -29,6 +29,13 @@ pub struct AoParams {
     /// Multiplies the radius of every sample sphere (1 = the area the sample stands for).
     pub sphere_scale: f32,
     pub layers: OccluderLayers,
+    /// How each pixel uses the sampling pattern (`fixed`: the paper's shared pattern).
+    pub pattern: PatternMode,
+    /// How a sample's stand-in sphere is sized near the receiver.
+    pub sample_spheres: SampleSpheres,
+    /// Whether the edge-aware denoise pass filters the local term (`ao_local`); the raw term
+    /// is `ao_local_raw` either way.
+    pub denoise: bool,
     /// Occlusion below which a distant sphere is ignored: d_far = r/√ε (paper §5).
     pub epsilon: f32,
     pub distant: DistantMode,
@@ -68,6 +75,9 @@ impl AoParams {
             pushback: 0.0,
             sphere_scale: 1.0,
             layers: OccluderLayers::Both,
+            pattern: PatternMode::Fixed,
+            sample_spheres: SampleSpheres::Area,
+            denoise: false,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,

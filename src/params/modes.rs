@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::shader_interface::{
-    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION,
-    DISTANT_ACCUMULATE_OPTICAL_DEPTH,
+    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH,
+    PATTERN_FIXED, PATTERN_INTERLEAVED, PATTERN_ROTATED, SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC,
 };
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -81,6 +81,48 @@ impl CombineMode {
     }
 }
 
+/// How each pixel of the image-space pass uses the shared M×1 sampling pattern.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PatternMode {
+    /// The paper's: every pixel uses the same offsets (structured error: ghost copies).
+    Fixed,
+    /// Rotated and radially shifted per pixel by interleaved gradient noise.
+    Rotated,
+    /// Rotated and radially shifted by a 4×4 ordered index (16 patterns per 4×4 block).
+    Interleaved,
+}
+
+impl PatternMode {
+    pub fn shader_value(self) -> u32 {
+        match self {
+            PatternMode::Fixed => PATTERN_FIXED,
+            PatternMode::Rotated => PATTERN_ROTATED,
+            PatternMode::Interleaved => PATTERN_INTERLEAVED,
+        }
+    }
+}
+
+/// How the image-space pass sizes the sphere that stands in for a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SampleSpheres {
+    /// The sample's area as seen from the receiver; dropped when the receiver is inside it.
+    Area,
+    /// Bounded to occlude what a disc of that area occludes: the same far away, never
+    /// containing the receiver close by.
+    Disc,
+}
+
+impl SampleSpheres {
+    pub fn shader_value(self) -> u32 {
+        match self {
+            SampleSpheres::Area => SAMPLE_SPHERES_AREA,
+            SampleSpheres::Disc => SAMPLE_SPHERES_DISC,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,5 +142,10 @@ mod tests {
             DistantAccumulation::Multiply.shader_value(),
             define("VKAO_DISTANT_ACCUMULATE_OPTICAL_DEPTH")
         );
+        assert_eq!(PatternMode::Fixed.shader_value(), define("VKAO_PATTERN_FIXED"));
+        assert_eq!(PatternMode::Rotated.shader_value(), define("VKAO_PATTERN_ROTATED"));
+        assert_eq!(PatternMode::Interleaved.shader_value(), define("VKAO_PATTERN_INTERLEAVED"));
+        assert_eq!(SampleSpheres::Area.shader_value(), define("VKAO_SAMPLE_SPHERES_AREA"));
+        assert_eq!(SampleSpheres::Disc.shader_value(), define("VKAO_SAMPLE_SPHERES_DISC"));
     }
 }

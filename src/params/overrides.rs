@@ -2,7 +2,7 @@
 //! place that turns them into the parameters a frame uses (scene-derived defaults, derived
 //! rules, validation), for the CLI, sweeps, tests and the library alike.
 
-use super::{AoParams, CombineMode, DistantAccumulation, DistantMode, OccluderLayers};
+use super::{AoParams, CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode, SampleSpheres};
 use crate::error::Result;
 use crate::scene::Scene;
 
@@ -29,6 +29,12 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub layers: Option<OccluderLayers>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub pattern: Option<PatternMode>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_spheres: Option<SampleSpheres>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub denoise: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon: Option<f32>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distant: Option<DistantMode>,
@@ -53,6 +59,9 @@ impl AoOverrides {
             pushback: top.pushback.or(self.pushback),
             sphere_scale: top.sphere_scale.or(self.sphere_scale),
             layers: top.layers.or(self.layers),
+            pattern: top.pattern.or(self.pattern),
+            sample_spheres: top.sample_spheres.or(self.sample_spheres),
+            denoise: top.denoise.or(self.denoise),
             epsilon: top.epsilon.or(self.epsilon),
             distant: top.distant.or(self.distant),
             combine: top.combine.or(self.combine),
@@ -81,6 +90,9 @@ impl AoParams {
             pushback: overrides.pushback.unwrap_or(defaults.pushback),
             sphere_scale: overrides.sphere_scale.unwrap_or(defaults.sphere_scale),
             layers: overrides.layers.unwrap_or(defaults.layers),
+            pattern: overrides.pattern.unwrap_or(defaults.pattern),
+            sample_spheres: overrides.sample_spheres.unwrap_or(defaults.sample_spheres),
+            denoise: overrides.denoise.unwrap_or(defaults.denoise),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
             distant: if terms.distant {
                 overrides.distant.unwrap_or(defaults.distant)

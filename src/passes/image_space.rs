@@ -21,7 +21,7 @@ use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN};
 
-/// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 24 bytes).
+/// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 32 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ImageSpaceConstants {
@@ -31,6 +31,8 @@ pub struct ImageSpaceConstants {
     pub sphere_scale: f32,
     pub max_samples: u32,
     pub use_back_layer: u32,
+    pub pattern: u32,
+    pub sample_spheres: u32,
 }
 
 impl ImageSpaceConstants {
@@ -42,6 +44,8 @@ impl ImageSpaceConstants {
             sphere_scale: params.sphere_scale,
             max_samples: params.max_samples,
             use_back_layer: (params.layers == OccluderLayers::Both) as u32,
+            pattern: params.pattern.shader_value(),
+            sample_spheres: params.sample_spheres.shader_value(),
         }
     }
 }
@@ -191,6 +195,8 @@ mod tests {
         assert_eq!(offset_of!(ImageSpaceConstants, sphere_scale), 12);
         assert_eq!(offset_of!(ImageSpaceConstants, max_samples), 16);
         assert_eq!(offset_of!(ImageSpaceConstants, use_back_layer), 20);
-        assert_eq!(size_of::<ImageSpaceConstants>(), 24);
+        assert_eq!(offset_of!(ImageSpaceConstants, pattern), 24);
+        assert_eq!(offset_of!(ImageSpaceConstants, sample_spheres), 28);
+        assert_eq!(size_of::<ImageSpaceConstants>(), 32);
     }
 }
