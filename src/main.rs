@@ -11,8 +11,8 @@ use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
 use vkao::output::tables::{bench_csv, bench_table, timing_table};
 use vkao::params::{
-    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode,
-    SampleSpheres,
+    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers,
+    PatternMode, SampleSpheres,
 };
 use vkao::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
 
@@ -91,7 +91,8 @@ struct BenchArgs {
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Sweep one parameter, one run per value: size=512x384,1024x768 | max_samples=8,16,36 |
-    /// spheres=4,8,16 | distant=scatter,gather. Repeat for several sweeps.
+    /// spheres=4,8,16 | distant=scatter,gather | pattern=fixed,rotated | denoise=off,on |
+    /// sample_spheres=area,disc. Repeat for several sweeps.
     /// (Parsed with the other arguments, before anything runs: a bad value is one error line.)
     #[arg(long)]
     sweep: Vec<String>,

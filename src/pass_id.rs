@@ -20,6 +20,8 @@ pub enum PassId {
     FetchProbe,
     /// Image-space (local) AO (paper §4.2).
     ImageSpace,
+    /// Edge-aware denoise of the local term (separable bilateral, two directions).
+    Denoise,
     /// Distant occluders, scatter or gather (paper §5).
     Distant,
     /// Combine and deferred shading (paper §6).
@@ -30,12 +32,13 @@ pub enum PassId {
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 8] = [
+    pub const ALL: [PassId; 9] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
         PassId::FetchProbe,
         PassId::ImageSpace,
+        PassId::Denoise,
         PassId::Distant,
         PassId::Combine,
         PassId::CopyProbe,
@@ -49,6 +52,7 @@ impl PassId {
             PassId::NdBack => "nd_back",
             PassId::FetchProbe => "fetch_probe",
             PassId::ImageSpace => "image_space",
+            PassId::Denoise => "denoise",
             PassId::Distant => "distant",
             PassId::Combine => "combine",
             PassId::CopyProbe => "copy_probe",
@@ -63,6 +67,7 @@ impl PassId {
             | PassId::NdFront
             | PassId::NdBack
             | PassId::ImageSpace
+            | PassId::Denoise
             | PassId::Distant
             | PassId::Combine => false,
         }
@@ -99,6 +104,7 @@ mod tests {
                 "nd_back",
                 "fetch_probe",
                 "image_space",
+                "denoise",
                 "distant",
                 "combine",
                 "copy_probe"

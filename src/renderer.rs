@@ -30,7 +30,7 @@ use crate::passes::geometry::{self, SceneGeometry};
 use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::targets::FrameTargets;
 use crate::passes::{
-    CombineConstants, CombinePass, DistantInputs, DistantPass, ImageSpaceInputs, ImageSpacePass,
+    CombineConstants, CombinePass, DenoisePass, DistantInputs, DistantPass, ImageSpaceInputs, ImageSpacePass,
     NdBufferPass, NdInputs, NdLayer,
 };
 use crate::scene::camera::Camera;
@@ -82,6 +82,7 @@ pub struct Renderer {
     // and Drop waits for the GPU first.
     nd_pass: NdBufferPass,
     image_space: ImageSpacePass,
+    denoise: DenoisePass,
     distant: DistantPass,
     combine: CombinePass,
     params: AoParams,
@@ -119,6 +120,7 @@ impl Renderer {
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
             image_space: ImageSpacePass::new(device, &frame.bindings.layout, &targets, params.pattern_seed)?,
+            denoise: DenoisePass::new(device, &frame.bindings.layout, &targets)?,
             distant: DistantPass::new(device, &frame.bindings.layout, &targets)?,
             combine: CombinePass::new(device, &frame.bindings.layout, &targets)?,
             params: params.clone(),
@@ -218,8 +220,12 @@ impl Renderer {
             self.timer.end_pass(cmd);
         }
 
+        // With denoising on, the raw term goes to its own target and the denoise pass writes
+        // ao_local; off, the raw term is ao_local itself.
+        let denoise = self.params.local && self.params.denoise;
         let mut image_space_inputs = ImageSpaceInputs {
             targets: &self.targets,
+            output: if denoise { &self.targets.ao_local_raw } else { &self.targets.ao_local },
             frame_set: self.frame.bindings.set,
             constants: ImageSpaceConstants::new(&self.params, camera),
         };
@@ -232,6 +238,11 @@ impl Renderer {
             self.timer.begin_pass(cmd, PassId::ImageSpace)?;
             self.image_space.record(cmd, &image_space_inputs);
             self.timer.end_pass(cmd);
+            if denoise {
+                self.timer.begin_pass(cmd, PassId::Denoise)?;
+                self.denoise.record(cmd, &self.targets, self.frame.bindings.set);
+                self.timer.end_pass(cmd);
+            }
         } else {
             // Local term off: the pass runs with no samples, writing accessibility 1 (untimed).
             image_space_inputs.constants.max_samples = 0;

@@ -22,15 +22,25 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao.exr", 0x1dbf1412e414ea1e),
-    ("ao_local.exr", 0xc0753db33469cb9a),
+    ("ao.exr", 0xa927a239a650ad5d),
+    ("ao_local.exr", 0x03128fd1bace03be),
     ("ao_distant.exr", 0x74a6efc05bf479ac),
     ("nd_front_depth.exr", 0x6eddddbd6219cb3b),
     ("nd_back_depth.exr", 0x4a25e3ac7204b3dc),
-    ("final.png", 0x117817154798db8e),
+    ("final.png", 0x798d2b4d4a11d836),
     ("albedo.png", 0xc6112871af063d06),
     ("nd_front_normal.png", 0x6c13f03f451f7249),
     ("mask.png", 0x82e297339d4d3d79),
+];
+
+/// The same with `--pattern fixed --denoise off`: the paper's image-space term, pinned since
+/// the first version (these digests predate the per-pixel pattern and the denoise pass).
+const PINNED_PAPER: &[(&str, u64)] = &[
+    ("ao.exr", 0x1dbf1412e414ea1e),
+    ("ao_local.exr", 0xc0753db33469cb9a),
+    ("ao_local_raw.exr", 0xc0753db33469cb9a),
+    ("ao_distant.exr", 0x74a6efc05bf479ac),
+    ("final.png", 0x117817154798db8e),
 ];
 
 fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
@@ -50,26 +60,21 @@ fn pixel_digest(path: &Path) -> u64 {
     }
 }
 
-#[test]
-fn default_scene_outputs_are_pinned() {
-    if !common::gpu_available() {
-        return;
-    }
-    let device = common::validated_device();
-    let on_lavapipe = device.info.name.contains("llvmpipe");
-    drop(device);
+fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], on_lavapipe: bool) {
     let out = tempfile::tempdir().expect("temp dir");
     let output = Command::new(vkao_bin())
         .args(["render", "--validation", "--size", "256x192", "--out"])
         .arg(out.path())
+        .args(extra)
         .current_dir(MANIFEST_DIR)
         .output()
         .expect("run vkao");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
 
     let digests: Vec<(&str, u64)> =
-        PINNED.iter().map(|(name, _)| (*name, pixel_digest(&out.path().join(name)))).collect();
+        pinned.iter().map(|(name, _)| (*name, pixel_digest(&out.path().join(name)))).collect();
     if std::env::var_os("VKAO_PRINT_DIGESTS").is_some() || !on_lavapipe {
+        println!("{extra:?}:");
         for (name, digest) in &digests {
             println!("    ({name:?}, {digest:#018x}),");
         }
@@ -80,9 +85,19 @@ fn default_scene_outputs_are_pinned() {
     }
     let changed: Vec<String> = digests
         .iter()
-        .zip(PINNED)
+        .zip(pinned)
         .filter(|((_, got), (_, want))| got != want)
         .map(|((name, got), (_, want))| format!("{name}: {got:#018x}, pinned {want:#018x}"))
         .collect();
-    assert!(changed.is_empty(), "default-scene outputs changed:\n{}", changed.join("\n"));
+    assert!(changed.is_empty(), "default-scene outputs {extra:?} changed:\n{}", changed.join("\n"));
+}
+
+#[test]
+fn default_scene_outputs_are_pinned() {
+    if !common::gpu_available() {
+        return;
+    }
+    let on_lavapipe = common::validated_device().info.name.contains("llvmpipe");
+    check_pinned(&[], PINNED, on_lavapipe);
+    check_pinned(&["--pattern", "fixed", "--denoise", "off"], PINNED_PAPER, on_lavapipe);
 }

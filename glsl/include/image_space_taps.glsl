@@ -62,11 +62,12 @@ SearchDisc search_disc(float depth) {
 bool sample_tap(ivec2 pixel, uint i, SearchDisc disc, out ivec2 q, out float sample_pixels) {
     vec2 unit_offset = texelFetch(sampling_pattern, ivec2(i, 0), 0).xy;
     if (params.pattern != VKAO_PATTERN_FIXED) {
-        float radius = length(unit_offset);
-        vec2 direction = radius > 0.0 ? unit_offset / radius : vec2(1.0, 0.0);
-        direction = vec2(direction.x * disc.rotation.x - direction.y * disc.rotation.y,
-                         direction.x * disc.rotation.y + direction.y * disc.rotation.x);
-        unit_offset = direction * fract(radius + disc.radius_shift);
+        // Rotate, then rescale the radius r to fract(r + shift): one inverse square root.
+        float r2 = max(dot(unit_offset, unit_offset), 1e-12);
+        float inv_radius = inversesqrt(r2);
+        vec2 rotated = vec2(unit_offset.x * disc.rotation.x - unit_offset.y * disc.rotation.y,
+                            unit_offset.x * disc.rotation.y + unit_offset.y * disc.rotation.x);
+        unit_offset = rotated * (fract(r2 * inv_radius + disc.radius_shift) * inv_radius);
     }
     q = pixel + ivec2(round(unit_offset * disc.radius_px));
     sample_pixels = disc.pixels_per_sample * 2.0 * length(unit_offset);

@@ -107,6 +107,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         nd_front: Some(front),
         nd_back: Some(back),
         ao_local: Some(ao_local),
+        ao_local_raw: Some(ao_local_raw),
         ao_distant: Some(ao_distant),
         ao_combined: Some(ao_combined),
         albedo: Some(albedo),
@@ -152,6 +153,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     }
     write_exr(&record(out("ao_local.exr")), &ao_local)?;
     write_png16(&record(out("ao_local.png")), &ao_local, 0.0, 1.0)?;
+    write_exr(&record(out("ao_local_raw.exr")), &ao_local_raw)?;
     write_exr(&record(out("ao_distant.exr")), &ao_distant)?;
     write_png16(&record(out("ao_distant.png")), &ao_distant, 0.0, 1.0)?;
     write_exr(&record(out("ao.exr")), &ao_combined)?;

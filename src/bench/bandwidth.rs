@@ -16,6 +16,7 @@ use serde::Serialize;
 use crate::float_image::FloatImage;
 use crate::params::{AoParams, DistantMode};
 use crate::pass_id::PassId;
+use crate::passes::denoise::DENOISE_RADIUS;
 use crate::scene::camera::Camera;
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -93,6 +94,15 @@ impl FrameShape<'_> {
                 bytes_read: pixels * ND_TEXEL + self.image_space_samples() * (PATTERN_TEXEL + ND_TEXEL),
                 bytes_written: pixels * AO_LOCAL,
             },
+            // Two directions; per direction every pixel reads its own ND texel and value, and a
+            // covered pixel 2·radius taps of both.
+            PassId::Denoise => {
+                let taps = 2 * DENOISE_RADIUS as u64;
+                Traffic {
+                    bytes_read: 2 * (pixels + self.covered() * taps) * (ND_TEXEL + AO_LOCAL),
+                    bytes_written: 2 * pixels * AO_LOCAL,
+                }
+            }
             PassId::Distant => match self.params.distant {
                 DistantMode::Gather => Traffic {
                     bytes_read: pixels * ND_TEXEL + self.covered() * self.spheres * SPHERE,

@@ -1,7 +1,7 @@
 //! `vkao bench --sweep KEY=V1,V2,...`: one benchmark run per value. Values are parsed and
 //! checked when the arguments are parsed, so a bad one fails before any device is created.
 
-use crate::params::{AoOverrides, DistantMode};
+use crate::params::{AoOverrides, DistantMode, PatternMode, SampleSpheres};
 use crate::scene::MAX_SPHERES_PER_OBJECT;
 use crate::shader_interface::PATTERN_SIZE;
 
@@ -12,11 +12,21 @@ pub enum SweepKey {
     MaxSamples,
     Spheres,
     Distant,
+    Pattern,
+    Denoise,
+    SampleSpheres,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 4] =
-        [SweepKey::Size, SweepKey::MaxSamples, SweepKey::Spheres, SweepKey::Distant];
+    pub const ALL: [SweepKey; 7] = [
+        SweepKey::Size,
+        SweepKey::MaxSamples,
+        SweepKey::Spheres,
+        SweepKey::Distant,
+        SweepKey::Pattern,
+        SweepKey::Denoise,
+        SweepKey::SampleSpheres,
+    ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
     pub const fn name(self) -> &'static str {
@@ -25,6 +35,9 @@ impl SweepKey {
             SweepKey::MaxSamples => "max_samples",
             SweepKey::Spheres => "spheres",
             SweepKey::Distant => "distant",
+            SweepKey::Pattern => "pattern",
+            SweepKey::Denoise => "denoise",
+            SweepKey::SampleSpheres => "sample_spheres",
         }
     }
 }
@@ -91,6 +104,24 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
                 .map_err(|_| format!("distant {value:?}: scatter, gather or off"))?;
             Ok(SweepChange::Params(AoOverrides { distant: Some(mode), ..Default::default() }))
         }
+        SweepKey::Pattern => {
+            let pattern = <PatternMode as clap::ValueEnum>::from_str(value, true)
+                .map_err(|_| format!("pattern {value:?}: fixed, rotated or interleaved"))?;
+            Ok(SweepChange::Params(AoOverrides { pattern: Some(pattern), ..Default::default() }))
+        }
+        SweepKey::Denoise => {
+            let denoise = match value {
+                "on" => true,
+                "off" => false,
+                _ => return Err(format!("denoise {value:?}: on or off")),
+            };
+            Ok(SweepChange::Params(AoOverrides { denoise: Some(denoise), ..Default::default() }))
+        }
+        SweepKey::SampleSpheres => {
+            let spheres = <SampleSpheres as clap::ValueEnum>::from_str(value, true)
+                .map_err(|_| format!("sample_spheres {value:?}: area or disc"))?;
+            Ok(SweepChange::Params(AoOverrides { sample_spheres: Some(spheres), ..Default::default() }))
+        }
     }
 }
 
@@ -147,6 +178,8 @@ mod tests {
             "max_samples=x",
             "spheres=0",
             "distant=sideways",
+            "pattern=spiral",
+            "denoise=maybe",
             "colour=red",
             "size=",
             "size",

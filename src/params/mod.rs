@@ -75,9 +75,13 @@ impl AoParams {
             pushback: 0.0,
             sphere_scale: 1.0,
             layers: OccluderLayers::Both,
-            pattern: PatternMode::Fixed,
+            // Chosen on the evaluation suite's tuning cases and checked on its held-out ones
+            // (README, "Evaluation suite"): per-pixel rotation plus the edge-aware denoise cut
+            // the local term's mean MAE from 0.064 to 0.045 and raised its SSIM from 0.72 to
+            // 0.84; disc-bounded sample spheres measured brighter (bias +0.037 vs +0.021).
+            pattern: PatternMode::Rotated,
             sample_spheres: SampleSpheres::Area,
-            denoise: false,
+            denoise: true,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,
@@ -142,6 +146,10 @@ mod tests {
         assert!((p.r_far - 0.138_564).abs() < 1e-5, "r_far {}", p.r_far);
         assert_eq!(p.distant_near, p.r_far);
         assert_eq!((p.max_samples, p.pattern_seed, p.pushback, p.sphere_scale), (36, 1, 0.0, 1.0));
+        assert_eq!(
+            (p.pattern, p.sample_spheres, p.denoise),
+            (PatternMode::Rotated, SampleSpheres::Area, true)
+        );
         assert!((p.epsilon - 0.003_921_57).abs() < 1e-8);
         assert_eq!(
             (p.layers, p.distant, p.combine, p.distant_accumulation, p.local),

@@ -2,7 +2,9 @@
 //! place that turns them into the parameters a frame uses (scene-derived defaults, derived
 //! rules, validation), for the CLI, sweeps, tests and the library alike.
 
-use super::{AoParams, CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode, SampleSpheres};
+use super::{
+    AoParams, CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode, SampleSpheres,
+};
 use crate::error::Result;
 use crate::scene::Scene;
 

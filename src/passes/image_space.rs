@@ -52,6 +52,8 @@ impl ImageSpaceConstants {
 
 pub struct ImageSpaceInputs<'a> {
     pub targets: &'a FrameTargets,
+    /// Where the term goes: `ao_local`, or `ao_local_raw` when the denoise pass follows.
+    pub output: &'a Image,
     pub frame_set: vk::DescriptorSet,
     pub constants: ImageSpaceConstants,
 }
@@ -177,7 +179,7 @@ impl ImageSpacePass {
             pipeline,
             &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&inputs.constants),
-            FullscreenTarget { images: &[&inputs.targets.ao_local], clear: None },
+            FullscreenTarget { images: &[inputs.output], clear: None },
         );
     }
 }

@@ -3,6 +3,7 @@
 //! sampled by fragment shaders (`Use::FRAGMENT_SAMPLED`).
 
 pub mod combine;
+pub mod denoise;
 pub mod distant;
 pub mod fullscreen;
 pub mod geometry;
@@ -12,6 +13,7 @@ pub mod sampling_pattern;
 pub mod targets;
 
 pub use combine::{CombineConstants, CombinePass};
+pub use denoise::DenoisePass;
 pub use distant::{DistantInputs, DistantPass};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};

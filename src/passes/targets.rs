@@ -6,7 +6,9 @@
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
-//! | ao_local    | R16_SFLOAT    | 2    | image_space       | combine, readback          |
+//! | ao_local    | R16_SFLOAT    | 2    | denoise (or image_space, denoise off) | combine, readback |
+//! | ao_local_raw | R16_SFLOAT   | 2    | image_space (denoise on) | denoise, readback   |
+//! | ao_denoise_tmp | R16_SFLOAT | 2    | denoise (first direction) | denoise            |
 //! | ao_distant  | R32_SFLOAT    | 4    | distant (additive blend) | combine, readback   |
 //! | ao_combined | R16_SFLOAT    | 2    | combine           | readback                   |
 //! | final_color | R8G8B8A8_UNORM| 4    | combine           | readback (sRGB-encoded)    |
@@ -44,7 +46,12 @@ pub struct FrameTargets {
     pub albedo: Image,
     pub depth_front: Image,
     pub depth_back: Image,
+    /// The local term as combined: denoised, or the raw term when denoising is off.
     pub ao_local: Image,
+    /// The image-space pass's own output when the denoise pass runs after it.
+    pub ao_local_raw: Image,
+    /// Between the two directions of the denoise pass.
+    pub ao_denoise_tmp: Image,
     /// Occlusion (not accessibility): the distant pass accumulates it additively.
     pub ao_distant: Image,
     pub ao_combined: Image,
@@ -75,19 +82,23 @@ impl FrameTargets {
                 vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             )?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
+            ao_local_raw: Image::new_2d(device, "ao_local_raw", AO_LOCAL_FORMAT, extent, sampled)?,
+            ao_denoise_tmp: Image::new_2d(device, "ao_denoise_tmp", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_distant: Image::new_2d(device, "ao_distant", AO_DISTANT_FORMAT, extent, sampled)?,
             ao_combined: Image::new_2d(device, "ao_combined", AO_COMBINED_FORMAT, extent, sampled)?,
             final_color: Image::new_2d(device, "final_color", FINAL_FORMAT, extent, sampled)?,
         })
     }
 
-    pub fn all(&self) -> [&Image; 8] {
+    pub fn all(&self) -> [&Image; 10] {
         [
             &self.nd_layers,
             &self.albedo,
             &self.depth_front,
             &self.depth_back,
             &self.ao_local,
+            &self.ao_local_raw,
+            &self.ao_denoise_tmp,
             &self.ao_distant,
             &self.ao_combined,
             &self.final_color,

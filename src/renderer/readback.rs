@@ -18,6 +18,8 @@ pub struct TargetSet {
     /// Both ND layers (they share a texel).
     pub nd_layers: bool,
     pub ao_local: bool,
+    /// The local term before denoising (the same as `ao_local` with denoising off).
+    pub ao_local_raw: bool,
     /// The distant accumulator (`FrameImages::distant_accumulator`, and `ao_distant` from it).
     pub ao_distant: bool,
     pub ao_combined: bool,
@@ -29,6 +31,7 @@ impl TargetSet {
     pub const ALL: TargetSet = TargetSet {
         nd_layers: true,
         ao_local: true,
+        ao_local_raw: true,
         ao_distant: true,
         ao_combined: true,
         albedo: true,
@@ -37,6 +40,7 @@ impl TargetSet {
     pub const NONE: TargetSet = TargetSet {
         nd_layers: false,
         ao_local: false,
+        ao_local_raw: false,
         ao_distant: false,
         ao_combined: false,
         albedo: false,
@@ -49,8 +53,10 @@ impl TargetSet {
 pub struct FrameImages {
     pub nd_front: Option<NdLayerImage>,
     pub nd_back: Option<NdLayerImage>,
-    /// Local (image-space) accessibility.
+    /// Local (image-space) accessibility, denoised when the denoise pass ran.
     pub ao_local: Option<FloatImage>,
+    /// The local term before denoising.
+    pub ao_local_raw: Option<FloatImage>,
     /// Distant-occluder accessibility (from the accumulator, as `distant_accumulation` says).
     pub ao_distant: Option<FloatImage>,
     /// The distant pass's raw accumulator (summed occlusion or optical depth), unclamped.
@@ -114,49 +120,69 @@ fn nd_layers(image: &Image, bytes: &[u8]) -> [NdLayerImage; 2] {
 }
 
 impl Renderer {
+    /// Where the last frame's raw local term is: its own target when the denoise pass ran.
+    fn raw_local_target(&self) -> &Image {
+        if self.params.local && self.params.denoise {
+            &self.targets.ao_local_raw
+        } else {
+            &self.targets.ao_local
+        }
+    }
+
     /// Copies the requested targets of the last frame back, in one submission, and decodes them.
     pub fn read_back(&self, wanted: TargetSet) -> Result<FrameImages> {
         let targets = &self.targets;
-        let mut images: Vec<&Image> = Vec::new();
-        for (want, image) in [
+        let requested = [
             (wanted.nd_layers, &targets.nd_layers),
             (wanted.ao_local, &targets.ao_local),
+            (wanted.ao_local_raw, self.raw_local_target()),
             (wanted.ao_distant, &targets.ao_distant),
             (wanted.ao_combined, &targets.ao_combined),
             (wanted.albedo, &targets.albedo),
             (wanted.final_color, &targets.final_color),
-        ] {
-            if want {
+        ];
+        // Each image is copied once, even when two requests name it (the raw local term is
+        // ao_local itself when the denoise pass is off).
+        let mut images: Vec<&Image> = Vec::new();
+        for (_, image) in requested.iter().filter(|(want, _)| *want) {
+            if !images.iter().any(|i| i.raw == image.raw) {
                 images.push(image);
             }
         }
         // Every pass leaves the images it wrote ready for fragment sampling (passes/mod.rs).
         let requests: Vec<(&Image, Use)> = images.iter().map(|i| (*i, Use::FRAGMENT_SAMPLED)).collect();
-        let mut bytes = self.readback.borrow_mut().read(&requests)?.into_iter();
-        let mut next = || bytes.next().expect("one buffer per requested image");
+        let bytes = self.readback.borrow_mut().read(&requests)?;
+        let of = |image: &Image| -> &[u8] {
+            let index = images.iter().position(|i| i.raw == image.raw).expect("requested image was read");
+            &bytes[index]
+        };
         let mut frame = FrameImages::default();
         if wanted.nd_layers {
-            let [front, back] = nd_layers(&targets.nd_layers, &next());
+            let [front, back] = nd_layers(&targets.nd_layers, of(&targets.nd_layers));
             (frame.nd_front, frame.nd_back) = (Some(front), Some(back));
         }
         if wanted.ao_local {
-            frame.ao_local = Some(half_image(&targets.ao_local, &next()));
+            frame.ao_local = Some(half_image(&targets.ao_local, of(&targets.ao_local)));
+        }
+        if wanted.ao_local_raw {
+            let raw = self.raw_local_target();
+            frame.ao_local_raw = Some(half_image(raw, of(raw)));
         }
         if wanted.ao_distant {
-            let accumulator = float_image(&targets.ao_distant, &next());
+            let accumulator = float_image(&targets.ao_distant, of(&targets.ao_distant));
             let accumulation = self.params.distant_accumulation;
             let pixels = accumulator.pixels.iter().map(|o| accumulation.accessibility(*o)).collect();
             frame.ao_distant = Some(FloatImage::new(accumulator.width, accumulator.height, pixels));
             frame.distant_accumulator = Some(accumulator);
         }
         if wanted.ao_combined {
-            frame.ao_combined = Some(half_image(&targets.ao_combined, &next()));
+            frame.ao_combined = Some(half_image(&targets.ao_combined, of(&targets.ao_combined)));
         }
         if wanted.albedo {
-            frame.albedo = Some(next());
+            frame.albedo = Some(of(&targets.albedo).to_vec());
         }
         if wanted.final_color {
-            frame.final_color = Some(next());
+            frame.final_color = Some(of(&targets.final_color).to_vec());
         }
         Ok(frame)
     }

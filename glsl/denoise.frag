@@ -1,0 +1,62 @@
+#version 460
+// Edge-aware denoise of the local AO term: one direction of a separable bilateral filter (the
+// pass runs it horizontally, then vertically). It removes the high-frequency noise that the
+// per-pixel decorrelation of the sampling pattern trades structured error for, without
+// blurring across creases or silhouettes:
+//   - spatial weight: a Gaussian over the tap offset (σ = radius / 2);
+//   - plane weight 1/(1 + x²), x the tap's distance off the receiver's tangent plane over a
+//     small fraction of its depth: taps on another surface (a step, a silhouette, the other
+//     side of a crease) drop out;
+//   - normal weight max(n·n_q, 0)^8: taps whose normal turns away (a crease, a corner).
+// The weights are rational and squarings rather than exp/pow: on a software rasteriser the
+// transcendental functions would cost more than the taps themselves.
+// Background taps never contribute; a background pixel passes its value through.
+#include "frame.glsl"
+#include "nd_encoding.glsl"
+
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DENOISE_ND_LAYERS) uniform usampler2D nd_layers;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DENOISE_SOURCE) uniform sampler2D source;
+
+// Mirrors `DenoiseConstants` in src/passes/denoise.rs.
+layout(push_constant) uniform DenoiseConstants {
+    ivec2 direction;        // (1, 0) or (0, 1)
+    int radius;             // taps on each side
+    float plane_tolerance;  // off-plane distance, as a fraction of depth, at weight 1/2
+    float spatial_falloff;  // 1/(2σ²), σ the spatial Gaussian's width in pixels
+} params;
+
+layout(location = 0) out float out_value;
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    float centre_value = texelFetch(source, pixel, 0).r;
+    uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
+    float depth = nd_depth(receiver);
+    if (depth <= 0.0 || params.radius <= 0) {
+        out_value = centre_value;
+        return;
+    }
+    vec3 p = frame_pixel_ray(pixel) * depth;
+    vec3 n = nd_normal(receiver);
+    float inv_tolerance = 1.0 / (params.plane_tolerance * depth);
+    ivec2 size = ivec2(frame.viewport.xy);
+    float sum = centre_value;
+    float weights = 1.0;
+    for (int k = -params.radius; k <= params.radius; ++k) {
+        if (k == 0) continue;
+        ivec2 q = pixel + params.direction * k;
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
+        uvec2 tap = texelFetch(nd_layers, q, 0).xy;
+        float tap_depth = nd_depth(tap);
+        if (tap_depth <= 0.0) continue;
+        vec3 offset = frame_pixel_ray(q) * tap_depth - p;
+        float off_plane = dot(n, offset) * inv_tolerance;
+        float facing = max(dot(n, nd_normal(tap)), 0.0);
+        facing *= facing;
+        facing *= facing;
+        float w = exp(-float(k * k) * params.spatial_falloff) / (1.0 + off_plane * off_plane) * (facing * facing);
+        sum += w * texelFetch(source, q, 0).r;
+        weights += w;
+    }
+    out_value = sum / weights;
+}

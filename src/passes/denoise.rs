@@ -1,0 +1,133 @@
+//! Denoise pass: an edge-aware (depth- and normal-weighted) separable bilateral filter of the
+//! local AO term, run horizontally into a scratch target, then vertically into `ao_local`.
+//! It exists because a per-pixel decorrelated sampling pattern turns the structured error of
+//! a shared pattern (ghost copies of edges) into high-frequency noise, which a small
+//! geometry-aware blur removes while creases and silhouettes stay sharp. The weights are
+//! documented in `glsl/denoise.frag`.
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use std::sync::Arc;
+
+use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use crate::error::Result;
+use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device, Image};
+use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
+use crate::shader_interface::{BINDING_DENOISE_ND_LAYERS, BINDING_DENOISE_SOURCE};
+
+/// Taps on each side of a pixel, per direction (a 7×7 footprint).
+pub const DENOISE_RADIUS: i32 = 3;
+/// A tap this far off the receiver's tangent plane, as a fraction of its depth, gets weight
+/// 1/2: neighbours on the same surface pass, a step or silhouette does not.
+pub const DENOISE_PLANE_TOLERANCE: f32 = 0.02;
+/// Width σ of the spatial Gaussian, pixels.
+pub const DENOISE_SIGMA: f32 = 0.5 * DENOISE_RADIUS as f32;
+
+/// Mirrors the push constants of `glsl/denoise.frag` (20 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DenoiseConstants {
+    pub direction: [i32; 2],
+    pub radius: i32,
+    pub plane_tolerance: f32,
+    /// 1/(2σ²).
+    pub spatial_falloff: f32,
+}
+
+pub struct DenoisePass {
+    device: Arc<Device>,
+    pipeline: GraphicsPipeline,
+    /// Reads `ao_local_raw` (first direction) and `ao_denoise_tmp` (second direction).
+    first: DescriptorBindings,
+    second: DescriptorBindings,
+    _sampler: Sampler,
+}
+
+impl DenoisePass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
+        let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+        let fragment = vk::ShaderStageFlags::FRAGMENT;
+        let layout =
+            [(BINDING_DENOISE_ND_LAYERS, sampled, fragment), (BINDING_DENOISE_SOURCE, sampled, fragment)];
+        let sampler = Sampler::nearest_clamp(device, "denoise nearest sampler")?;
+        let bindings = |name: &str, source: &Image| -> Result<DescriptorBindings> {
+            let bindings = DescriptorBindings::new(device, name, &layout)?;
+            // SAFETY: the set was just allocated; no command buffer has bound it yet.
+            unsafe {
+                write_sampled_image(
+                    device,
+                    bindings.set,
+                    BINDING_DENOISE_ND_LAYERS,
+                    targets.nd_layers.view,
+                    &sampler,
+                );
+                write_sampled_image(device, bindings.set, BINDING_DENOISE_SOURCE, source.view, &sampler);
+            }
+            Ok(bindings)
+        };
+        let first = bindings("denoise (horizontal)", &targets.ao_local_raw)?;
+        let second = bindings("denoise (vertical)", &targets.ao_denoise_tmp)?;
+        let pipeline = GraphicsPipeline::new(
+            device,
+            &GraphicsPipelineDesc {
+                name: "denoise",
+                vertex: &shaders::FULLSCREEN_VERT,
+                fragment: &shaders::DENOISE_FRAG,
+                set_layouts: &[frame_layout.raw, first.layout.raw],
+                push_constant_bytes: std::mem::size_of::<DenoiseConstants>() as u32,
+                vertex_bindings: &[],
+                vertex_attributes: &[],
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                cull_mode: vk::CullModeFlags::NONE,
+                color_formats: &[AO_LOCAL_FORMAT],
+                blend: Blend::Replace,
+                write_masks: &[],
+                depth: None,
+            },
+        )?;
+        Ok(DenoisePass { device: device.clone(), pipeline, first, second, _sampler: sampler })
+    }
+
+    /// `ao_local_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_local`.
+    pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
+        let constants = |direction| DenoiseConstants {
+            direction,
+            radius: DENOISE_RADIUS,
+            plane_tolerance: DENOISE_PLANE_TOLERANCE,
+            spatial_falloff: 0.5 / (DENOISE_SIGMA * DENOISE_SIGMA),
+        };
+        for (set, direction, output) in
+            [(&self.first, [1, 0], &targets.ao_denoise_tmp), (&self.second, [0, 1], &targets.ao_local)]
+        {
+            record_fullscreen(
+                &self.device,
+                cmd,
+                &self.pipeline,
+                &[frame_set, set.set],
+                bytemuck::bytes_of(&constants(direction)),
+                FullscreenTarget { images: &[output], clear: None },
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_constants_match_denoise_frag() {
+        assert_eq!(offset_of!(DenoiseConstants, direction), 0);
+        assert_eq!(offset_of!(DenoiseConstants, radius), 8);
+        assert_eq!(offset_of!(DenoiseConstants, plane_tolerance), 12);
+        assert_eq!(offset_of!(DenoiseConstants, spatial_falloff), 16);
+        assert_eq!(size_of::<DenoiseConstants>(), 20);
+    }
+}
