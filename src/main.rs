@@ -11,8 +11,8 @@ use vkao::bench::BenchSettings;
 use vkao::gpu::{list_devices, DeviceOptions};
 use vkao::output::tables::{bench_csv, bench_table, timing_table};
 use vkao::params::{
-    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, OccluderLayers,
-    PatternMode, SampleSpheres,
+    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, GtaoThickness,
+    LocalMethod, OccluderLayers, PatternMode, SampleSpheres,
 };
 use vkao::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
 
@@ -262,6 +262,12 @@ struct AoOptions {
     /// Sample spheres sized by area alone (area) or bounded to a disc's occlusion (disc).
     #[arg(long, value_enum)]
     sample_spheres: Option<SampleSpheres>,
+    /// Method of the local term: paper (the image-space pass, §4) or gtao (horizon-based).
+    #[arg(long, value_enum)]
+    local: Option<LocalMethod>,
+    /// GTAO: surfaces are as thick as the ND-buffer's two layers say (layers) or infinitely (none).
+    #[arg(long, value_enum)]
+    gtao_thickness: Option<GtaoThickness>,
     /// Edge-aware denoising of the local term: on or off.
     #[arg(long, value_parser = parse_on_off)]
     denoise: Option<bool>,
@@ -312,6 +318,8 @@ impl AoOptions {
             pattern: self.pattern,
             sample_spheres: self.sample_spheres,
             denoise: self.denoise,
+            local_method: self.local,
+            gtao_thickness: self.gtao_thickness,
             epsilon: self.epsilon,
             distant: self.distant,
             combine: self.combine,

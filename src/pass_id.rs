@@ -20,6 +20,8 @@ pub enum PassId {
     FetchProbe,
     /// Image-space (local) AO (paper §4.2).
     ImageSpace,
+    /// The local term by GTAO instead (`--local gtao`).
+    Gtao,
     /// Edge-aware denoise of the local term (separable bilateral, two directions).
     Denoise,
     /// Distant occluders, scatter or gather (paper §5).
@@ -32,12 +34,13 @@ pub enum PassId {
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 9] = [
+    pub const ALL: [PassId; 10] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
         PassId::FetchProbe,
         PassId::ImageSpace,
+        PassId::Gtao,
         PassId::Denoise,
         PassId::Distant,
         PassId::Combine,
@@ -52,6 +55,7 @@ impl PassId {
             PassId::NdBack => "nd_back",
             PassId::FetchProbe => "fetch_probe",
             PassId::ImageSpace => "image_space",
+            PassId::Gtao => "gtao",
             PassId::Denoise => "denoise",
             PassId::Distant => "distant",
             PassId::Combine => "combine",
@@ -67,6 +71,7 @@ impl PassId {
             | PassId::NdFront
             | PassId::NdBack
             | PassId::ImageSpace
+            | PassId::Gtao
             | PassId::Denoise
             | PassId::Distant
             | PassId::Combine => false,
@@ -104,6 +109,7 @@ mod tests {
                 "nd_back",
                 "fetch_probe",
                 "image_space",
+                "gtao",
                 "denoise",
                 "distant",
                 "combine",

@@ -24,14 +24,14 @@ use crate::error::{Error, Result};
 use crate::gpu::descriptors::{write_uniform_buffer, DescriptorBindings};
 use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
-use crate::params::{AoParams, DistantMode};
+use crate::params::{AoParams, DistantMode, LocalMethod};
 use crate::pass_id::PassId;
 use crate::passes::geometry::{self, SceneGeometry};
 use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::targets::FrameTargets;
 use crate::passes::{
-    CombineConstants, CombinePass, DenoisePass, DistantInputs, DistantPass, ImageSpaceInputs, ImageSpacePass,
-    NdBufferPass, NdInputs, NdLayer,
+    CombineConstants, CombinePass, DenoisePass, DistantInputs, DistantPass, GtaoConstants, GtaoPass,
+    ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer,
 };
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
@@ -83,6 +83,7 @@ pub struct Renderer {
     nd_pass: NdBufferPass,
     image_space: ImageSpacePass,
     denoise: DenoisePass,
+    gtao: GtaoPass,
     distant: DistantPass,
     combine: CombinePass,
     params: AoParams,
@@ -121,6 +122,7 @@ impl Renderer {
             nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
             image_space: ImageSpacePass::new(device, &frame.bindings.layout, &targets, params.pattern_seed)?,
             denoise: DenoisePass::new(device, &frame.bindings.layout, &targets)?,
+            gtao: GtaoPass::new(device, &frame.bindings.layout, &targets)?,
             distant: DistantPass::new(device, &frame.bindings.layout, &targets)?,
             combine: CombinePass::new(device, &frame.bindings.layout, &targets)?,
             params: params.clone(),
@@ -235,9 +237,19 @@ impl Renderer {
                 self.image_space.record_fetch_probe(cmd, &image_space_inputs);
                 self.timer.end_pass(cmd);
             }
-            self.timer.begin_pass(cmd, PassId::ImageSpace)?;
-            self.image_space.record(cmd, &image_space_inputs);
-            self.timer.end_pass(cmd);
+            match self.params.local_method {
+                LocalMethod::Paper => {
+                    self.timer.begin_pass(cmd, PassId::ImageSpace)?;
+                    self.image_space.record(cmd, &image_space_inputs);
+                    self.timer.end_pass(cmd);
+                }
+                LocalMethod::Gtao => {
+                    self.timer.begin_pass(cmd, PassId::Gtao)?;
+                    let constants = GtaoConstants::new(&self.params, camera);
+                    self.gtao.record(cmd, image_space_inputs.output, self.frame.bindings.set, &constants);
+                    self.timer.end_pass(cmd);
+                }
+            }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::Denoise)?;
                 self.denoise.record(cmd, &self.targets, self.frame.bindings.set);

@@ -28,6 +28,12 @@ pub const SAMPLE_SPHERES_AREA: u32 = 0;
 /// The same, bounded so it occludes what a disc of that area occludes (never contains P).
 pub const SAMPLE_SPHERES_DISC: u32 = 1;
 
+/// `GtaoConstants::thickness`: how far behind its front point a tap is solid.
+/// To its back point (the ND-buffer's second layer).
+pub const GTAO_THICKNESS_LAYERS: u32 = 0;
+/// Infinitely (classic GTAO).
+pub const GTAO_THICKNESS_NONE: u32 = 1;
+
 /// `DistantConstants::accumulate`: what the distant accumulator holds.
 /// Occlusion, summed (the paper's additive blending).
 pub const DISTANT_ACCUMULATE_OCCLUSION: u32 = 0;
@@ -43,6 +49,9 @@ pub const BINDING_FRAME_UNIFORMS: u32 = 0;
 /// Set 1 of the image-space pass and its fetch-only probe.
 pub const BINDING_IMAGE_SPACE_ND_LAYERS: u32 = 0;
 pub const BINDING_IMAGE_SPACE_PATTERN: u32 = 1;
+
+/// Set 1 of the GTAO pass.
+pub const BINDING_GTAO_ND_LAYERS: u32 = 0;
 
 /// Set 1 of the denoise pass (one set per direction: the source differs).
 pub const BINDING_DENOISE_ND_LAYERS: u32 = 0;
@@ -69,6 +78,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("VKAO_PATTERN_INTERLEAVED", PATTERN_INTERLEAVED),
     ("VKAO_SAMPLE_SPHERES_AREA", SAMPLE_SPHERES_AREA),
     ("VKAO_SAMPLE_SPHERES_DISC", SAMPLE_SPHERES_DISC),
+    ("VKAO_GTAO_THICKNESS_LAYERS", GTAO_THICKNESS_LAYERS),
+    ("VKAO_GTAO_THICKNESS_NONE", GTAO_THICKNESS_NONE),
     ("VKAO_DISTANT_ACCUMULATE_OCCLUSION", DISTANT_ACCUMULATE_OCCLUSION),
     ("VKAO_DISTANT_ACCUMULATE_OPTICAL_DEPTH", DISTANT_ACCUMULATE_OPTICAL_DEPTH),
     ("VKAO_SET_FRAME", SET_FRAME),
@@ -76,6 +87,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("VKAO_BINDING_FRAME_UNIFORMS", BINDING_FRAME_UNIFORMS),
     ("VKAO_BINDING_IMAGE_SPACE_ND_LAYERS", BINDING_IMAGE_SPACE_ND_LAYERS),
     ("VKAO_BINDING_IMAGE_SPACE_PATTERN", BINDING_IMAGE_SPACE_PATTERN),
+    ("VKAO_BINDING_GTAO_ND_LAYERS", BINDING_GTAO_ND_LAYERS),
     ("VKAO_BINDING_DENOISE_ND_LAYERS", BINDING_DENOISE_ND_LAYERS),
     ("VKAO_BINDING_DENOISE_SOURCE", BINDING_DENOISE_SOURCE),
     ("VKAO_BINDING_DISTANT_ND_LAYERS", BINDING_DISTANT_ND_LAYERS),
@@ -139,6 +151,7 @@ mod tests {
             &[DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH],
             &[PATTERN_FIXED, PATTERN_ROTATED, PATTERN_INTERLEAVED],
             &[SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC],
+            &[GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE],
             &[
                 BINDING_COMBINE_ND_LAYERS,
                 BINDING_COMBINE_AO_LOCAL,

@@ -152,7 +152,7 @@ fn render_sphere_writes_the_output_contract() {
     );
 
     let stdout = text(&output.stdout);
-    for word in ["nd_front", "nd_back", "image_space", "device"] {
+    for word in ["nd_front", "nd_back", "gtao", "device"] {
         assert!(stdout.contains(word), "stdout lacks {word:?}:\n{stdout}");
     }
 
@@ -168,7 +168,7 @@ fn render_sphere_writes_the_output_contract() {
     assert_eq!(frame["depth"], "zero_to_one");
     let passes = frame["passes"].as_array().expect("passes is an array");
     let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
-    assert_eq!(names, ["nd_front", "nd_back", "image_space", "denoise", "distant", "combine"]);
+    assert_eq!(names, ["nd_front", "nd_back", "gtao", "denoise", "distant", "combine"]);
     for pass in passes {
         let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
         assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);
@@ -500,7 +500,7 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
             run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
         assert_eq!(
             names,
-            ["nd_front", "nd_back", "fetch_probe", "image_space", "denoise", "distant", "combine"]
+            ["nd_front", "nd_back", "fetch_probe", "gtao", "denoise", "distant", "combine"]
         );
         for pass in run["passes"].as_array().unwrap() {
             for key in ["median_ms", "p5_ms", "p95_ms", "min_ms", "gb_per_s"] {

@@ -4,7 +4,7 @@ mod common;
 
 use glam::Vec3;
 use vkao::float_image::FloatImage;
-use vkao::params::{AoParams, OccluderLayers, PatternMode};
+use vkao::params::{AoParams, LocalMethod, OccluderLayers, PatternMode};
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
 use vkao::scene::{builtin_scene, Mesh, Scene};
@@ -51,8 +51,9 @@ fn render_ao(scene: &Scene, camera: &Camera, params: &AoParams) -> FloatImage {
     render_ao_and_depth(scene, camera, params).0
 }
 
+/// The paper's image-space term (this file's subject), with every other parameter default.
 fn params_with(scene: &Scene, r_far: f32) -> AoParams {
-    AoParams { r_far, ..AoParams::defaults_for(scene) }
+    AoParams { r_far, local_method: LocalMethod::Paper, ..AoParams::defaults_for(scene) }
 }
 
 #[test]

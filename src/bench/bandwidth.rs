@@ -17,6 +17,7 @@ use crate::float_image::FloatImage;
 use crate::params::{AoParams, DistantMode};
 use crate::pass_id::PassId;
 use crate::passes::denoise::DENOISE_RADIUS;
+use crate::passes::gtao::{gtao_slices, GTAO_STEPS};
 use crate::scene::camera::Camera;
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -89,6 +90,16 @@ impl FrameShape<'_> {
             PassId::NdBack => Traffic {
                 bytes_read: geometry + fragments * DEPTH + pixels * ND_TEXEL,
                 bytes_written: pixels * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
+            },
+            // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
+            // 2 · slices · steps per covered pixel.
+            PassId::Gtao => Traffic {
+                bytes_read: pixels * ND_TEXEL
+                    + self.covered()
+                        * 2
+                        * u64::from(gtao_slices(self.params.max_samples) * GTAO_STEPS)
+                        * ND_TEXEL,
+                bytes_written: pixels * AO_LOCAL,
             },
             PassId::ImageSpace | PassId::FetchProbe => Traffic {
                 bytes_read: pixels * ND_TEXEL + self.image_space_samples() * (PATTERN_TEXEL + ND_TEXEL),

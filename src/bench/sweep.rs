@@ -1,7 +1,7 @@
 //! `vkao bench --sweep KEY=V1,V2,...`: one benchmark run per value. Values are parsed and
 //! checked when the arguments are parsed, so a bad one fails before any device is created.
 
-use crate::params::{AoOverrides, DistantMode, PatternMode, SampleSpheres};
+use crate::params::{AoOverrides, DistantMode, GtaoThickness, LocalMethod, PatternMode, SampleSpheres};
 use crate::scene::MAX_SPHERES_PER_OBJECT;
 use crate::shader_interface::PATTERN_SIZE;
 
@@ -15,10 +15,12 @@ pub enum SweepKey {
     Pattern,
     Denoise,
     SampleSpheres,
+    Local,
+    GtaoThickness,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 7] = [
+    pub const ALL: [SweepKey; 9] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -26,6 +28,8 @@ impl SweepKey {
         SweepKey::Pattern,
         SweepKey::Denoise,
         SweepKey::SampleSpheres,
+        SweepKey::Local,
+        SweepKey::GtaoThickness,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -38,6 +42,8 @@ impl SweepKey {
             SweepKey::Pattern => "pattern",
             SweepKey::Denoise => "denoise",
             SweepKey::SampleSpheres => "sample_spheres",
+            SweepKey::Local => "local",
+            SweepKey::GtaoThickness => "gtao_thickness",
         }
     }
 }
@@ -121,6 +127,16 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
             let spheres = <SampleSpheres as clap::ValueEnum>::from_str(value, true)
                 .map_err(|_| format!("sample_spheres {value:?}: area or disc"))?;
             Ok(SweepChange::Params(AoOverrides { sample_spheres: Some(spheres), ..Default::default() }))
+        }
+        SweepKey::Local => {
+            let method = <LocalMethod as clap::ValueEnum>::from_str(value, true)
+                .map_err(|_| format!("local {value:?}: paper or gtao"))?;
+            Ok(SweepChange::Params(AoOverrides { local_method: Some(method), ..Default::default() }))
+        }
+        SweepKey::GtaoThickness => {
+            let thickness = <GtaoThickness as clap::ValueEnum>::from_str(value, true)
+                .map_err(|_| format!("gtao_thickness {value:?}: layers or none"))?;
+            Ok(SweepChange::Params(AoOverrides { gtao_thickness: Some(thickness), ..Default::default() }))
         }
     }
 }

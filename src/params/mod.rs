@@ -5,7 +5,10 @@ use serde::{Deserialize, Serialize};
 
 mod modes;
 mod overrides;
-pub use modes::{CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode, SampleSpheres};
+pub use modes::{
+    CombineMode, DistantAccumulation, DistantMode, GtaoThickness, LocalMethod, OccluderLayers, PatternMode,
+    SampleSpheres,
+};
 pub use overrides::{AoOverrides, AoTerms};
 
 use crate::error::{Error, Result};
@@ -33,6 +36,10 @@ pub struct AoParams {
     pub pattern: PatternMode,
     /// How a sample's stand-in sphere is sized near the receiver.
     pub sample_spheres: SampleSpheres,
+    /// Which method computes the local term (the paper's image-space pass, or GTAO).
+    pub local_method: LocalMethod,
+    /// GTAO only: how thick the surfaces found along a slice are taken to be.
+    pub gtao_thickness: GtaoThickness,
     /// Whether the edge-aware denoise pass filters the local term (`ao_local`); the raw term
     /// is `ao_local_raw` either way.
     pub denoise: bool,
@@ -82,6 +89,13 @@ impl AoParams {
             pattern: PatternMode::Rotated,
             sample_spheres: SampleSpheres::Area,
             denoise: true,
+            // GTAO measured more accurate than the paper's term at equal taps on the suite
+            // (local MAE 0.039 vs 0.045, SSIM 0.89 vs 0.84; README), and faster on lavapipe.
+            // Layer thickness removes the halos of thin poles and slats but leaves gaps on
+            // thick and sheet-like geometry (kiva shelf 0.108 vs 0.037), so classic infinite
+            // thickness is the default.
+            local_method: LocalMethod::Gtao,
+            gtao_thickness: GtaoThickness::None,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,
@@ -150,6 +164,7 @@ mod tests {
             (p.pattern, p.sample_spheres, p.denoise),
             (PatternMode::Rotated, SampleSpheres::Area, true)
         );
+        assert_eq!((p.local_method, p.gtao_thickness), (LocalMethod::Gtao, GtaoThickness::None));
         assert!((p.epsilon - 0.003_921_57).abs() < 1e-8);
         assert_eq!(
             (p.layers, p.distant, p.combine, p.distant_accumulation, p.local),

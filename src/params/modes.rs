@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::shader_interface::{
     COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION,
-    DISTANT_ACCUMULATE_OPTICAL_DEPTH, PATTERN_FIXED, PATTERN_INTERLEAVED, PATTERN_ROTATED,
-    SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC,
+    DISTANT_ACCUMULATE_OPTICAL_DEPTH, GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE, PATTERN_FIXED,
+    PATTERN_INTERLEAVED, PATTERN_ROTATED, SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC,
 };
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -124,6 +124,35 @@ impl SampleSpheres {
     }
 }
 
+/// Which method computes the local term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LocalMethod {
+    /// The paper's image-space pass (§4): sample spheres from both ND layers.
+    Paper,
+    /// Ground-truth-based AO (horizon search per slice) on the same ND-buffer.
+    Gtao,
+}
+
+/// How thick GTAO takes what it finds along a slice to be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum GtaoThickness {
+    /// From a tap's front face to its back face (the ND-buffer's second layer).
+    Layers,
+    /// Infinitely thick (classic GTAO; thin objects cast halos).
+    None,
+}
+
+impl GtaoThickness {
+    pub fn shader_value(self) -> u32 {
+        match self {
+            GtaoThickness::Layers => GTAO_THICKNESS_LAYERS,
+            GtaoThickness::None => GTAO_THICKNESS_NONE,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,5 +177,7 @@ mod tests {
         assert_eq!(PatternMode::Interleaved.shader_value(), define("VKAO_PATTERN_INTERLEAVED"));
         assert_eq!(SampleSpheres::Area.shader_value(), define("VKAO_SAMPLE_SPHERES_AREA"));
         assert_eq!(SampleSpheres::Disc.shader_value(), define("VKAO_SAMPLE_SPHERES_DISC"));
+        assert_eq!(GtaoThickness::Layers.shader_value(), define("VKAO_GTAO_THICKNESS_LAYERS"));
+        assert_eq!(GtaoThickness::None.shader_value(), define("VKAO_GTAO_THICKNESS_NONE"));
     }
 }

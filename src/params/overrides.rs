@@ -3,7 +3,8 @@
 //! rules, validation), for the CLI, sweeps, tests and the library alike.
 
 use super::{
-    AoParams, CombineMode, DistantAccumulation, DistantMode, OccluderLayers, PatternMode, SampleSpheres,
+    AoParams, CombineMode, DistantAccumulation, DistantMode, GtaoThickness, LocalMethod, OccluderLayers,
+    PatternMode, SampleSpheres,
 };
 use crate::error::Result;
 use crate::scene::Scene;
@@ -37,6 +38,10 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub denoise: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub local_method: Option<LocalMethod>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gtao_thickness: Option<GtaoThickness>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon: Option<f32>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distant: Option<DistantMode>,
@@ -64,6 +69,8 @@ impl AoOverrides {
             pattern: top.pattern.or(self.pattern),
             sample_spheres: top.sample_spheres.or(self.sample_spheres),
             denoise: top.denoise.or(self.denoise),
+            local_method: top.local_method.or(self.local_method),
+            gtao_thickness: top.gtao_thickness.or(self.gtao_thickness),
             epsilon: top.epsilon.or(self.epsilon),
             distant: top.distant.or(self.distant),
             combine: top.combine.or(self.combine),
@@ -95,6 +102,8 @@ impl AoParams {
             pattern: overrides.pattern.unwrap_or(defaults.pattern),
             sample_spheres: overrides.sample_spheres.unwrap_or(defaults.sample_spheres),
             denoise: overrides.denoise.unwrap_or(defaults.denoise),
+            local_method: overrides.local_method.unwrap_or(defaults.local_method),
+            gtao_thickness: overrides.gtao_thickness.unwrap_or(defaults.gtao_thickness),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
             distant: if terms.distant {
                 overrides.distant.unwrap_or(defaults.distant)

@@ -1,0 +1,179 @@
+#version 460
+// Ground-truth-based ambient occlusion (Jimenez et al. 2016) on vkao's two-layer ND-buffer, as
+// a second local term beside the paper's: per pixel, `slices` screen-space directions rotated
+// per pixel; along each, `steps` taps on both sides out to the projection of r_far. Occlusion
+// is kept per slice as a bit mask of angular sectors (after Therrien et al. 2023, "visibility
+// bitmask"), so that each tap occludes an *interval* of directions rather than everything below
+// its horizon:
+//   thickness layers: the tap's front point to its back point (the nearest back face behind it,
+//                     from the ND-buffer's second layer): a thin pole occludes only its own
+//                     width, and the free space behind it stays open (no halo);
+//   thickness none:   the front point to the slice's end, i.e. infinitely thick (classic GTAO).
+// A tap without a back layer (a single-sided sheet, the ground) is infinitely thick either way.
+// The visible sectors are integrated in closed form against the cosine lobe of the projected
+// normal (the GTAO slice integral), and accessibility is visible / total over all slices.
+// Taps per pixel: 2 · slices · steps texel fetches of 16 bytes (both layers in one texel), the
+// same budget as the paper's pass at max_samples = 2 · slices · steps.
+#include "frame.glsl"
+#include "nd_encoding.glsl"
+
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
+
+// Mirrors `GtaoConstants` in src/passes/gtao.rs.
+layout(push_constant) uniform GtaoConstants {
+    float r_far;
+    float pixel_focal;  // pixels per world unit at view depth 1
+    uint slices;
+    uint steps;          // per side
+    uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS or _NONE
+} params;
+
+layout(location = 0) out float out_accessibility;
+
+const float PI = 3.14159265358979;
+const uint SECTORS = 32u;
+
+float gradient_noise(vec2 pixel) {
+    return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
+}
+
+// Sets the sectors between angles a and b (any order), angles measured from the start of the
+// valid range, which spans π.
+uint sector_bits(float a, float b) {
+    float lo = clamp(min(a, b) / PI, 0.0, 1.0);
+    float hi = clamp(max(a, b) / PI, 0.0, 1.0);
+    uint first = uint(lo * float(SECTORS));
+    uint last = uint(ceil(hi * float(SECTORS)));
+    if (last <= first) return 0u;
+    uint count = min(last, SECTORS) - first;
+    uint run = count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u);
+    return run << first;
+}
+
+// ∫ cos(θ − n)·sin θ dθ, the antiderivative of the slice integrand on θ ≥ 0 (0 at θ = 0).
+float arc_antiderivative(float theta, float cos_n, float sin_n) {
+    float s = sin(theta);
+    return 0.5 * cos_n * s * s + 0.5 * sin_n * (theta - 0.5 * sin(2.0 * theta));
+}
+
+// ∫ from a to b (a ≤ b, inside the normal's half-circle) of cos(θ − n)·|sin θ| dθ: the GTAO
+// slice integrand. |sin θ| changes sign at θ = 0, so an interval across it is split there.
+float arc_integral(float a, float b, float cos_n, float sin_n) {
+    float fa = arc_antiderivative(a, cos_n, sin_n);
+    float fb = arc_antiderivative(b, cos_n, sin_n);
+    if (b <= 0.0) return fa - fb;
+    if (a >= 0.0) return fb - fa;
+    return fa + fb;
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
+    float depth = nd_depth(receiver);
+    if (depth <= 0.0) {
+        out_accessibility = 1.0;
+        return;
+    }
+    vec3 p = frame_pixel_ray(pixel) * depth;
+    vec3 n = nd_normal(receiver);
+    vec3 v = normalize(-p);
+    float radius_px = params.r_far * params.pixel_focal / depth;
+    ivec2 size = ivec2(frame.viewport.xy);
+    float r_far2 = params.r_far * params.r_far;
+    float rotation = gradient_noise(vec2(pixel)) * PI;
+    float jitter = gradient_noise(vec2(pixel) + vec2(31.0, 79.0));
+    float visible = 0.0;
+    float total = 0.0;
+    for (uint s = 0u; s < params.slices; ++s) {
+        float phi = rotation + PI * float(s) / float(params.slices);
+        vec2 dir2 = vec2(cos(phi), sin(phi));
+        // The slice plane through p spanned by v and the screen direction (view space; screen
+        // y points down, view y up).
+        vec3 direction = vec3(dir2.x, -dir2.y, 0.0);
+        vec3 ortho = normalize(direction - dot(direction, v) * v);
+        vec3 axis = cross(ortho, v);
+        vec3 projected = n - axis * dot(n, axis);
+        float projected_length = length(projected);
+        if (projected_length < 1e-4) continue;
+        // Angle of the projected normal from v, positive toward `ortho`.
+        float normal_angle = atan(dot(projected, ortho), dot(projected, v));
+        // Valid directions: the normal's half-circle [normal_angle - π/2, normal_angle + π/2].
+        float start = normal_angle - 0.5 * PI;
+        uint occluded = 0u;
+        for (int side = -1; side <= 1; side += 2) {
+            // The previous tap on this side that hit a surface: where it was and its angle.
+            vec3 previous_point = vec3(0.0);
+            float previous_angle = 0.0;
+            float previous_offset = 0.0;
+            bool has_previous = false;
+            for (uint j = 0u; j < params.steps; ++j) {
+                float t = (float(j) + jitter) / float(params.steps);
+                float offset_px = max(1.0, radius_px * t * t);
+                ivec2 q = pixel + ivec2(round(dir2 * offset_px * float(side)));
+                if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
+                uvec4 layers = texelFetch(nd_layers, q, 0);
+                float front_depth = nd_depth(layers.xy);
+                if (front_depth <= 0.0) continue;
+                vec3 ray = frame_pixel_ray(q);
+                vec3 front = ray * front_depth - p;
+                float front_distance2 = dot(front, front);
+                if (front_distance2 > r_far2) continue;
+                // Taps within 2° of the tangent plane are the receiver's own surface.
+                if (dot(front, n) < 0.035 * sqrt(front_distance2)) continue;
+                float front_angle = atan(dot(front, ortho), dot(front, v));
+                // Far end: the back point, or (no back layer, or thickness none) the direction
+                // straight away from the camera on this tap's side: infinitely thick.
+                float back_depth = nd_depth(layers.zw);
+                float end_angle;
+                // Only a *thin* object (thinner along the ray than half its distance from p) is
+                // taken at its measured thickness: a slice's few taps cannot tile the angular
+                // extent of a thick one, so their separate front-to-back intervals would leave
+                // gaps that a solid object does not have.
+                bool thin = back_depth > front_depth
+                    && (back_depth - front_depth) * length(ray) < 0.5 * sqrt(front_distance2);
+                if (params.thickness == VKAO_GTAO_THICKNESS_LAYERS && thin) {
+                    vec3 back = ray * back_depth - p;
+                    end_angle = atan(dot(back, ortho), dot(back, v));
+                } else {
+                    end_angle = front_angle >= 0.0 ? PI : -PI;
+                }
+                occluded |= sector_bits(front_angle - start, end_angle - start);
+                // Two consecutive taps on one continuous surface (closer in space than a few
+                // times their screen spacing at that depth) occlude every direction between
+                // them too: with measured thickness, the few taps of a slice would otherwise
+                // leave gaps in a wall or a sheet. A jump (a pole, then the floor far behind it)
+                // leaves the gap open: that is the free space behind a thin object.
+                float spacing = (offset_px - previous_offset) * front_depth / params.pixel_focal;
+                if (has_previous && distance(front, previous_point) < 3.0 * spacing + 1e-6) {
+                    occluded |= sector_bits(front_angle - start, previous_angle - start);
+                }
+                previous_point = front;
+                previous_angle = front_angle;
+                previous_offset = offset_px;
+                has_previous = true;
+            }
+        }
+        // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
+        // half-circle, and subtract the occluded sectors' share: runs of set bits, each one
+        // closed-form integral (no per-sector loop).
+        float cos_n = cos(normal_angle);
+        float sin_n = sin(normal_angle);
+        float slice_total = arc_integral(start, start + PI, cos_n, sin_n);
+        float slice_occluded = 0.0;
+        uint bits = occluded;
+        while (bits != 0u) {
+            int first = findLSB(bits);
+            uint shifted = bits >> uint(first);
+            // Length of the run of ones starting at `first`.
+            int run = shifted == 0xFFFFFFFFu ? 32 - first : findLSB(~shifted);
+            float a = start + PI * float(first) / float(SECTORS);
+            float b = start + PI * float(first + run) / float(SECTORS);
+            slice_occluded += arc_integral(a, b, cos_n, sin_n);
+            bits &= run + first >= 32 ? 0u : (0xFFFFFFFFu << uint(first + run));
+        }
+        float slice_visible = max(slice_total - slice_occluded, 0.0);
+        visible += projected_length * slice_visible;
+        total += projected_length * slice_total;
+    }
+    out_accessibility = total > 0.0 ? clamp(visible / total, 0.0, 1.0) : 1.0;
+}

@@ -1,0 +1,145 @@
+//! GTAO pass: the local term by ground-truth-based ambient occlusion (Jimenez et al. 2016), a
+//! horizon search along per-pixel rotated screen slices, computed from the same ND-buffer as the
+//! paper's image-space pass and denoised by the same denoise pass, so the two local methods can
+//! be compared like for like (`--local paper|gtao`). The ND-buffer's back layer serves as the
+//! thickness of what a slice finds (`--gtao-thickness layers`). Details in `glsl/gtao.frag`.
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use std::sync::Arc;
+
+use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use crate::error::Result;
+use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device, Image};
+use crate::params::AoParams;
+use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
+use crate::scene::camera::Camera;
+use crate::shader_interface::BINDING_GTAO_ND_LAYERS;
+
+/// Taps per side of a slice.
+pub const GTAO_STEPS: u32 = 6;
+
+/// Slices for a tap budget: 2 · slices · steps taps ≤ `max_samples` (at least one slice), so
+/// `max_samples` means the same number of ND fetches as for the paper's pass.
+pub fn gtao_slices(max_samples: u32) -> u32 {
+    (max_samples / (2 * GTAO_STEPS)).max(1)
+}
+
+/// Mirrors the push constants of `glsl/gtao.frag` (20 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GtaoConstants {
+    pub r_far: f32,
+    pub pixel_focal: f32,
+    pub slices: u32,
+    pub steps: u32,
+    pub thickness: u32,
+}
+
+impl GtaoConstants {
+    pub fn new(params: &AoParams, camera: &Camera) -> Self {
+        GtaoConstants {
+            r_far: params.r_far,
+            pixel_focal: camera.pixel_focal(),
+            slices: gtao_slices(params.max_samples),
+            steps: GTAO_STEPS,
+            thickness: params.gtao_thickness.shader_value(),
+        }
+    }
+}
+
+pub struct GtaoPass {
+    device: Arc<Device>,
+    pipeline: GraphicsPipeline,
+    bindings: DescriptorBindings,
+    _sampler: Sampler,
+}
+
+impl GtaoPass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
+        let layout = [(
+            BINDING_GTAO_ND_LAYERS,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            vk::ShaderStageFlags::FRAGMENT,
+        )];
+        let bindings = DescriptorBindings::new(device, "gtao", &layout)?;
+        let sampler = Sampler::nearest_clamp(device, "gtao nearest sampler")?;
+        // SAFETY: the set was just allocated; no command buffer has bound it yet.
+        unsafe {
+            write_sampled_image(
+                device,
+                bindings.set,
+                BINDING_GTAO_ND_LAYERS,
+                targets.nd_layers.view,
+                &sampler,
+            )
+        };
+        let pipeline = GraphicsPipeline::new(
+            device,
+            &GraphicsPipelineDesc {
+                name: "gtao",
+                vertex: &shaders::FULLSCREEN_VERT,
+                fragment: &shaders::GTAO_FRAG,
+                set_layouts: &[frame_layout.raw, bindings.layout.raw],
+                push_constant_bytes: std::mem::size_of::<GtaoConstants>() as u32,
+                vertex_bindings: &[],
+                vertex_attributes: &[],
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                cull_mode: vk::CullModeFlags::NONE,
+                color_formats: &[AO_LOCAL_FORMAT],
+                blend: Blend::Replace,
+                write_masks: &[],
+                depth: None,
+            },
+        )?;
+        Ok(GtaoPass { device: device.clone(), pipeline, bindings, _sampler: sampler })
+    }
+
+    /// Writes the local term into `output` (`ao_local`, or `ao_local_raw` before denoising).
+    pub fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        output: &Image,
+        frame_set: vk::DescriptorSet,
+        constants: &GtaoConstants,
+    ) {
+        record_fullscreen(
+            &self.device,
+            cmd,
+            &self.pipeline,
+            &[frame_set, self.bindings.set],
+            bytemuck::bytes_of(constants),
+            FullscreenTarget { images: &[output], clear: None },
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_constants_match_gtao_frag() {
+        assert_eq!(offset_of!(GtaoConstants, r_far), 0);
+        assert_eq!(offset_of!(GtaoConstants, pixel_focal), 4);
+        assert_eq!(offset_of!(GtaoConstants, slices), 8);
+        assert_eq!(offset_of!(GtaoConstants, steps), 12);
+        assert_eq!(offset_of!(GtaoConstants, thickness), 16);
+        assert_eq!(size_of::<GtaoConstants>(), 20);
+    }
+
+    #[test]
+    fn the_tap_budget_is_the_papers() {
+        assert_eq!(gtao_slices(36), 3);
+        assert_eq!(2 * gtao_slices(36) * GTAO_STEPS, 36);
+        assert_eq!(gtao_slices(4), 1);
+        assert!(2 * gtao_slices(100) * GTAO_STEPS <= 100);
+    }
+}

@@ -1,0 +1,149 @@
+//! The GTAO local term (`--local gtao`) on scenes with a closed form or a ray-traced answer:
+//! a flat plane is open, a floor–wall crease follows its integral, and with the ND-buffer's
+//! back layer as thickness a thin pole casts no halo on the floor behind it.
+
+mod common;
+
+use glam::Vec3;
+use vkao::float_image::FloatImage;
+use vkao::params::{AoParams, GtaoThickness, LocalMethod};
+use vkao::reference::{render_reference, ReferenceGeometry, ReferenceSettings};
+use vkao::renderer::Renderer;
+use vkao::scene::camera::Camera;
+use vkao::scene::{builtin_scene, ground_plane, Mesh, Scene};
+
+fn gtao(scene: &Scene, r_far: f32, thickness: GtaoThickness) -> AoParams {
+    AoParams {
+        r_far,
+        local_method: LocalMethod::Gtao,
+        gtao_thickness: thickness,
+        ..AoParams::defaults_for(scene)
+    }
+}
+
+fn render_local(scene: &Scene, camera: &Camera, params: &AoParams) -> FloatImage {
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, params).unwrap();
+    let stats = renderer.render(camera).unwrap();
+    assert!(stats.passes.iter().any(|p| p.name == vkao::PassId::Gtao), "the gtao pass ran");
+    let ao = renderer.read_ao_local().unwrap();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    ao
+}
+
+#[test]
+fn flat_plane_is_fully_open() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = Scene {
+        source: "plane".into(),
+        objects: vec![ground_plane("ground", Vec3::ZERO, 10.0, 8, Vec3::splat(0.8))],
+    };
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, Vec3::Y, 50.0, 0.05, 40.0, 128, 96).unwrap();
+    for thickness in [GtaoThickness::None, GtaoThickness::Layers] {
+        let ao = render_local(&scene, &camera, &gtao(&scene, 1.0, thickness));
+        let darkest = ao.pixels.iter().copied().fold(1.0f32, f32::min);
+        assert!(darkest > 0.99, "{thickness:?}: a flat plane occludes itself ({darkest})");
+    }
+}
+
+/// Capped AO on a floor at distance `x` from an infinite wall (see tests/image_space.rs).
+fn crease_occlusion(x: f32, r_far: f32) -> f32 {
+    let a = (x / r_far).min(1.0);
+    (a.acos() - a * (1.0 - a * a).sqrt()) / std::f32::consts::PI
+}
+
+fn quad(name: &str, origin: Vec3, u: Vec3, v: Vec3) -> Mesh {
+    let n = u.cross(v).normalize();
+    Mesh {
+        name: name.into(),
+        positions: vec![origin, origin + u, origin + u + v, origin + v],
+        normals: vec![n; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        albedo: Vec3::splat(0.8),
+    }
+}
+
+#[test]
+fn floor_wall_crease_matches_integrated_ao() {
+    if !common::gpu_available() {
+        return;
+    }
+    let floor = quad("floor", Vec3::new(0.0, 0.0, 6.0), Vec3::X * 6.0, Vec3::NEG_Z * 12.0);
+    let wall = quad("wall", Vec3::new(0.0, 0.0, -6.0), Vec3::Y * 6.0, Vec3::Z * 12.0);
+    let scene = Scene { source: "crease".into(), objects: vec![floor, wall] };
+    let r_far = 0.5;
+    let camera = Camera::look_at(
+        Vec3::new(2.2, 1.6, 0.0),
+        Vec3::new(0.3, 0.0, 0.0),
+        Vec3::Y,
+        50.0,
+        0.05,
+        30.0,
+        256,
+        192,
+    )
+    .unwrap();
+    let ao = render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::None));
+    let errors: Vec<f32> = (0..24)
+        .map(|i| {
+            let x = 0.02 + i as f32 * 0.03;
+            let (col, row, _) = camera.project(Vec3::new(x, 0.0, 0.0));
+            (ao.at(col as u32, row as u32) - (1.0 - crease_occlusion(x, r_far))).abs()
+        })
+        .collect();
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let max = errors.iter().cloned().fold(0.0, f32::max);
+    println!("gtao crease: mean |error| {mean:.4}, max {max:.4}");
+    // Measured on lavapipe: mean 0.0104, max 0.036; the bound is a little above it.
+    assert!(mean < GTAO_CREASE_MEAN_BOUND, "mean error {mean}");
+}
+
+const GTAO_CREASE_MEAN_BOUND: f32 = 0.015;
+
+/// A thin square pole standing on a floor, seen from the side: on the floor behind it (from
+/// the camera), classic GTAO takes the pole to be infinitely thick and darkens a band (a halo);
+/// with the back layer as thickness the floor stays as open as the reference says.
+#[test]
+fn thin_pole_casts_no_halo_with_layer_thickness() {
+    if !common::gpu_available() {
+        return;
+    }
+    let mut scene = builtin_scene("poles").unwrap();
+    scene.objects.truncate(2); // the floor and the poles, not the fence
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 0.5, 1.6),
+        Vec3::new(0.0, 0.3, -0.6),
+        Vec3::Y,
+        45.0,
+        0.05,
+        20.0,
+        160,
+        120,
+    )
+    .unwrap();
+    let r_far = 0.25;
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &ReferenceSettings { rays: 256, r_far: Some(r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let error = |ao: &FloatImage| -> f32 {
+        let (mut sum, mut n) = (0.0, 0);
+        for (i, (a, b)) in ao.pixels.iter().zip(&reference.accessibility.pixels).enumerate() {
+            if reference.mask[i] {
+                sum += (a - b).abs();
+                n += 1;
+            }
+        }
+        sum / n as f32
+    };
+    let none = error(&render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::None)));
+    let layers = error(&render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::Layers)));
+    println!("thin poles: mean |error| against the reference: thickness none {none:.4}, layers {layers:.4}");
+    assert!(layers < 0.6 * none, "layer thickness did not remove the halo: {layers} vs {none}");
+}
