@@ -134,6 +134,9 @@ struct EvalArgs {
     /// Also write the results as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Run the suite once per local method and print them side by side (e.g. paper,gtao).
+    #[arg(long, value_delimiter = ',', conflicts_with = "local")]
+    methods: Option<Vec<LocalMethod>>,
     /// Enable Vulkan validation (with synchronization validation).
     #[arg(long)]
     validation: bool,
@@ -514,10 +517,28 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 },
                 show_progress: true,
             };
-            let report = app::eval::eval(&job)?;
-            print!("{}", report.table());
+            let Some(methods) = &args.methods else {
+                let report = app::eval::eval(&job)?;
+                print!("{}", report.table());
+                if let Some(path) = &args.json {
+                    vkao::output::write_json(path, &report)?;
+                }
+                return Ok(());
+            };
+            let mut runs = Vec::new();
+            for method in methods {
+                let overrides = AoOverrides { local_method: Some(*method), ..job.overrides.clone() };
+                let report = app::eval::eval(&app::eval::EvalJob { overrides, ..job.clone() })?;
+                let label = serde_json::to_value(method).ok().and_then(|v| v.as_str().map(String::from));
+                runs.push((label.unwrap_or_default(), report));
+            }
+            print!("{}", app::eval::report::comparison_table(&runs));
             if let Some(path) = &args.json {
-                vkao::output::write_json(path, &report)?;
+                let keyed: serde_json::Map<String, serde_json::Value> = runs
+                    .iter()
+                    .map(|(label, report)| (label.clone(), serde_json::to_value(report).expect("report serialises")))
+                    .collect();
+                vkao::output::write_json(path, &keyed)?;
             }
             Ok(())
         }

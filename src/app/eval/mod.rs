@@ -26,6 +26,7 @@ use crate::scene::{load_scene_with_occluders, OccluderArgs, Occluders, Scene};
 use report::{CaseResult, EvalReport, EvalSettingsJson};
 use suite::{CaseScene, CaseView, EvalCase};
 
+#[derive(Clone)]
 pub struct EvalJob {
     /// Cases to run, with the resolved path of model files.
     pub cases: Vec<(EvalCase, Option<PathBuf>)>,

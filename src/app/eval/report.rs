@@ -157,3 +157,43 @@ impl EvalReport {
         out
     }
 }
+
+/// One table comparing several runs of the suite (one per local method, say) case by case:
+/// for each run its local and combined MAE / SSIM, then each run's summary over all cases.
+pub fn comparison_table(runs: &[(String, EvalReport)]) -> String {
+    let Some((_, first)) = runs.first() else { return String::new() };
+    let mut out = format!("device: {}; local (L) and combined (C) MAE / SSIM per run\n", first.device.name);
+    out += &format!("{:<16} {:<8}", "case", "set");
+    for (label, _) in runs {
+        out += &format!(" | {:^31}", label);
+    }
+    out += "\n";
+    for (i, case) in first.cases.iter().enumerate() {
+        out += &format!("{:<16} {:<8}", case.name, if case.held_out { "held out" } else { "tuning" });
+        for (_, report) in runs {
+            let c = &report.cases[i];
+            out += &format!(
+                " | L {:.4} {:.3}  C {:.4} {:.3}",
+                c.local.mae, c.local.ssim, c.combined.mae, c.combined.ssim
+            );
+        }
+        out += "\n";
+    }
+    for (set, pick) in [
+        ("tuning", (|t: &TermSummary| t.tuning.clone()) as fn(&TermSummary) -> Option<SetSummary>),
+        ("held out", |t: &TermSummary| t.held_out.clone()),
+        ("all", |t: &TermSummary| t.all.clone()),
+    ] {
+        out += &format!("{:<16} {:<8}", "mean", set);
+        for (_, report) in runs {
+            match (pick(&report.local), pick(&report.combined)) {
+                (Some(l), Some(c)) => {
+                    out += &format!(" | L {:.4} {:.3}  C {:.4} {:.3}", l.mean_mae, l.mean_ssim, c.mean_mae, c.mean_ssim)
+                }
+                _ => out += &format!(" | {:^31}", "-"),
+            }
+        }
+        out += "\n";
+    }
+    out
+}
