@@ -536,7 +536,9 @@ fn run(cli: Cli) -> vkao::Result<()> {
             if let Some(path) = &args.json {
                 let keyed: serde_json::Map<String, serde_json::Value> = runs
                     .iter()
-                    .map(|(label, report)| (label.clone(), serde_json::to_value(report).expect("report serialises")))
+                    .map(|(label, report)| {
+                        (label.clone(), serde_json::to_value(report).expect("report serialises"))
+                    })
                     .collect();
                 vkao::output::write_json(path, &keyed)?;
             }

@@ -498,10 +498,7 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
         assert!(run["memory_bytes"].as_u64().unwrap() > 64 * 48);
         let names: Vec<&str> =
             run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-        assert_eq!(
-            names,
-            ["nd_front", "nd_back", "fetch_probe", "gtao", "denoise", "distant", "combine"]
-        );
+        assert_eq!(names, ["nd_front", "nd_back", "fetch_probe", "gtao", "denoise", "distant", "combine"]);
         for pass in run["passes"].as_array().unwrap() {
             for key in ["median_ms", "p5_ms", "p95_ms", "min_ms", "gb_per_s"] {
                 assert!(pass[key].as_f64().unwrap() >= 0.0, "{key}");

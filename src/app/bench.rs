@@ -135,6 +135,7 @@ fn bench_run(
     };
     for pass in &mut report.passes {
         let traffic = shape.traffic(pass.name, pass.fragment_invocations);
+        pass.taps = shape.taps(pass.name);
         pass.bytes_read = traffic.bytes_read;
         pass.bytes_written = traffic.bytes_written;
         pass.gb_per_s = if pass.median_ms > 0.0 {

@@ -73,6 +73,24 @@ impl FrameShape<'_> {
             .sum()
     }
 
+    /// ND-buffer taps of the frame's local pass (Σ over covered pixels), the budget that
+    /// `max_samples` sets for both local methods; `None` for other passes.
+    pub fn taps(&self, pass: PassId) -> Option<u64> {
+        match pass {
+            PassId::ImageSpace | PassId::FetchProbe => Some(self.image_space_samples()),
+            PassId::Gtao => {
+                Some(self.covered() * 2 * u64::from(gtao_slices(self.params.max_samples) * GTAO_STEPS))
+            }
+            PassId::VertexUpdate
+            | PassId::NdFront
+            | PassId::NdBack
+            | PassId::Denoise
+            | PassId::Distant
+            | PassId::Combine
+            | PassId::CopyProbe => None,
+        }
+    }
+
     /// Modelled traffic of pass `name` given its fragment-shader invocation count (when the
     /// device reports one; without it, one invocation per pixel is assumed for geometry).
     pub fn traffic(&self, pass: PassId, fragments: Option<u64>) -> Traffic {

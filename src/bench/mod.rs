@@ -31,6 +31,9 @@ pub struct PassReport {
     pub min_ms: f64,
     /// From the last frame (the count does not change between frames of one configuration).
     pub fragment_invocations: Option<u64>,
+    /// ND-buffer taps of a local pass over the frame (`image_space`, `gtao`, `fetch_probe`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub taps: Option<u64>,
     /// Modelled traffic (see `bandwidth`), and what it means at the median time.
     pub bytes_read: u64,
     pub bytes_written: u64,
@@ -101,6 +104,7 @@ pub fn summarise_passes(frames: &[Vec<PassTiming>]) -> Vec<PassReport> {
                 p95_ms: s.p95,
                 min_ms: s.min,
                 fragment_invocations: fragments,
+                taps: None,
                 bytes_read: 0,
                 bytes_written: 0,
                 gb_per_s: 0.0,

@@ -119,19 +119,21 @@ pub fn bench_table(report: &BenchJson) -> String {
             out += &format!("sweep {sweep}\n");
         }
         out += &format!(
-            "{:<13} {:>10} {:>10} {:>10} {:>10} {:>14} {:>10} {:>9}\n",
-            "pass", "median ms", "p5 ms", "p95 ms", "min ms", "fragments", "MB moved", "GB/s"
+            "{:<13} {:>10} {:>10} {:>10} {:>10} {:>14} {:>12} {:>10} {:>9}\n",
+            "pass", "median ms", "p5 ms", "p95 ms", "min ms", "fragments", "ND taps", "MB moved", "GB/s"
         );
         for p in &run.passes {
             let fragments = p.fragment_invocations.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
+            let taps = p.taps.map(|n| n.to_string()).unwrap_or_default();
             out += &format!(
-                "{:<13} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14} {:>10.1} {:>9.2}\n",
+                "{:<13} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14} {:>12} {:>10.1} {:>9.2}\n",
                 p.name.name(),
                 p.median_ms,
                 p.p5_ms,
                 p.p95_ms,
                 p.min_ms,
                 fragments,
+                taps,
                 (p.bytes_read + p.bytes_written) as f64 / 1e6,
                 p.gb_per_s
             );

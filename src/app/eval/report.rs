@@ -188,7 +188,10 @@ pub fn comparison_table(runs: &[(String, EvalReport)]) -> String {
         for (_, report) in runs {
             match (pick(&report.local), pick(&report.combined)) {
                 (Some(l), Some(c)) => {
-                    out += &format!(" | L {:.4} {:.3}  C {:.4} {:.3}", l.mean_mae, l.mean_ssim, c.mean_mae, c.mean_ssim)
+                    out += &format!(
+                        " | L {:.4} {:.3}  C {:.4} {:.3}",
+                        l.mean_mae, l.mean_ssim, c.mean_mae, c.mean_ssim
+                    )
                 }
                 _ => out += &format!(" | {:^31}", "-"),
             }
