@@ -7,6 +7,11 @@
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_LAYERS) uniform usampler2D nd_layers;  // .xy front, .zw back
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_PATTERN) uniform sampler2D sampling_pattern;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1) uniform usampler2D nd_mip1;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 1u) uniform usampler2D nd_mip2;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 2u) uniform usampler2D nd_mip3;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 3u) uniform usampler2D nd_mip4;
+#include "nd_pyramid.glsl"
 
 #include "image_space_constants.glsl"
 #include "image_space_taps.glsl"
@@ -29,7 +34,7 @@ void main() {
         ivec2 q;
         float sample_pixels;
         if (!sample_tap(pixel, i, disc, q, sample_pixels)) continue;
-        uvec4 layers = texelFetch(nd_layers, q, 0);
+        uvec4 layers = fetch_nd_level(q, nd_level_for_area(sample_pixels, params.use_mips));
         folded ^= floatBitsToUint(sample_pixels) ^ layers.x ^ layers.y ^ (layers.z + layers.w);
     }
     out_value = folded == 0x9E3779B9u ? 0.5 : 1.0;

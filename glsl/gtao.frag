@@ -18,6 +18,10 @@
 #include "nd_encoding.glsl"
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1) uniform usampler2D nd_mip1;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1 + 1u) uniform usampler2D nd_mip2;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1 + 2u) uniform usampler2D nd_mip3;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1 + 3u) uniform usampler2D nd_mip4;
 
 // Mirrors `GtaoConstants` in src/passes/gtao.rs.
 layout(push_constant) uniform GtaoConstants {
@@ -26,7 +30,10 @@ layout(push_constant) uniform GtaoConstants {
     uint slices;
     uint steps;          // per side
     uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS or _NONE
+    uint use_mips;       // 1: far taps read the ND-buffer pyramid
 } params;
+
+#include "nd_pyramid.glsl"
 
 layout(location = 0) out float out_accessibility;
 
@@ -111,7 +118,9 @@ void main() {
                 float offset_px = max(1.0, radius_px * t * t);
                 ivec2 q = pixel + ivec2(round(dir2 * offset_px * float(side)));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
-                uvec4 layers = texelFetch(nd_layers, q, 0);
+                // A tap stands for the stretch of slice up to the previous one.
+                float spacing_px = offset_px - previous_offset;
+                uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
                 float front_depth = nd_depth(layers.xy);
                 if (front_depth <= 0.0) continue;
                 vec3 ray = frame_pixel_ray(q);
@@ -143,7 +152,7 @@ void main() {
                 // them too: with measured thickness, the few taps of a slice would otherwise
                 // leave gaps in a wall or a sheet. A jump (a pole, then the floor far behind it)
                 // leaves the gap open: that is the free space behind a thin object.
-                float spacing = (offset_px - previous_offset) * front_depth / params.pixel_focal;
+                float spacing = spacing_px * front_depth / params.pixel_focal;
                 if (has_previous && distance(front, previous_point) < 3.0 * spacing + 1e-6) {
                     occluded |= sector_bits(front_angle - start, previous_angle - start);
                 }

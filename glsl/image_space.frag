@@ -27,6 +27,11 @@
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_LAYERS) uniform usampler2D nd_layers;  // .xy front, .zw back
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_PATTERN) uniform sampler2D sampling_pattern;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1) uniform usampler2D nd_mip1;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 1u) uniform usampler2D nd_mip2;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 2u) uniform usampler2D nd_mip3;
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 3u) uniform usampler2D nd_mip4;
+#include "nd_pyramid.glsl"
 
 #include "image_space_constants.glsl"
 #include "image_space_taps.glsl"
@@ -97,7 +102,7 @@ void main() {
         ivec2 q;
         float sample_pixels;
         if (!sample_tap(pixel, i, disc, q, sample_pixels)) continue;
-        uvec4 layers = texelFetch(nd_layers, q, 0);
+        uvec4 layers = fetch_nd_level(q, nd_level_for_area(sample_pixels, params.use_mips));
         vec3 ray = frame_pixel_ray(q);
         float ray_inv_length = inversesqrt(dot(ray, ray));
         float area_scale = sample_pixels * area_per_pixel;

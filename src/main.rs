@@ -271,6 +271,9 @@ struct AoOptions {
     /// GTAO: surfaces are as thick as the ND-buffer's two layers say (layers) or infinitely (none).
     #[arg(long, value_enum)]
     gtao_thickness: Option<GtaoThickness>,
+    /// Far samples of the local term read the ND-buffer pyramid (nd_mips pass): on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    nd_mips: Option<bool>,
     /// Edge-aware denoising of the local term: on or off.
     #[arg(long, value_parser = parse_on_off)]
     denoise: Option<bool>,
@@ -321,6 +324,7 @@ impl AoOptions {
             pattern: self.pattern,
             sample_spheres: self.sample_spheres,
             denoise: self.denoise,
+            nd_mips: self.nd_mips,
             local_method: self.local,
             gtao_thickness: self.gtao_thickness,
             epsilon: self.epsilon,

@@ -16,6 +16,8 @@ pub enum PassId {
     NdFront,
     /// ND-buffer, nearest back faces (paper §4.1).
     NdBack,
+    /// The ND-buffer pyramid (`--nd-mips on`), paper §8.
+    NdMips,
     /// The image-space pass's taps without its maths (benchmarks only): a bandwidth probe.
     FetchProbe,
     /// Image-space (local) AO (paper §4.2).
@@ -34,10 +36,11 @@ pub enum PassId {
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 10] = [
+    pub const ALL: [PassId; 11] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
+        PassId::NdMips,
         PassId::FetchProbe,
         PassId::ImageSpace,
         PassId::Gtao,
@@ -53,6 +56,7 @@ impl PassId {
             PassId::VertexUpdate => "vertex_update",
             PassId::NdFront => "nd_front",
             PassId::NdBack => "nd_back",
+            PassId::NdMips => "nd_mips",
             PassId::FetchProbe => "fetch_probe",
             PassId::ImageSpace => "image_space",
             PassId::Gtao => "gtao",
@@ -70,6 +74,7 @@ impl PassId {
             PassId::VertexUpdate
             | PassId::NdFront
             | PassId::NdBack
+            | PassId::NdMips
             | PassId::ImageSpace
             | PassId::Gtao
             | PassId::Denoise
@@ -107,6 +112,7 @@ mod tests {
                 "vertex_update",
                 "nd_front",
                 "nd_back",
+                "nd_mips",
                 "fetch_probe",
                 "image_space",
                 "gtao",

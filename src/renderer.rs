@@ -21,6 +21,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
+use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{write_uniform_buffer, DescriptorBindings};
 use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
@@ -31,7 +32,7 @@ use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::targets::FrameTargets;
 use crate::passes::{
     CombineConstants, CombinePass, DenoisePass, DistantInputs, DistantPass, GtaoConstants, GtaoPass,
-    ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer,
+    ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer, NdMipsPass,
 };
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
@@ -84,6 +85,7 @@ pub struct Renderer {
     image_space: ImageSpacePass,
     denoise: DenoisePass,
     gtao: GtaoPass,
+    nd_mips: NdMipsPass,
     distant: DistantPass,
     combine: CombinePass,
     params: AoParams,
@@ -118,11 +120,19 @@ impl Renderer {
         let geometry = SceneGeometry::upload(device, scene)?;
         let frame = FrameBindings::new(device)?;
         let targets = FrameTargets::new(device, vk::Extent2D { width, height })?;
+        // The pyramid's levels are bound by the local passes whether or not a frame builds
+        // them (`--nd-mips off` reads none): they start in the sampled layout, as every pass
+        // leaves its outputs, so a frame without the nd_mips pass binds valid images.
+        let to_sampled: Vec<_> =
+            targets.nd_mips.iter().map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED)).collect();
+        CommandContext::new(device, "nd_mips initial layout")?
+            .run_once(|cmd| transition(device, cmd, &to_sampled))?;
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
             image_space: ImageSpacePass::new(device, &frame.bindings.layout, &targets, params.pattern_seed)?,
             denoise: DenoisePass::new(device, &frame.bindings.layout, &targets)?,
             gtao: GtaoPass::new(device, &frame.bindings.layout, &targets)?,
+            nd_mips: NdMipsPass::new(device, &frame.bindings.layout, &targets)?,
             distant: DistantPass::new(device, &frame.bindings.layout, &targets)?,
             combine: CombinePass::new(device, &frame.bindings.layout, &targets)?,
             params: params.clone(),
@@ -219,6 +229,12 @@ impl Renderer {
         for layer in [NdLayer::Front, NdLayer::Back] {
             self.timer.begin_pass(cmd, layer.pass_id())?;
             self.nd_pass.record(cmd, layer, &nd_inputs);
+            self.timer.end_pass(cmd);
+        }
+
+        if self.params.local && self.params.nd_mips {
+            self.timer.begin_pass(cmd, PassId::NdMips)?;
+            self.nd_mips.record(cmd, &self.targets, self.frame.bindings.set);
             self.timer.end_pass(cmd);
         }
 

@@ -9,6 +9,9 @@
 /// Offsets in the sampling-pattern texture (the paper's M×1 pattern).
 pub const PATTERN_SIZE: u32 = 256;
 
+/// Levels of the ND-buffer pyramid above the ND-buffer itself (halvings: 2×, 4×, 8×, 16×).
+pub const ND_MIP_LEVELS: u32 = 4;
+
 /// `CombineConstants::mode`: how `combine.frag` merges the local and distant terms.
 pub const COMBINE_ADD: u32 = 0;
 pub const COMBINE_MULTIPLY: u32 = 1;
@@ -50,8 +53,15 @@ pub const BINDING_FRAME_UNIFORMS: u32 = 0;
 pub const BINDING_IMAGE_SPACE_ND_LAYERS: u32 = 0;
 pub const BINDING_IMAGE_SPACE_PATTERN: u32 = 1;
 
-/// Set 1 of the GTAO pass.
+/// Set 1 of the GTAO pass (the pyramid's levels 1..4 follow the ND-buffer).
 pub const BINDING_GTAO_ND_LAYERS: u32 = 0;
+pub const BINDING_GTAO_ND_MIP1: u32 = 1;
+
+/// Set 1 of the image-space pass: the pyramid's levels 1..4 after the pattern.
+pub const BINDING_IMAGE_SPACE_ND_MIP1: u32 = 2;
+
+/// Set 1 of the nd_mips pass: the level below the one written.
+pub const BINDING_ND_MIPS_SOURCE: u32 = 0;
 
 /// Set 1 of the denoise pass (one set per direction: the source differs).
 pub const BINDING_DENOISE_ND_LAYERS: u32 = 0;
@@ -70,6 +80,7 @@ pub const BINDING_COMBINE_ALBEDO: u32 = 3;
 /// Every constant above, as the generated header names it (`VKAO_` + the Rust name).
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("VKAO_PATTERN_SIZE", PATTERN_SIZE),
+    ("VKAO_ND_MIP_LEVELS", ND_MIP_LEVELS),
     ("VKAO_COMBINE_ADD", COMBINE_ADD),
     ("VKAO_COMBINE_MULTIPLY", COMBINE_MULTIPLY),
     ("VKAO_COMBINE_MAX", COMBINE_MAX),
@@ -88,6 +99,9 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("VKAO_BINDING_IMAGE_SPACE_ND_LAYERS", BINDING_IMAGE_SPACE_ND_LAYERS),
     ("VKAO_BINDING_IMAGE_SPACE_PATTERN", BINDING_IMAGE_SPACE_PATTERN),
     ("VKAO_BINDING_GTAO_ND_LAYERS", BINDING_GTAO_ND_LAYERS),
+    ("VKAO_BINDING_GTAO_ND_MIP1", BINDING_GTAO_ND_MIP1),
+    ("VKAO_BINDING_IMAGE_SPACE_ND_MIP1", BINDING_IMAGE_SPACE_ND_MIP1),
+    ("VKAO_BINDING_ND_MIPS_SOURCE", BINDING_ND_MIPS_SOURCE),
     ("VKAO_BINDING_DENOISE_ND_LAYERS", BINDING_DENOISE_ND_LAYERS),
     ("VKAO_BINDING_DENOISE_SOURCE", BINDING_DENOISE_SOURCE),
     ("VKAO_BINDING_DISTANT_ND_LAYERS", BINDING_DISTANT_ND_LAYERS),

@@ -12,6 +12,7 @@ layout(push_constant) uniform ImageSpaceConstants {
     uint use_back_layer;
     uint pattern;         // VKAO_PATTERN_FIXED, _ROTATED or _INTERLEAVED (per-pixel decorrelation)
     uint sample_spheres;  // VKAO_SAMPLE_SPHERES_AREA or _DISC (how a sample's sphere is sized)
+    uint use_mips;        // 1: far samples read the ND-buffer pyramid
 } params;
 
 #endif

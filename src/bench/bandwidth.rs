@@ -19,6 +19,7 @@ use crate::pass_id::PassId;
 use crate::passes::denoise::DENOISE_RADIUS;
 use crate::passes::gtao::{gtao_slices, GTAO_STEPS};
 use crate::scene::camera::Camera;
+use crate::shader_interface::ND_MIP_LEVELS;
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct Traffic {
@@ -84,6 +85,7 @@ impl FrameShape<'_> {
             PassId::VertexUpdate
             | PassId::NdFront
             | PassId::NdBack
+            | PassId::NdMips
             | PassId::Denoise
             | PassId::Distant
             | PassId::Combine
@@ -123,6 +125,16 @@ impl FrameShape<'_> {
                 bytes_read: pixels * ND_TEXEL + self.image_space_samples() * (PATTERN_TEXEL + ND_TEXEL),
                 bytes_written: pixels * AO_LOCAL,
             },
+            // Each level reads one texel below per texel (more at silhouettes) and writes one.
+            PassId::NdMips => {
+                let texels: u64 = (1..=ND_MIP_LEVELS)
+                    .map(|k| {
+                        let (w, h) = (self.camera.width >> k, self.camera.height >> k);
+                        u64::from(w.max(1)) * u64::from(h.max(1))
+                    })
+                    .sum();
+                Traffic { bytes_read: texels * ND_TEXEL, bytes_written: texels * ND_TEXEL }
+            }
             // Two directions; per direction every pixel reads its own ND texel and value, and a
             // covered pixel 2·radius taps of both.
             PassId::Denoise => {

@@ -17,10 +17,11 @@ pub enum SweepKey {
     SampleSpheres,
     Local,
     GtaoThickness,
+    NdMips,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 9] = [
+    pub const ALL: [SweepKey; 10] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -30,6 +31,7 @@ impl SweepKey {
         SweepKey::SampleSpheres,
         SweepKey::Local,
         SweepKey::GtaoThickness,
+        SweepKey::NdMips,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -44,6 +46,7 @@ impl SweepKey {
             SweepKey::SampleSpheres => "sample_spheres",
             SweepKey::Local => "local",
             SweepKey::GtaoThickness => "gtao_thickness",
+            SweepKey::NdMips => "nd_mips",
         }
     }
 }
@@ -83,6 +86,14 @@ impl Sweep {
 /// renderer checks the device's own limit).
 const MAX_SIDE: u32 = 16384;
 
+fn on_off(key: &str, value: &str) -> Result<bool, String> {
+    match value {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("{key} {value:?}: on or off")),
+    }
+}
+
 fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
     match key {
         SweepKey::Size => {
@@ -116,12 +127,12 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
             Ok(SweepChange::Params(AoOverrides { pattern: Some(pattern), ..Default::default() }))
         }
         SweepKey::Denoise => {
-            let denoise = match value {
-                "on" => true,
-                "off" => false,
-                _ => return Err(format!("denoise {value:?}: on or off")),
-            };
+            let denoise = on_off("denoise", value)?;
             Ok(SweepChange::Params(AoOverrides { denoise: Some(denoise), ..Default::default() }))
+        }
+        SweepKey::NdMips => {
+            let nd_mips = on_off("nd_mips", value)?;
+            Ok(SweepChange::Params(AoOverrides { nd_mips: Some(nd_mips), ..Default::default() }))
         }
         SweepKey::SampleSpheres => {
             let spheres = <SampleSpheres as clap::ValueEnum>::from_str(value, true)

@@ -36,6 +36,8 @@ pub struct AoParams {
     pub pattern: PatternMode,
     /// How a sample's stand-in sphere is sized near the receiver.
     pub sample_spheres: SampleSpheres,
+    /// Whether far samples of the local term read the ND-buffer pyramid (`nd_mips` pass).
+    pub nd_mips: bool,
     /// Which method computes the local term (the paper's image-space pass, or GTAO).
     pub local_method: LocalMethod,
     /// GTAO only: how thick the surfaces found along a slice are taken to be.
@@ -94,6 +96,7 @@ impl AoParams {
             // Layer thickness removes the halos of thin poles and slats but leaves gaps on
             // thick and sheet-like geometry (kiva shelf 0.108 vs 0.037), so classic infinite
             // thickness is the default.
+            nd_mips: false,
             local_method: LocalMethod::Gtao,
             gtao_thickness: GtaoThickness::None,
             epsilon: DEFAULT_EPSILON,

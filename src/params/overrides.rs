@@ -38,6 +38,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub denoise: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub nd_mips: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub local_method: Option<LocalMethod>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gtao_thickness: Option<GtaoThickness>,
@@ -69,6 +71,7 @@ impl AoOverrides {
             pattern: top.pattern.or(self.pattern),
             sample_spheres: top.sample_spheres.or(self.sample_spheres),
             denoise: top.denoise.or(self.denoise),
+            nd_mips: top.nd_mips.or(self.nd_mips),
             local_method: top.local_method.or(self.local_method),
             gtao_thickness: top.gtao_thickness.or(self.gtao_thickness),
             epsilon: top.epsilon.or(self.epsilon),
@@ -102,6 +105,7 @@ impl AoParams {
             pattern: overrides.pattern.unwrap_or(defaults.pattern),
             sample_spheres: overrides.sample_spheres.unwrap_or(defaults.sample_spheres),
             denoise: overrides.denoise.unwrap_or(defaults.denoise),
+            nd_mips: overrides.nd_mips.unwrap_or(defaults.nd_mips),
             local_method: overrides.local_method.unwrap_or(defaults.local_method),
             gtao_thickness: overrides.gtao_thickness.unwrap_or(defaults.gtao_thickness),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),

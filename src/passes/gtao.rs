@@ -16,7 +16,7 @@ use crate::gpu::{shaders, Device, Image};
 use crate::params::AoParams;
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
-use crate::shader_interface::BINDING_GTAO_ND_LAYERS;
+use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_MIP1, ND_MIP_LEVELS};
 
 /// Taps per side of a slice.
 pub const GTAO_STEPS: u32 = 6;
@@ -27,7 +27,7 @@ pub fn gtao_slices(max_samples: u32) -> u32 {
     (max_samples / (2 * GTAO_STEPS)).max(1)
 }
 
-/// Mirrors the push constants of `glsl/gtao.frag` (20 bytes).
+/// Mirrors the push constants of `glsl/gtao.frag` (24 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GtaoConstants {
@@ -36,6 +36,7 @@ pub struct GtaoConstants {
     pub slices: u32,
     pub steps: u32,
     pub thickness: u32,
+    pub use_mips: u32,
 }
 
 impl GtaoConstants {
@@ -46,6 +47,7 @@ impl GtaoConstants {
             slices: gtao_slices(params.max_samples),
             steps: GTAO_STEPS,
             thickness: params.gtao_thickness.shader_value(),
+            use_mips: params.nd_mips as u32,
         }
     }
 }
@@ -63,11 +65,10 @@ impl GtaoPass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let layout = [(
-            BINDING_GTAO_ND_LAYERS,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::ShaderStageFlags::FRAGMENT,
-        )];
+        let (sampled, fragment) =
+            (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT);
+        let mut layout = vec![(BINDING_GTAO_ND_LAYERS, sampled, fragment)];
+        layout.extend((0..ND_MIP_LEVELS).map(|k| (BINDING_GTAO_ND_MIP1 + k, sampled, fragment)));
         let bindings = DescriptorBindings::new(device, "gtao", &layout)?;
         let sampler = Sampler::nearest_clamp(device, "gtao nearest sampler")?;
         // SAFETY: the set was just allocated; no command buffer has bound it yet.
@@ -78,8 +79,11 @@ impl GtaoPass {
                 BINDING_GTAO_ND_LAYERS,
                 targets.nd_layers.view,
                 &sampler,
-            )
-        };
+            );
+            for (k, level) in (0u32..).zip(&targets.nd_mips) {
+                write_sampled_image(device, bindings.set, BINDING_GTAO_ND_MIP1 + k, level.view, &sampler);
+            }
+        }
         let pipeline = GraphicsPipeline::new(
             device,
             &GraphicsPipelineDesc {
@@ -132,7 +136,8 @@ mod tests {
         assert_eq!(offset_of!(GtaoConstants, slices), 8);
         assert_eq!(offset_of!(GtaoConstants, steps), 12);
         assert_eq!(offset_of!(GtaoConstants, thickness), 16);
-        assert_eq!(size_of::<GtaoConstants>(), 20);
+        assert_eq!(offset_of!(GtaoConstants, use_mips), 20);
+        assert_eq!(size_of::<GtaoConstants>(), 24);
     }
 
     #[test]

@@ -19,9 +19,11 @@ use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, OccluderLayers};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
-use crate::shader_interface::{BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN};
+use crate::shader_interface::{
+    BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_ND_MIP1, BINDING_IMAGE_SPACE_PATTERN, ND_MIP_LEVELS,
+};
 
-/// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 32 bytes).
+/// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 36 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ImageSpaceConstants {
@@ -33,6 +35,7 @@ pub struct ImageSpaceConstants {
     pub use_back_layer: u32,
     pub pattern: u32,
     pub sample_spheres: u32,
+    pub use_mips: u32,
 }
 
 impl ImageSpaceConstants {
@@ -46,6 +49,7 @@ impl ImageSpaceConstants {
             use_back_layer: (params.layers == OccluderLayers::Both) as u32,
             pattern: params.pattern.shader_value(),
             sample_spheres: params.sample_spheres.shader_value(),
+            use_mips: params.nd_mips as u32,
         }
     }
 }
@@ -88,14 +92,12 @@ impl ImageSpacePass {
     ) -> Result<Self> {
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let bindings = DescriptorBindings::new(
-            device,
-            "image_space",
-            &[
-                (BINDING_IMAGE_SPACE_ND_LAYERS, sampled, fragment),
-                (BINDING_IMAGE_SPACE_PATTERN, sampled, fragment),
-            ],
-        )?;
+        let mut layout = vec![
+            (BINDING_IMAGE_SPACE_ND_LAYERS, sampled, fragment),
+            (BINDING_IMAGE_SPACE_PATTERN, sampled, fragment),
+        ];
+        layout.extend((0..ND_MIP_LEVELS).map(|k| (BINDING_IMAGE_SPACE_ND_MIP1 + k, sampled, fragment)));
+        let bindings = DescriptorBindings::new(device, "image_space", &layout)?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
         let pattern = upload_pattern(device, pattern_seed)?;
@@ -103,6 +105,9 @@ impl ImageSpacePass {
         unsafe {
             write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_LAYERS, targets.nd_layers.view, &sampler);
             write_sampled_image(device, set, BINDING_IMAGE_SPACE_PATTERN, pattern.view, &sampler);
+            for (k, level) in (0u32..).zip(&targets.nd_mips) {
+                write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_MIP1 + k, level.view, &sampler);
+            }
         }
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
@@ -199,6 +204,7 @@ mod tests {
         assert_eq!(offset_of!(ImageSpaceConstants, use_back_layer), 20);
         assert_eq!(offset_of!(ImageSpaceConstants, pattern), 24);
         assert_eq!(offset_of!(ImageSpaceConstants, sample_spheres), 28);
-        assert_eq!(size_of::<ImageSpaceConstants>(), 32);
+        assert_eq!(offset_of!(ImageSpaceConstants, use_mips), 32);
+        assert_eq!(size_of::<ImageSpaceConstants>(), 36);
     }
 }

@@ -10,6 +10,7 @@ pub mod geometry;
 pub mod gtao;
 pub mod image_space;
 pub mod nd_buffer;
+pub mod nd_mips;
 pub mod sampling_pattern;
 pub mod targets;
 
@@ -19,3 +20,4 @@ pub use distant::{DistantInputs, DistantPass};
 pub use gtao::{GtaoConstants, GtaoPass};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};
+pub use nd_mips::NdMipsPass;

@@ -3,6 +3,7 @@
 //! | target      | format        | B/px | written by        | read by                    |
 //! |-------------|---------------|------|-------------------|----------------------------|
 //! | nd_layers   | R32G32B32A32_UINT | 16 | nd_front (.xy), nd_back (.zw) | image_space, distant, combine |
+//! | nd_mip1..4  | R32G32B32A32_UINT | 16/4ᵏ | nd_mips (one of 4 children per level) | image_space, gtao |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
@@ -25,6 +26,7 @@ use std::sync::Arc;
 
 use crate::error::Result;
 use crate::gpu::{Device, Image};
+use crate::shader_interface::ND_MIP_LEVELS;
 
 pub const ND_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
 pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
@@ -43,6 +45,8 @@ pub struct FrameTargets {
     pub extent: vk::Extent2D,
     /// Front layer in .xy, back layer in .zw.
     pub nd_layers: Image,
+    /// The ND-buffer pyramid, levels 1..=ND_MIP_LEVELS (each half the size of the one below).
+    pub nd_mips: Vec<Image>,
     pub albedo: Image,
     pub depth_front: Image,
     pub depth_back: Image,
@@ -66,6 +70,15 @@ impl FrameTargets {
         Ok(FrameTargets {
             extent,
             nd_layers: Image::new_2d(device, "nd_layers", ND_FORMAT, extent, sampled)?,
+            nd_mips: (1..=ND_MIP_LEVELS)
+                .map(|level| {
+                    let size = vk::Extent2D {
+                        width: (extent.width >> level).max(1),
+                        height: (extent.height >> level).max(1),
+                    };
+                    Image::new_2d(device, &format!("nd_mip{level}"), ND_FORMAT, size, sampled)
+                })
+                .collect::<Result<Vec<_>>>()?,
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
             depth_front: Image::new_2d(
                 device,
@@ -90,8 +103,8 @@ impl FrameTargets {
         })
     }
 
-    pub fn all(&self) -> [&Image; 10] {
-        [
+    pub fn all(&self) -> Vec<&Image> {
+        let mut all = vec![
             &self.nd_layers,
             &self.albedo,
             &self.depth_front,
@@ -102,7 +115,9 @@ impl FrameTargets {
             &self.ao_distant,
             &self.ao_combined,
             &self.final_color,
-        ]
+        ];
+        all.extend(self.nd_mips.iter());
+        all
     }
 
     /// Device memory of all targets, as the driver sized them (includes its padding).

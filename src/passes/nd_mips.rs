@@ -1,0 +1,85 @@
+//! ND-buffer pyramid pass (paper §8): levels 1..=4 of the ND-buffer, each made of one of the
+//! four texels below it (on a rotated grid, preferring covered texels), so far samples of the
+//! local term can read a texel whose footprint matches the area they stand for. One
+//! full-screen draw per level, each reading the level below. See `glsl/nd_mips.frag`.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use crate::error::Result;
+use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device};
+use crate::passes::targets::{FrameTargets, ND_FORMAT};
+use crate::shader_interface::BINDING_ND_MIPS_SOURCE;
+
+pub struct NdMipsPass {
+    device: Arc<Device>,
+    pipeline: GraphicsPipeline,
+    /// One set per level: its source is the level below (the ND-buffer for level 1).
+    levels: Vec<DescriptorBindings>,
+    _sampler: Sampler,
+}
+
+impl NdMipsPass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
+        let layout = [(
+            BINDING_ND_MIPS_SOURCE,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            vk::ShaderStageFlags::FRAGMENT,
+        )];
+        let sampler = Sampler::nearest_clamp(device, "nd_mips nearest sampler")?;
+        let sources = std::iter::once(&targets.nd_layers).chain(targets.nd_mips.iter());
+        let levels = sources
+            .take(targets.nd_mips.len())
+            .enumerate()
+            .map(|(below, source)| {
+                let bindings = DescriptorBindings::new(device, &format!("nd_mip{}", below + 1), &layout)?;
+                // SAFETY: the set was just allocated; no command buffer has bound it yet.
+                unsafe {
+                    write_sampled_image(device, bindings.set, BINDING_ND_MIPS_SOURCE, source.view, &sampler)
+                };
+                Ok(bindings)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let pipeline = GraphicsPipeline::new(
+            device,
+            &GraphicsPipelineDesc {
+                name: "nd_mips",
+                vertex: &shaders::FULLSCREEN_VERT,
+                fragment: &shaders::ND_MIPS_FRAG,
+                // Set 0 is bound by every pass (the frame uniforms), though this one needs none.
+                set_layouts: &[frame_layout.raw, levels[0].layout.raw],
+                push_constant_bytes: 0,
+                vertex_bindings: &[],
+                vertex_attributes: &[],
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                cull_mode: vk::CullModeFlags::NONE,
+                color_formats: &[ND_FORMAT],
+                blend: Blend::Replace,
+                write_masks: &[],
+                depth: None,
+            },
+        )?;
+        Ok(NdMipsPass { device: device.clone(), pipeline, levels, _sampler: sampler })
+    }
+
+    /// Builds every level from the ND-buffer of this frame, level by level.
+    pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
+        for (level, bindings) in targets.nd_mips.iter().zip(&self.levels) {
+            record_fullscreen(
+                &self.device,
+                cmd,
+                &self.pipeline,
+                &[frame_set, bindings.set],
+                &[],
+                FullscreenTarget { images: &[level], clear: None },
+            );
+        }
+    }
+}
