@@ -26,6 +26,7 @@ void main() {
         out_occlusion = 0.0;
         return;
     }
-    float occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere.xyz, v_sphere.w, d_far, params.near_distance);
+    float occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere.xyz, v_sphere.w, d_far,
+                                         params.near_distance, params.near_band, params.falloff);
     out_occlusion = distant_accumuland(occlusion, params.accumulate);
 }

@@ -298,6 +298,13 @@ struct AoOptions {
     /// Leave distant spheres whose surface is nearer than this to the image-space pass (world units; default r_far; 0 keeps all).
     #[arg(long)]
     distant_near: Option<f32>,
+    /// Width of the near split's hand-over below --distant-near (world units; default: a
+    /// fraction of it; 0: the hard split).
+    #[arg(long)]
+    distant_near_band: Option<f32>,
+    /// Each distant sphere's occlusion falls to zero at d_far (paper §8): on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    falloff: Option<bool>,
     /// AO terms to compute, comma-separated: local, distant (default both); the combine always runs.
     #[arg(long, value_delimiter = ',')]
     passes: Option<Vec<AoTerm>>,
@@ -332,6 +339,8 @@ impl AoOptions {
             combine: self.combine,
             distant_accumulation: self.distant_accumulation,
             distant_near: self.distant_near,
+            distant_near_band: self.distant_near_band,
+            falloff: self.falloff,
             terms: self.passes.as_ref().map(|terms| AoTerms {
                 local: terms.contains(&AoTerm::Local),
                 distant: terms.contains(&AoTerm::Distant),

@@ -284,6 +284,8 @@ impl Renderer {
             epsilon: self.params.epsilon,
             mode: self.params.distant,
             near_distance: self.params.distant_near,
+            near_band: self.params.distant_near_band,
+            falloff: self.params.falloff,
             accumulation: self.params.distant_accumulation,
         };
         if self.params.distant == DistantMode::Off {

@@ -236,9 +236,12 @@ fn near_split_is_measured_to_the_sphere_surface() {
         Camera::look_at(Vec3::new(0.0, 1.2, 6.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 50.0, 160, 120).unwrap();
     let (col, row, _) = camera.project(Vec3::ZERO);
     for (near, expected) in [(1.4f32, (r / h).powi(2)), (1.6, 0.0)] {
+        // The split itself: hard (no hand-over band) and without the falloff.
         let params = AoParams {
             epsilon: 1e-6,
             distant_near: near,
+            distant_near_band: 0.0,
+            falloff: false,
             distant_accumulation: vkao::params::DistantAccumulation::Add,
             ..AoParams::defaults_for(&scene)
         };
@@ -248,4 +251,59 @@ fn near_split_is_measured_to_the_sphere_surface() {
             assert!((under - expected).abs() < 2e-3, "{mode:?}, near {near}: {under}, expected {expected}");
         }
     }
+}
+
+/// Along a line of receivers on a plane that crosses both boundaries of one sphere (the near
+/// split, where its surface is `distant_near` away, and the edge of its sphere of influence at
+/// d_far), the distant term must not jump between neighbouring pixels: the hand-over band and
+/// the §8 falloff make both boundaries continuous. Without them both are hard edges.
+#[test]
+fn distant_term_has_no_seams_at_the_near_split_or_d_far() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(20.0);
+    let (r, h) = (0.5f32, 1.0f32);
+    let spheres = [Sphere::new(Vec3::new(0.0, h, 0.0), r)];
+    // Straight down on the line x ∈ [0, 9] of the plane, one row of 1024 pixels along x.
+    let (w, rows) = (1024, 16);
+    let fov_y = 2.0 * (4.6f32 * rows as f32 / w as f32 / 20.0).atan().to_degrees();
+    let camera = Camera::look_at(
+        Vec3::new(4.6, 20.0, 0.0),
+        Vec3::new(4.6, 0.0, 0.0),
+        Vec3::Z,
+        fov_y,
+        1.0,
+        40.0,
+        w,
+        rows,
+    )
+    .unwrap();
+    let base = AoParams { distant_near: 1.0, ..AoParams::defaults_for(&scene) };
+    let largest_jump = |params: &AoParams| -> (f32, usize) {
+        let accumulator = &distant_occlusion(&scene, &spheres, &camera, params, &[DistantMode::Scatter])[0];
+        let row = rows / 2;
+        let values: Vec<f32> = (0..w)
+            .filter(|&col| {
+                // Receivers beyond the sphere's footprint (x > 0.6), where the plane is seen. Looking
+                // down with +z up in the image, image columns run toward −x.
+                let x = 4.6 - (col as f32 + 0.5 - w as f32 / 2.0) * (9.2 / w as f32);
+                x > 0.6
+            })
+            .map(|col| params.distant_accumulation.accessibility(accumulator.at(col, row)))
+            .collect();
+        let jumps: Vec<f32> = values.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+        let (index, jump) =
+            jumps.iter().copied().enumerate().fold((0, 0.0), |a, (i, j)| if j > a.1 { (i, j) } else { a });
+        (jump, index)
+    };
+    let (smooth, at) = largest_jump(&base);
+    let (hard, hard_at) = largest_jump(&AoParams { distant_near_band: 0.0, falloff: false, ..base.clone() });
+    println!("largest jump between neighbours: {smooth:.5} at {at} (hard edges: {hard:.5} at {hard_at})");
+    assert!(hard > 0.004, "the hard split shows no seam here: the test has no teeth ({hard})");
+    // And the d_far edge on its own: with the hand-over but no falloff, the cut at d_far is a
+    // (small) step; with the falloff it is gone.
+    let (cut, _) = largest_jump(&AoParams { falloff: false, ..base.clone() });
+    println!("hand-over without falloff: {cut:.5}");
+    assert!(smooth <= 0.002, "a seam of {smooth} between neighbouring receivers");
 }

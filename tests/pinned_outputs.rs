@@ -22,18 +22,19 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao.exr", 0x2201f3c00899fb43),
+    ("ao.exr", 0x7394cb33cf5d5dfa),
     ("ao_local.exr", 0x8d7f1b5b7c79e41e),
-    ("ao_distant.exr", 0x74a6efc05bf479ac),
+    ("ao_distant.exr", 0x7bb6169fde605dee),
     ("nd_front_depth.exr", 0x6eddddbd6219cb3b),
     ("nd_back_depth.exr", 0x4a25e3ac7204b3dc),
-    ("final.png", 0xf92e9138c28b7d75),
+    ("final.png", 0xe2419f2c6a1d302c),
     ("albedo.png", 0xc6112871af063d06),
     ("nd_front_normal.png", 0x6c13f03f451f7249),
     ("mask.png", 0x82e297339d4d3d79),
 ];
 
-/// The same with `--local paper --pattern fixed --denoise off`: the paper's image-space term, pinned since
+/// The same with the first version's choices (`--local paper --pattern fixed --denoise off
+/// --falloff off --distant-near-band 0`): the paper's image-space term, pinned since
 /// the first version (these digests predate the per-pixel pattern and the denoise pass).
 const PINNED_PAPER: &[(&str, u64)] = &[
     ("ao.exr", 0x1dbf1412e414ea1e),
@@ -99,5 +100,17 @@ fn default_scene_outputs_are_pinned() {
     }
     let on_lavapipe = common::validated_device().info.name.contains("llvmpipe");
     check_pinned(&[], PINNED, on_lavapipe);
-    check_pinned(&["--local", "paper", "--pattern", "fixed", "--denoise", "off"], PINNED_PAPER, on_lavapipe);
+    let first_version = [
+        "--local",
+        "paper",
+        "--pattern",
+        "fixed",
+        "--denoise",
+        "off",
+        "--falloff",
+        "off",
+        "--distant-near-band",
+        "0",
+    ];
+    check_pinned(&first_version, PINNED_PAPER, on_lavapipe);
 }

@@ -40,8 +40,10 @@ fn distant_pass_matches_the_reference_of_its_spheres() {
     let (w, h) = (80, 60);
     let camera =
         Camera::look_at(Vec3::new(0.0, 7.0, 7.0), Vec3::ZERO, Vec3::Y, 55.0, 0.5, 40.0, w, h).unwrap();
+    // The exact sphere model: no §8 falloff (it deliberately subtracts up to ε per sphere).
     let params = AoParams {
         distant_near: 0.0,
+        falloff: false,
         distant_accumulation: DistantAccumulation::Multiply,
         epsilon: 1.0 / 1024.0,
         ..AoParams::defaults_for(&scene)

@@ -10,6 +10,8 @@ layout(push_constant) uniform DistantConstants {
     uint sphere_count;
     float near_distance;     // spheres whose surface is nearer than this are the local pass's
     uint accumulate;         // VKAO_DISTANT_ACCUMULATE_OCCLUSION or _OPTICAL_DEPTH (-log(1 - o))
+    float near_band;         // width of the hand-over below near_distance (0: hard split)
+    uint falloff;            // 1: occlusion scaled by 1 - d²/d_far² (reaches 0 at d_far)
 } params;
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_ND_LAYERS) uniform usampler2D nd_layers;  // .xy: front layer

@@ -13,14 +13,25 @@
 //     (the near-field split of the combined method; near = 0 keeps every sphere);
 //   - a receiver inside or on a sphere lies on the surface the sphere stands for (an atom's own
 //     surface, or the skin of a clustered solid): the sphere is not an occluder of it.
-float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near) {
+//   - `band` > 0 turns the near split into a hand-over: the sphere's weight rises smoothly from
+//     0 where its surface is `near − band` away to 1 at `near` (band 0: the hard split);
+//   - `falloff` (paper §8) scales the occlusion by 1 − d²/d_far², so it reaches zero at d_far
+//     continuously; on the sphere's axis that is exactly subtracting ε, what the cut drops.
+float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near, float band, uint falloff) {
     vec3 to_centre = c - p;
     float d2 = dot(to_centre, to_centre);
     float r2 = r * r;
-    float reach = r + near;
-    if (d2 >= d_far * d_far || d2 <= max(r2 * 1.0001, reach * reach)) return 0.0;
+    float d_far2 = d_far * d_far;
+    if (d2 >= d_far2 || d2 <= r2 * 1.0001) return 0.0;
+    float weight = 1.0;
+    if (near > 0.0) {
+        float surface = sqrt(d2) - r;
+        weight = band > 0.0 ? smoothstep(near - band, near, surface) : float(surface > near);
+        if (weight <= 0.0) return 0.0;
+    }
+    if (falloff != 0u) weight *= 1.0 - d2 / d_far2;
     float inv_d = inversesqrt(d2);
-    return sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
+    return weight * sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
 }
 
 // What the accumulator adds for one sphere's occlusion o. Additive (the paper): o, so the

@@ -18,10 +18,11 @@ pub enum SweepKey {
     Local,
     GtaoThickness,
     NdMips,
+    Falloff,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 10] = [
+    pub const ALL: [SweepKey; 11] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -32,6 +33,7 @@ impl SweepKey {
         SweepKey::Local,
         SweepKey::GtaoThickness,
         SweepKey::NdMips,
+        SweepKey::Falloff,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -47,6 +49,7 @@ impl SweepKey {
             SweepKey::Local => "local",
             SweepKey::GtaoThickness => "gtao_thickness",
             SweepKey::NdMips => "nd_mips",
+            SweepKey::Falloff => "falloff",
         }
     }
 }
@@ -133,6 +136,10 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::NdMips => {
             let nd_mips = on_off("nd_mips", value)?;
             Ok(SweepChange::Params(AoOverrides { nd_mips: Some(nd_mips), ..Default::default() }))
+        }
+        SweepKey::Falloff => {
+            let falloff = on_off("falloff", value)?;
+            Ok(SweepChange::Params(AoOverrides { falloff: Some(falloff), ..Default::default() }))
         }
         SweepKey::SampleSpheres => {
             let spheres = <SampleSpheres as clap::ValueEnum>::from_str(value, true)

@@ -9,7 +9,7 @@ pub use modes::{
     CombineMode, DistantAccumulation, DistantMode, GtaoThickness, LocalMethod, OccluderLayers, PatternMode,
     SampleSpheres,
 };
-pub use overrides::{AoOverrides, AoTerms};
+pub use overrides::{AoOverrides, AoTerms, DEFAULT_NEAR_BAND_FRACTION};
 
 use crate::error::{Error, Result};
 use crate::scene::Scene;
@@ -56,6 +56,12 @@ pub struct AoParams {
     /// image-space pass (the near-field split); 0 keeps every sphere. Unless given, it is the
     /// `r_far` in use (see [`AoParams::resolve`]).
     pub distant_near: f32,
+    /// Width of the near split's hand-over: a sphere's weight rises from 0 where its surface
+    /// is `distant_near − band` away to 1 at `distant_near` (0: the hard split). Unless given,
+    /// a fixed fraction of `distant_near` (see [`AoParams::resolve`]).
+    pub distant_near_band: f32,
+    /// Each distant sphere's occlusion reaches zero continuously at d_far (paper §8).
+    pub falloff: bool,
     /// Whether the image-space (local) pass runs; off, ao_local reads as fully open.
     pub local: bool,
 }
@@ -104,6 +110,10 @@ impl AoParams {
             combine: CombineMode::Max,
             distant_accumulation: DistantAccumulation::Multiply,
             distant_near: r_far,
+            distant_near_band: DEFAULT_NEAR_BAND_FRACTION * r_far,
+            // §8 falloff, chosen on the suite: combined MAE 0.1817 → 0.1749 on the tuning
+            // cases, 0.1387 → 0.1324 held out.
+            falloff: true,
             local: true,
         }
     }
@@ -136,6 +146,12 @@ impl AoParams {
                 format!("{}: must be a distance >= 0", self.distant_near),
             ));
         }
+        if !(self.distant_near_band.is_finite() && self.distant_near_band >= 0.0) {
+            return Err(Error::invalid(
+                "--distant-near-band",
+                format!("{}: must be a distance >= 0", self.distant_near_band),
+            ));
+        }
         if !(self.epsilon.is_finite() && self.epsilon >= 1e-6 && self.epsilon < 1.0) {
             return Err(Error::invalid(
                 "--epsilon",
@@ -162,6 +178,8 @@ mod tests {
         // sphere's bounding-box diagonal is 2·√3, and r_far is 4% of it.
         assert!((p.r_far - 0.138_564).abs() < 1e-5, "r_far {}", p.r_far);
         assert_eq!(p.distant_near, p.r_far);
+        assert!((p.distant_near_band - 0.5 * p.r_far).abs() < 1e-7);
+        assert!(p.falloff);
         assert_eq!((p.max_samples, p.pattern_seed, p.pushback, p.sphere_scale), (36, 1, 0.0, 1.0));
         assert_eq!(
             (p.pattern, p.sample_spheres, p.denoise),

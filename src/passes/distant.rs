@@ -34,6 +34,8 @@ pub struct DistantConstants {
     pub sphere_count: u32,
     pub near_distance: f32,
     pub accumulate: u32,
+    pub near_band: f32,
+    pub falloff: u32,
 }
 
 pub struct DistantInputs<'a> {
@@ -42,6 +44,10 @@ pub struct DistantInputs<'a> {
     pub epsilon: f32,
     pub mode: DistantMode,
     pub near_distance: f32,
+    /// Width of the near split's hand-over (0: hard split).
+    pub near_band: f32,
+    /// Scale each sphere's occlusion to zero at d_far (paper §8).
+    pub falloff: bool,
     pub accumulation: DistantAccumulation,
 }
 
@@ -194,6 +200,8 @@ impl DistantPass {
             sphere_count: self.sphere_count,
             near_distance: inputs.near_distance,
             accumulate: inputs.accumulation.shader_value(),
+            near_band: inputs.near_band,
+            falloff: inputs.falloff as u32,
         };
         let sets = [inputs.frame_set, self.bindings.set];
         let target = &inputs.targets.ao_distant;
@@ -301,7 +309,9 @@ mod tests {
         assert_eq!(std::mem::offset_of!(DistantConstants, sphere_count), 4);
         assert_eq!(std::mem::offset_of!(DistantConstants, near_distance), 8);
         assert_eq!(std::mem::offset_of!(DistantConstants, accumulate), 12);
-        assert_eq!(std::mem::size_of::<DistantConstants>(), 16);
+        assert_eq!(std::mem::offset_of!(DistantConstants, near_band), 16);
+        assert_eq!(std::mem::offset_of!(DistantConstants, falloff), 20);
+        assert_eq!(std::mem::size_of::<DistantConstants>(), 24);
         // std430 vec4: centre xyz, radius w.
         assert_eq!(std::mem::size_of::<Sphere>(), 16);
         assert_eq!(std::mem::offset_of!(Sphere, radius), 12);
