@@ -14,10 +14,10 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Vec3, Vec4};
 use std::sync::Arc;
 
-use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device};
 use crate::params::DistantAccumulation;
 use crate::passes::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
@@ -86,23 +86,13 @@ impl CombinePass {
             // SAFETY: the set was just allocated; no command buffer has bound it yet.
             unsafe { write_sampled_image(device, set, binding, image.view, &sampler) };
         }
-        let pipeline = GraphicsPipeline::new(
+        let pipeline = fullscreen_pipeline(
             device,
-            &GraphicsPipelineDesc {
-                name: "combine",
-                vertex: &shaders::FULLSCREEN_VERT,
-                fragment: &shaders::COMBINE_FRAG,
-                set_layouts: &[frame_layout.raw, bindings.layout.raw],
-                push_constant_bytes: std::mem::size_of::<CombineConstants>() as u32,
-                vertex_bindings: &[],
-                vertex_attributes: &[],
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                cull_mode: vk::CullModeFlags::NONE,
-                color_formats: &[AO_COMBINED_FORMAT, FINAL_FORMAT],
-                blend: Blend::Replace,
-                write_masks: &[],
-                depth: None,
-            },
+            "combine",
+            &shaders::COMBINE_FRAG,
+            &[frame_layout.raw, bindings.layout.raw],
+            std::mem::size_of::<CombineConstants>() as u32,
+            &[AO_COMBINED_FORMAT, FINAL_FORMAT],
         )?;
         Ok(CombinePass { device: device.clone(), pipeline, bindings, _sampler: sampler })
     }

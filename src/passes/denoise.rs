@@ -9,10 +9,10 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
-use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::shader_interface::{BINDING_DENOISE_ND_LAYERS, BINDING_DENOISE_SOURCE};
@@ -73,23 +73,13 @@ impl DenoisePass {
         };
         let first = bindings("denoise (horizontal)", &targets.ao_local_raw)?;
         let second = bindings("denoise (vertical)", &targets.ao_denoise_tmp)?;
-        let pipeline = GraphicsPipeline::new(
+        let pipeline = fullscreen_pipeline(
             device,
-            &GraphicsPipelineDesc {
-                name: "denoise",
-                vertex: &shaders::FULLSCREEN_VERT,
-                fragment: &shaders::DENOISE_FRAG,
-                set_layouts: &[frame_layout.raw, first.layout.raw],
-                push_constant_bytes: std::mem::size_of::<DenoiseConstants>() as u32,
-                vertex_bindings: &[],
-                vertex_attributes: &[],
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                cull_mode: vk::CullModeFlags::NONE,
-                color_formats: &[AO_LOCAL_FORMAT],
-                blend: Blend::Replace,
-                write_masks: &[],
-                depth: None,
-            },
+            "denoise",
+            &shaders::DENOISE_FRAG,
+            &[frame_layout.raw, first.layout.raw],
+            std::mem::size_of::<DenoiseConstants>() as u32,
+            &[AO_LOCAL_FORMAT],
         )?;
         Ok(DenoisePass { device: device.clone(), pipeline, first, second, _sampler: sampler })
     }

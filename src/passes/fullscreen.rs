@@ -1,9 +1,13 @@
-//! Shared recording of a full-screen pass: one triangle, no vertex buffer, its colour targets.
+//! Shared pipeline and recording of a full-screen pass: one triangle, no vertex buffer, its
+//! colour targets.
 
 use ash::vk;
+use std::sync::Arc;
 
+use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
-use crate::gpu::pipeline::{set_full_viewport, GraphicsPipeline};
+use crate::gpu::pipeline::{set_full_viewport, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::shaders::{self, Spirv};
 use crate::gpu::{Device, Image};
 
 pub struct FullscreenTarget<'a> {
@@ -74,4 +78,34 @@ pub fn record_fullscreen(
     let to_sampled: Vec<_> =
         images.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
     transition(device, cmd, &to_sampled);
+}
+
+/// The pipeline of a full-screen pass: the shared full-screen-triangle vertex shader, no vertex
+/// input, no culling, no depth, colour written as is to `color_formats`.
+pub fn fullscreen_pipeline(
+    device: &Arc<Device>,
+    name: &str,
+    fragment: &'static Spirv,
+    set_layouts: &[vk::DescriptorSetLayout],
+    push_constant_bytes: u32,
+    color_formats: &[vk::Format],
+) -> Result<GraphicsPipeline> {
+    GraphicsPipeline::new(
+        device,
+        &GraphicsPipelineDesc {
+            name,
+            vertex: &shaders::FULLSCREEN_VERT,
+            fragment,
+            set_layouts,
+            push_constant_bytes,
+            vertex_bindings: &[],
+            vertex_attributes: &[],
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+            cull_mode: vk::CullModeFlags::NONE,
+            color_formats,
+            blend: Blend::Replace,
+            write_masks: &[],
+            depth: None,
+        },
+    )
 }

@@ -8,10 +8,10 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
-use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::params::AoParams;
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
@@ -84,23 +84,13 @@ impl GtaoPass {
                 write_sampled_image(device, bindings.set, BINDING_GTAO_ND_MIP1 + k, level.view, &sampler);
             }
         }
-        let pipeline = GraphicsPipeline::new(
+        let pipeline = fullscreen_pipeline(
             device,
-            &GraphicsPipelineDesc {
-                name: "gtao",
-                vertex: &shaders::FULLSCREEN_VERT,
-                fragment: &shaders::GTAO_FRAG,
-                set_layouts: &[frame_layout.raw, bindings.layout.raw],
-                push_constant_bytes: std::mem::size_of::<GtaoConstants>() as u32,
-                vertex_bindings: &[],
-                vertex_attributes: &[],
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                cull_mode: vk::CullModeFlags::NONE,
-                color_formats: &[AO_LOCAL_FORMAT],
-                blend: Blend::Replace,
-                write_masks: &[],
-                depth: None,
-            },
+            "gtao",
+            &shaders::GTAO_FRAG,
+            &[frame_layout.raw, bindings.layout.raw],
+            std::mem::size_of::<GtaoConstants>() as u32,
+            &[AO_LOCAL_FORMAT],
         )?;
         Ok(GtaoPass { device: device.clone(), pipeline, bindings, _sampler: sampler })
     }

@@ -10,11 +10,11 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
-use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use super::sampling_pattern::{sampling_pattern, PATTERN_SIZE};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, OccluderLayers};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
@@ -111,23 +111,12 @@ impl ImageSpacePass {
         }
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
-        let desc = |name, fragment| GraphicsPipelineDesc {
-            name,
-            vertex: &shaders::FULLSCREEN_VERT,
-            fragment,
-            set_layouts: &set_layouts,
-            push_constant_bytes: std::mem::size_of::<ImageSpaceConstants>() as u32,
-            vertex_bindings: &[],
-            vertex_attributes: &[],
-            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-            cull_mode: vk::CullModeFlags::NONE,
-            color_formats: &[AO_LOCAL_FORMAT],
-            blend: Blend::Replace,
-            write_masks: &[],
-            depth: None,
+        let push_bytes = std::mem::size_of::<ImageSpaceConstants>() as u32;
+        let pipeline = |name, fragment| {
+            fullscreen_pipeline(device, name, fragment, &set_layouts, push_bytes, &[AO_LOCAL_FORMAT])
         };
-        let pipeline = GraphicsPipeline::new(device, &desc("image_space", &shaders::IMAGE_SPACE_FRAG))?;
-        let probe = GraphicsPipeline::new(device, &desc("fetch_probe", &shaders::FETCH_PROBE_FRAG))?;
+        let probe = pipeline("fetch_probe", &shaders::FETCH_PROBE_FRAG)?;
+        let pipeline = pipeline("image_space", &shaders::IMAGE_SPACE_FRAG)?;
         Ok(ImageSpacePass {
             device: device.clone(),
             pipeline,

@@ -6,10 +6,10 @@
 use ash::vk;
 use std::sync::Arc;
 
-use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device};
 use crate::passes::targets::{FrameTargets, ND_FORMAT};
 use crate::shader_interface::BINDING_ND_MIPS_SOURCE;
@@ -47,24 +47,13 @@ impl NdMipsPass {
                 Ok(bindings)
             })
             .collect::<Result<Vec<_>>>()?;
-        let pipeline = GraphicsPipeline::new(
+        let pipeline = fullscreen_pipeline(
             device,
-            &GraphicsPipelineDesc {
-                name: "nd_mips",
-                vertex: &shaders::FULLSCREEN_VERT,
-                fragment: &shaders::ND_MIPS_FRAG,
-                // Set 0 is bound by every pass (the frame uniforms), though this one needs none.
-                set_layouts: &[frame_layout.raw, levels[0].layout.raw],
-                push_constant_bytes: 0,
-                vertex_bindings: &[],
-                vertex_attributes: &[],
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                cull_mode: vk::CullModeFlags::NONE,
-                color_formats: &[ND_FORMAT],
-                blend: Blend::Replace,
-                write_masks: &[],
-                depth: None,
-            },
+            "nd_mips",
+            &shaders::ND_MIPS_FRAG,
+            &[frame_layout.raw, levels[0].layout.raw],
+            0,
+            &[ND_FORMAT],
         )?;
         Ok(NdMipsPass { device: device.clone(), pipeline, levels, _sampler: sampler })
     }
