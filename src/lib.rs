@@ -10,6 +10,7 @@
 pub mod animate;
 pub mod app;
 pub mod bench;
+pub mod cli;
 pub mod error;
 pub mod float_image;
 pub mod gpu;
