@@ -6,7 +6,7 @@ use std::sync::Arc;
 use vkao::gpu::{Device, DeviceOptions};
 
 /// A validated device on whatever Vulkan implementation is present (lavapipe in CI).
-/// Panics when there is none; tests that should skip instead call [`device_or_skip`].
+/// Panics when there is none: GPU tests check [`gpu_available`] first.
 pub fn validated_device() -> Arc<Device> {
     Device::new(&DeviceOptions { validation: true, device: None })
         .expect("a Vulkan 1.3 device with validation layers")
