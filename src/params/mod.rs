@@ -75,7 +75,7 @@ pub const DEFAULT_MAX_SAMPLES: u32 = 36;
 pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
 
 impl AoParams {
-    /// Defaults, measured against the CPU reference (README, "Accuracy"): the paper's additive
+    /// Defaults, measured against the CPU reference (README, "Evaluation suite"): the paper's additive
     /// choices (`--combine add --distant-accumulation add --distant-near 0`) over-occlude;
     /// leaving the near field to the image-space pass, multiplying distant occluders and
     /// combining by `max` roughly halved the combined error on a molecule and cut it by a
