@@ -9,8 +9,8 @@ use std::path::PathBuf;
 use crate::app::{self, CameraArgs};
 use crate::gpu::DeviceOptions;
 use crate::params::{
-    AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode, GtaoThickness,
-    LocalMethod, OccluderLayers, PatternMode, SampleSpheres,
+    parse_on_off, AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode,
+    GtaoThickness, LocalMethod, OccluderLayers, PatternMode, SampleSpheres,
 };
 use crate::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
 
@@ -364,14 +364,6 @@ pub fn parse_vec3(text: &str) -> Result<Vec3, String> {
         }
     }
     Ok(Vec3::from(v))
-}
-
-pub fn parse_on_off(text: &str) -> Result<bool, String> {
-    match text {
-        "on" => Ok(true),
-        "off" => Ok(false),
-        _ => Err(format!("expected on or off, got {text:?}")),
-    }
 }
 
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {

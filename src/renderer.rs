@@ -125,8 +125,8 @@ impl Renderer {
         // leaves its outputs, so a frame without the nd_mips pass binds valid images.
         let to_sampled: Vec<_> =
             targets.nd_mips.iter().map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED)).collect();
-        CommandContext::new(device, "nd_mips initial layout")?
-            .run_once(|cmd| transition(device, cmd, &to_sampled))?;
+        let commands = CommandContext::new(device, "frame")?;
+        commands.run_once(|cmd| transition(device, cmd, &to_sampled))?;
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
             image_space: ImageSpacePass::new(device, &frame.bindings.layout, &targets, params.pattern_seed)?,
@@ -140,7 +140,7 @@ impl Renderer {
             targets,
             timer: GpuTimer::new(device, MAX_PASSES)?,
             readback: std::cell::RefCell::new(Readback::new(device)?),
-            commands: CommandContext::new(device, "frame")?,
+            commands,
             frame,
             geometry,
             device: device.clone(),
@@ -240,7 +240,7 @@ impl Renderer {
 
         // With denoising on, the raw term goes to its own target and the denoise pass writes
         // ao_local; off, the raw term is ao_local itself.
-        let denoise = self.params.local && self.params.denoise;
+        let denoise = self.denoise_runs();
         let mut image_space_inputs = ImageSpaceInputs {
             targets: &self.targets,
             output: if denoise { &self.targets.ao_local_raw } else { &self.targets.ao_local },

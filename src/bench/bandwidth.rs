@@ -114,11 +114,7 @@ impl FrameShape<'_> {
             // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
             // 2 · slices · steps per covered pixel.
             PassId::Gtao => Traffic {
-                bytes_read: pixels * ND_TEXEL
-                    + self.covered()
-                        * 2
-                        * u64::from(gtao_slices(self.params.max_samples) * GTAO_STEPS)
-                        * ND_TEXEL,
+                bytes_read: pixels * ND_TEXEL + self.taps(pass).unwrap_or(0) * ND_TEXEL,
                 bytes_written: pixels * AO_LOCAL,
             },
             PassId::ImageSpace | PassId::FetchProbe => Traffic {

@@ -1,7 +1,9 @@
 //! `vkao bench --sweep KEY=V1,V2,...`: one benchmark run per value. Values are parsed and
 //! checked when the arguments are parsed, so a bad one fails before any device is created.
 
-use crate::params::{AoOverrides, DistantMode, GtaoThickness, LocalMethod, PatternMode, SampleSpheres};
+#[cfg(test)]
+use crate::params::DistantMode;
+use crate::params::{parse_on_off, AoOverrides};
 use crate::scene::MAX_SPHERES_PER_OBJECT;
 use crate::shader_interface::PATTERN_SIZE;
 
@@ -89,15 +91,26 @@ impl Sweep {
 /// renderer checks the device's own limit).
 const MAX_SIDE: u32 = 16384;
 
-fn on_off(key: &str, value: &str) -> Result<bool, String> {
-    match value {
-        "on" => Ok(true),
-        "off" => Ok(false),
-        _ => Err(format!("{key} {value:?}: on or off")),
-    }
+/// A mode value as the command line spells it (`gather`, `rotated`, ...), for sweep `key`.
+fn mode<T: clap::ValueEnum>(key: SweepKey, value: &str) -> Result<T, String> {
+    T::from_str(value, true).map_err(|_| {
+        let names: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value())
+            .map(|v| v.get_name().to_string())
+            .collect();
+        format!("{} {value:?}: {}", key.name(), names.join(", "))
+    })
+}
+
+fn on_off(key: SweepKey, value: &str) -> Result<bool, String> {
+    parse_on_off(value).map_err(|_| format!("{} {value:?}: on or off", key.name()))
 }
 
 fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
+    // Every key but size and spheres changes one AO parameter over the command line's.
+    let params = |overrides: AoOverrides| Ok(SweepChange::Params(overrides));
+    let none = AoOverrides::default;
     match key {
         SweepKey::Size => {
             let (w, h) = value
@@ -111,7 +124,7 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         }
         SweepKey::MaxSamples => match value.parse::<u32>() {
             Ok(m) if (1..=PATTERN_SIZE).contains(&m) => {
-                Ok(SweepChange::Params(AoOverrides { max_samples: Some(m), ..Default::default() }))
+                params(AoOverrides { max_samples: Some(m), ..none() })
             }
             _ => Err(format!("max_samples {value:?}: must be 1..={PATTERN_SIZE}")),
         },
@@ -119,43 +132,14 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
             Ok(k) if (1..=MAX_SPHERES_PER_OBJECT).contains(&k) => Ok(SweepChange::SpheresPerObject(k)),
             _ => Err(format!("spheres {value:?}: must be 1..={MAX_SPHERES_PER_OBJECT} per object")),
         },
-        SweepKey::Distant => {
-            let mode = <DistantMode as clap::ValueEnum>::from_str(value, true)
-                .map_err(|_| format!("distant {value:?}: scatter, gather or off"))?;
-            Ok(SweepChange::Params(AoOverrides { distant: Some(mode), ..Default::default() }))
-        }
-        SweepKey::Pattern => {
-            let pattern = <PatternMode as clap::ValueEnum>::from_str(value, true)
-                .map_err(|_| format!("pattern {value:?}: fixed, rotated or interleaved"))?;
-            Ok(SweepChange::Params(AoOverrides { pattern: Some(pattern), ..Default::default() }))
-        }
-        SweepKey::Denoise => {
-            let denoise = on_off("denoise", value)?;
-            Ok(SweepChange::Params(AoOverrides { denoise: Some(denoise), ..Default::default() }))
-        }
-        SweepKey::NdMips => {
-            let nd_mips = on_off("nd_mips", value)?;
-            Ok(SweepChange::Params(AoOverrides { nd_mips: Some(nd_mips), ..Default::default() }))
-        }
-        SweepKey::Falloff => {
-            let falloff = on_off("falloff", value)?;
-            Ok(SweepChange::Params(AoOverrides { falloff: Some(falloff), ..Default::default() }))
-        }
-        SweepKey::SampleSpheres => {
-            let spheres = <SampleSpheres as clap::ValueEnum>::from_str(value, true)
-                .map_err(|_| format!("sample_spheres {value:?}: area or disc"))?;
-            Ok(SweepChange::Params(AoOverrides { sample_spheres: Some(spheres), ..Default::default() }))
-        }
-        SweepKey::Local => {
-            let method = <LocalMethod as clap::ValueEnum>::from_str(value, true)
-                .map_err(|_| format!("local {value:?}: paper or gtao"))?;
-            Ok(SweepChange::Params(AoOverrides { local_method: Some(method), ..Default::default() }))
-        }
-        SweepKey::GtaoThickness => {
-            let thickness = <GtaoThickness as clap::ValueEnum>::from_str(value, true)
-                .map_err(|_| format!("gtao_thickness {value:?}: layers or none"))?;
-            Ok(SweepChange::Params(AoOverrides { gtao_thickness: Some(thickness), ..Default::default() }))
-        }
+        SweepKey::Distant => params(AoOverrides { distant: Some(mode(key, value)?), ..none() }),
+        SweepKey::Pattern => params(AoOverrides { pattern: Some(mode(key, value)?), ..none() }),
+        SweepKey::SampleSpheres => params(AoOverrides { sample_spheres: Some(mode(key, value)?), ..none() }),
+        SweepKey::Local => params(AoOverrides { local_method: Some(mode(key, value)?), ..none() }),
+        SweepKey::GtaoThickness => params(AoOverrides { gtao_thickness: Some(mode(key, value)?), ..none() }),
+        SweepKey::Denoise => params(AoOverrides { denoise: Some(on_off(key, value)?), ..none() }),
+        SweepKey::NdMips => params(AoOverrides { nd_mips: Some(on_off(key, value)?), ..none() }),
+        SweepKey::Falloff => params(AoOverrides { falloff: Some(on_off(key, value)?), ..none() }),
     }
 }
 

@@ -15,6 +15,15 @@ use crate::error::{Error, Result};
 use crate::scene::Scene;
 use crate::shader_interface::PATTERN_SIZE;
 
+/// `on` or `off`, as the command line and sweeps spell a switch.
+pub fn parse_on_off(text: &str) -> std::result::Result<bool, String> {
+    match text {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("expected on or off, got {text:?}")),
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AoParams {
     /// Far fall-off distance of the image-space pass (paper §4.1, eq. 2), world units.

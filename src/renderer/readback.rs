@@ -120,9 +120,14 @@ fn nd_layers(image: &Image, bytes: &[u8]) -> [NdLayerImage; 2] {
 }
 
 impl Renderer {
+    /// Whether frames run the denoise pass (the local term on, and denoising asked for).
+    pub(super) fn denoise_runs(&self) -> bool {
+        self.params.local && self.params.denoise
+    }
+
     /// Where the last frame's raw local term is: its own target when the denoise pass ran.
-    fn raw_local_target(&self) -> &Image {
-        if self.params.local && self.params.denoise {
+    pub(super) fn raw_local_target(&self) -> &Image {
+        if self.denoise_runs() {
             &self.targets.ao_local_raw
         } else {
             &self.targets.ao_local
