@@ -6,111 +6,89 @@
 //! value changed here changes in both languages, and a shader cannot drift from the host.
 //! This file must therefore stay self-contained: constants only, no `crate::` paths.
 
-/// Offsets in the sampling-pattern texture (the paper's M×1 pattern).
-pub const PATTERN_SIZE: u32 = 256;
+/// Defines each constant once, and the table of all of them that build.rs turns into
+/// `#define VKAO_<NAME> <value>u` lines: a constant cannot exist on one side only.
+macro_rules! shader_constants {
+    ($($(#[$doc:meta])* $name:ident = $value:expr;)*) => {
+        $($(#[$doc])* pub const $name: u32 = $value;)*
 
-/// Levels of the ND-buffer pyramid above the ND-buffer itself (halvings: 2×, 4×, 8×, 16×).
-pub const ND_MIP_LEVELS: u32 = 4;
+        /// Every constant above, as the generated header names it (`VKAO_` + the Rust name).
+        pub const GLSL_DEFINES: &[(&str, u32)] = &[$((concat!("VKAO_", stringify!($name)), $name)),*];
+    };
+}
 
-/// `CombineConstants::mode`: how `combine.frag` merges the local and distant terms.
-pub const COMBINE_ADD: u32 = 0;
-pub const COMBINE_MULTIPLY: u32 = 1;
-pub const COMBINE_MAX: u32 = 2;
+shader_constants! {
+    /// Offsets in the sampling-pattern texture (the paper's M×1 pattern).
+    PATTERN_SIZE = 256;
 
-/// `ImageSpaceConstants::pattern`: how each pixel uses the shared sampling pattern.
-/// The paper's: every pixel the same offsets.
-pub const PATTERN_FIXED: u32 = 0;
-/// Rotated and radially shifted per pixel by interleaved gradient noise.
-pub const PATTERN_ROTATED: u32 = 1;
-/// Rotated and radially shifted by a 4×4 ordered (Bayer) index: 16 patterns per 4×4 block.
-pub const PATTERN_INTERLEAVED: u32 = 2;
+    /// Levels of the ND-buffer pyramid above the ND-buffer itself (halvings: 2×, 4×, 8×, 16×).
+    ND_MIP_LEVELS = 4;
 
-/// `ImageSpaceConstants::sample_spheres`: how a sample's stand-in sphere is sized.
-/// Its area as seen from the receiver; skipped when the receiver falls inside it.
-pub const SAMPLE_SPHERES_AREA: u32 = 0;
-/// The same, bounded so it occludes what a disc of that area occludes (never contains P).
-pub const SAMPLE_SPHERES_DISC: u32 = 1;
+    /// `CombineConstants::mode`: how `combine.frag` merges the local and distant terms.
+    COMBINE_ADD = 0;
+    COMBINE_MULTIPLY = 1;
+    COMBINE_MAX = 2;
 
-/// `GtaoConstants::thickness`: how far behind its front point a tap is solid.
-/// To its back point (the ND-buffer's second layer).
-pub const GTAO_THICKNESS_LAYERS: u32 = 0;
-/// Infinitely (classic GTAO).
-pub const GTAO_THICKNESS_NONE: u32 = 1;
+    /// `ImageSpaceConstants::pattern`: how each pixel uses the shared sampling pattern.
+    /// The paper's: every pixel the same offsets.
+    PATTERN_FIXED = 0;
+    /// Rotated and radially shifted per pixel by interleaved gradient noise.
+    PATTERN_ROTATED = 1;
+    /// Rotated and radially shifted by a 4×4 ordered (Bayer) index: 16 patterns per 4×4 block.
+    PATTERN_INTERLEAVED = 2;
 
-/// `DistantConstants::accumulate`: what the distant accumulator holds.
-/// Occlusion, summed (the paper's additive blending).
-pub const DISTANT_ACCUMULATE_OCCLUSION: u32 = 0;
-/// Optical depth −log(1 − o), summed: accessibilities multiply.
-pub const DISTANT_ACCUMULATE_OPTICAL_DEPTH: u32 = 1;
+    /// `ImageSpaceConstants::sample_spheres`: how a sample's stand-in sphere is sized.
+    /// Its area as seen from the receiver; skipped when the receiver falls inside it.
+    SAMPLE_SPHERES_AREA = 0;
+    /// The same, bounded so it occludes what a disc of that area occludes (never contains P).
+    SAMPLE_SPHERES_DISC = 1;
 
-/// Set 0 of every pass: the frame uniforms.
-pub const SET_FRAME: u32 = 0;
-/// Set 1: the pass's own inputs.
-pub const SET_PASS: u32 = 1;
-pub const BINDING_FRAME_UNIFORMS: u32 = 0;
+    /// `GtaoConstants::thickness`: how far behind its front point a tap is solid.
+    /// To its back point (the ND-buffer's second layer).
+    GTAO_THICKNESS_LAYERS = 0;
+    /// Infinitely (classic GTAO).
+    GTAO_THICKNESS_NONE = 1;
 
-/// Set 1 of the image-space pass and its fetch-only probe.
-pub const BINDING_IMAGE_SPACE_ND_LAYERS: u32 = 0;
-pub const BINDING_IMAGE_SPACE_PATTERN: u32 = 1;
+    /// `DistantConstants::accumulate`: what the distant accumulator holds.
+    /// Occlusion, summed (the paper's additive blending).
+    DISTANT_ACCUMULATE_OCCLUSION = 0;
+    /// Optical depth −log(1 − o), summed: accessibilities multiply.
+    DISTANT_ACCUMULATE_OPTICAL_DEPTH = 1;
 
-/// Set 1 of the GTAO pass (the pyramid's levels 1..4 follow the ND-buffer).
-pub const BINDING_GTAO_ND_LAYERS: u32 = 0;
-pub const BINDING_GTAO_ND_MIP1: u32 = 1;
+    /// Set 0 of every pass: the frame uniforms.
+    SET_FRAME = 0;
+    /// Set 1: the pass's own inputs.
+    SET_PASS = 1;
+    BINDING_FRAME_UNIFORMS = 0;
 
-/// Set 1 of the image-space pass: the pyramid's levels 1..4 after the pattern.
-pub const BINDING_IMAGE_SPACE_ND_MIP1: u32 = 2;
+    /// Set 1 of the image-space pass and its fetch-only probe.
+    BINDING_IMAGE_SPACE_ND_LAYERS = 0;
+    BINDING_IMAGE_SPACE_PATTERN = 1;
 
-/// Set 1 of the nd_mips pass: the level below the one written.
-pub const BINDING_ND_MIPS_SOURCE: u32 = 0;
+    /// Set 1 of the GTAO pass (the pyramid's levels 1..4 follow the ND-buffer).
+    BINDING_GTAO_ND_LAYERS = 0;
+    BINDING_GTAO_ND_MIP1 = 1;
 
-/// Set 1 of the denoise pass (one set per direction: the source differs).
-pub const BINDING_DENOISE_ND_LAYERS: u32 = 0;
-pub const BINDING_DENOISE_SOURCE: u32 = 1;
+    /// Set 1 of the image-space pass: the pyramid's levels 1..4 after the pattern.
+    BINDING_IMAGE_SPACE_ND_MIP1 = 2;
 
-/// Set 1 of the distant pass (scatter and gather).
-pub const BINDING_DISTANT_ND_LAYERS: u32 = 0;
-pub const BINDING_DISTANT_SPHERES: u32 = 1;
+    /// Set 1 of the nd_mips pass: the level below the one written.
+    BINDING_ND_MIPS_SOURCE = 0;
 
-/// Set 1 of the combine pass.
-pub const BINDING_COMBINE_ND_LAYERS: u32 = 0;
-pub const BINDING_COMBINE_AO_LOCAL: u32 = 1;
-pub const BINDING_COMBINE_AO_DISTANT: u32 = 2;
-pub const BINDING_COMBINE_ALBEDO: u32 = 3;
+    /// Set 1 of the denoise pass (one set per direction: the source differs).
+    BINDING_DENOISE_ND_LAYERS = 0;
+    BINDING_DENOISE_SOURCE = 1;
 
-/// Every constant above, as the generated header names it (`VKAO_` + the Rust name).
-pub const GLSL_DEFINES: &[(&str, u32)] = &[
-    ("VKAO_PATTERN_SIZE", PATTERN_SIZE),
-    ("VKAO_ND_MIP_LEVELS", ND_MIP_LEVELS),
-    ("VKAO_COMBINE_ADD", COMBINE_ADD),
-    ("VKAO_COMBINE_MULTIPLY", COMBINE_MULTIPLY),
-    ("VKAO_COMBINE_MAX", COMBINE_MAX),
-    ("VKAO_PATTERN_FIXED", PATTERN_FIXED),
-    ("VKAO_PATTERN_ROTATED", PATTERN_ROTATED),
-    ("VKAO_PATTERN_INTERLEAVED", PATTERN_INTERLEAVED),
-    ("VKAO_SAMPLE_SPHERES_AREA", SAMPLE_SPHERES_AREA),
-    ("VKAO_SAMPLE_SPHERES_DISC", SAMPLE_SPHERES_DISC),
-    ("VKAO_GTAO_THICKNESS_LAYERS", GTAO_THICKNESS_LAYERS),
-    ("VKAO_GTAO_THICKNESS_NONE", GTAO_THICKNESS_NONE),
-    ("VKAO_DISTANT_ACCUMULATE_OCCLUSION", DISTANT_ACCUMULATE_OCCLUSION),
-    ("VKAO_DISTANT_ACCUMULATE_OPTICAL_DEPTH", DISTANT_ACCUMULATE_OPTICAL_DEPTH),
-    ("VKAO_SET_FRAME", SET_FRAME),
-    ("VKAO_SET_PASS", SET_PASS),
-    ("VKAO_BINDING_FRAME_UNIFORMS", BINDING_FRAME_UNIFORMS),
-    ("VKAO_BINDING_IMAGE_SPACE_ND_LAYERS", BINDING_IMAGE_SPACE_ND_LAYERS),
-    ("VKAO_BINDING_IMAGE_SPACE_PATTERN", BINDING_IMAGE_SPACE_PATTERN),
-    ("VKAO_BINDING_GTAO_ND_LAYERS", BINDING_GTAO_ND_LAYERS),
-    ("VKAO_BINDING_GTAO_ND_MIP1", BINDING_GTAO_ND_MIP1),
-    ("VKAO_BINDING_IMAGE_SPACE_ND_MIP1", BINDING_IMAGE_SPACE_ND_MIP1),
-    ("VKAO_BINDING_ND_MIPS_SOURCE", BINDING_ND_MIPS_SOURCE),
-    ("VKAO_BINDING_DENOISE_ND_LAYERS", BINDING_DENOISE_ND_LAYERS),
-    ("VKAO_BINDING_DENOISE_SOURCE", BINDING_DENOISE_SOURCE),
-    ("VKAO_BINDING_DISTANT_ND_LAYERS", BINDING_DISTANT_ND_LAYERS),
-    ("VKAO_BINDING_DISTANT_SPHERES", BINDING_DISTANT_SPHERES),
-    ("VKAO_BINDING_COMBINE_ND_LAYERS", BINDING_COMBINE_ND_LAYERS),
-    ("VKAO_BINDING_COMBINE_AO_LOCAL", BINDING_COMBINE_AO_LOCAL),
-    ("VKAO_BINDING_COMBINE_AO_DISTANT", BINDING_COMBINE_AO_DISTANT),
-    ("VKAO_BINDING_COMBINE_ALBEDO", BINDING_COMBINE_ALBEDO),
-];
+    /// Set 1 of the distant pass (scatter and gather).
+    BINDING_DISTANT_ND_LAYERS = 0;
+    BINDING_DISTANT_SPHERES = 1;
+
+    /// Set 1 of the combine pass.
+    BINDING_COMBINE_ND_LAYERS = 0;
+    BINDING_COMBINE_AO_LOCAL = 1;
+    BINDING_COMBINE_AO_DISTANT = 2;
+    BINDING_COMBINE_ALBEDO = 3;
+}
 
 /// File name of the generated header (resolved by `build.rs`'s include callback).
 pub const GLSL_HEADER_NAME: &str = "vkao_interface.glsl";
