@@ -11,6 +11,7 @@ pub mod animate;
 pub mod app;
 pub mod bench;
 pub mod cli;
+pub mod direction_mask;
 pub mod error;
 pub mod float_image;
 pub mod gpu;

@@ -28,6 +28,10 @@ pub enum PassId {
     Denoise,
     /// Distant occluders, scatter or gather (paper §5).
     Distant,
+    /// The union of occluders' bitmask → occlusion (`--distant-accumulation bitmask`).
+    DistantResolve,
+    /// Edge-aware denoise of the bitmask's occlusion (same filter as `denoise`).
+    DistantDenoise,
     /// Combine and deferred shading (paper §6).
     Combine,
     /// A device-local buffer copy (`vkao bench`): the device's copy bandwidth, for reference.
@@ -36,7 +40,7 @@ pub enum PassId {
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 11] = [
+    pub const ALL: [PassId; 13] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
@@ -46,6 +50,8 @@ impl PassId {
         PassId::Gtao,
         PassId::Denoise,
         PassId::Distant,
+        PassId::DistantResolve,
+        PassId::DistantDenoise,
         PassId::Combine,
         PassId::CopyProbe,
     ];
@@ -62,6 +68,8 @@ impl PassId {
             PassId::Gtao => "gtao",
             PassId::Denoise => "denoise",
             PassId::Distant => "distant",
+            PassId::DistantResolve => "distant_resolve",
+            PassId::DistantDenoise => "distant_denoise",
             PassId::Combine => "combine",
             PassId::CopyProbe => "copy_probe",
         }
@@ -79,6 +87,8 @@ impl PassId {
             | PassId::Gtao
             | PassId::Denoise
             | PassId::Distant
+            | PassId::DistantResolve
+            | PassId::DistantDenoise
             | PassId::Combine => false,
         }
     }
@@ -118,6 +128,8 @@ mod tests {
                 "gtao",
                 "denoise",
                 "distant",
+                "distant_resolve",
+                "distant_denoise",
                 "combine",
                 "copy_probe"
             ]

@@ -25,7 +25,7 @@ use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{write_uniform_buffer, DescriptorBindings};
 use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
-use crate::params::{AoParams, DistantMode, LocalMethod};
+use crate::params::{AoParams, DistantAccumulation, DistantMode, LocalMethod};
 use crate::pass_id::PassId;
 use crate::passes::geometry::{self, SceneGeometry};
 use crate::passes::image_space::ImageSpaceConstants;
@@ -70,6 +70,21 @@ impl FrameBindings {
     }
 }
 
+/// Parameters that need an optional device feature.
+fn supported_by(device: &Device, params: &AoParams) -> Result<()> {
+    let bitmask_scatter =
+        params.distant == DistantMode::Scatter && params.distant_accumulation == DistantAccumulation::Bitmask;
+    if bitmask_scatter && !device.info.logic_op {
+        return Err(Error::MissingFeature {
+            device: device.info.name.clone(),
+            missing: "logicOp (--distant-accumulation bitmask with scatter ORs masks in the blend unit; \
+                      use --distant gather)"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 /// What one frame measured.
 #[derive(Debug, Clone)]
 pub struct FrameStats {
@@ -110,6 +125,7 @@ impl Renderer {
         params: &AoParams,
     ) -> Result<Self> {
         params.validate()?;
+        supported_by(device, params)?;
         let max = device.info.max_image_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(Error::invalid(
@@ -150,6 +166,7 @@ impl Renderer {
     /// Changes the AO parameters for the following frames (no pipelines are rebuilt).
     pub fn set_params(&mut self, params: &AoParams) -> Result<()> {
         params.validate()?;
+        supported_by(&self.device, params)?;
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
         unsafe { self.image_space.set_pattern_seed(params.pattern_seed)? };
         self.params = params.clone();
@@ -294,6 +311,20 @@ impl Renderer {
             self.timer.begin_pass(cmd, PassId::Distant)?;
             self.distant.record(cmd, &distant_inputs);
             self.timer.end_pass(cmd);
+            if self.params.distant_accumulation == DistantAccumulation::Bitmask {
+                // The union of occluders: mask → occlusion, then (denoise on) the same
+                // edge-aware filter as the local term.
+                let resolved =
+                    if self.params.denoise { &self.targets.ao_distant_raw } else { &self.targets.ao_distant };
+                self.timer.begin_pass(cmd, PassId::DistantResolve)?;
+                self.distant.record_resolve(cmd, self.frame.bindings.set, resolved);
+                self.timer.end_pass(cmd);
+                if self.params.denoise {
+                    self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
+                    self.denoise.record_distant(cmd, &self.targets, self.frame.bindings.set);
+                    self.timer.end_pass(cmd);
+                }
+            }
         }
 
         self.timer.begin_pass(cmd, PassId::Combine)?;

@@ -55,6 +55,14 @@ shader_constants! {
     /// Optical depth −log(1 − o), summed: accessibilities multiply.
     DISTANT_ACCUMULATE_OPTICAL_DEPTH = 1;
 
+    /// Union of occluders (`--distant-accumulation bitmask`): the accumulator is a per-pixel
+    /// visibility bitmask of MASK_RINGS × MASK_SECTORS directions, merged with a logic OR.
+    DISTANT_ACCUMULATE_BITMASK = 2;
+    /// Rings of the bitmask's direction set (cosine-weighted elevation strata).
+    MASK_RINGS = 8;
+    /// Sectors per ring (azimuth strata); two rings per 32-bit word.
+    MASK_SECTORS = 16;
+
     /// Set 0 of every pass: the frame uniforms.
     SET_FRAME = 0;
     /// Set 1: the pass's own inputs.
@@ -82,6 +90,9 @@ shader_constants! {
     /// Set 1 of the distant pass (scatter and gather).
     BINDING_DISTANT_ND_LAYERS = 0;
     BINDING_DISTANT_SPHERES = 1;
+
+    /// Set 1 of the distant pass's resolve (bitmask → occlusion).
+    BINDING_DISTANT_RESOLVE_MASK = 0;
 
     /// Set 1 of the combine pass.
     BINDING_COMBINE_ND_LAYERS = 0;
@@ -140,7 +151,7 @@ mod tests {
         // Values a shader switches on must be distinct, or two modes would take one branch.
         for group in [
             &[COMBINE_ADD, COMBINE_MULTIPLY, COMBINE_MAX][..],
-            &[DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH],
+            &[DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH, DISTANT_ACCUMULATE_BITMASK],
             &[PATTERN_FIXED, PATTERN_ROTATED, PATTERN_INTERLEAVED],
             &[SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC],
             &[GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE],

@@ -17,12 +17,13 @@
 //     0 where its surface is `near − band` away to 1 at `near` (band 0: the hard split);
 //   - `falloff` (paper §8) scales the occlusion by 1 − d²/d_far², so it reaches zero at d_far
 //     continuously; on the sphere's axis that is exactly subtracting ε, what the cut drops.
-float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near, float band, uint falloff) {
+// The weight (0..1) a sphere's occlusion gets at a receiver: 0 where it is not a distant
+// occluder of it (beyond d_far, inside it, or the local pass's); `d2` returns |c − p|².
+float distant_weight(vec3 p, vec3 c, float r, float d_far, float near, float band, uint falloff, out float d2) {
     vec3 to_centre = c - p;
-    float d2 = dot(to_centre, to_centre);
-    float r2 = r * r;
+    d2 = dot(to_centre, to_centre);
     float d_far2 = d_far * d_far;
-    if (d2 >= d_far2 || d2 <= r2 * 1.0001) return 0.0;
+    if (d2 >= d_far2 || d2 <= r * r * 1.0001) return 0.0;
     float weight = 1.0;
     if (near > 0.0) {
         float surface = sqrt(d2) - r;
@@ -30,8 +31,15 @@ float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near
         if (weight <= 0.0) return 0.0;
     }
     if (falloff != 0u) weight *= 1.0 - d2 / d_far2;
+    return weight;
+}
+
+float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near, float band, uint falloff) {
+    float d2;
+    float weight = distant_weight(p, c, r, d_far, near, band, falloff, d2);
+    if (weight <= 0.0) return 0.0;
     float inv_d = inversesqrt(d2);
-    return weight * sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
+    return weight * sphere_cap_occlusion(dot(n, c - p) * inv_d, r * r * inv_d * inv_d);
 }
 
 // What the accumulator adds for one sphere's occlusion o. Additive (the paper): o, so the

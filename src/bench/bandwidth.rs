@@ -14,7 +14,7 @@
 use serde::Serialize;
 
 use crate::float_image::FloatImage;
-use crate::params::{AoParams, DistantMode};
+use crate::params::{AoParams, DistantAccumulation, DistantMode};
 use crate::pass_id::PassId;
 use crate::passes::denoise::DENOISE_RADIUS;
 use crate::passes::gtao::{gtao_slices, GTAO_STEPS};
@@ -45,6 +45,7 @@ const DEPTH: u64 = 4;
 const ALBEDO: u64 = 4;
 const AO_LOCAL: u64 = 2;
 const AO_DISTANT: u64 = 4;
+const MASK_TEXEL: u64 = 16; // 128 directions, one bit each
 const AO_COMBINED: u64 = 2;
 const FINAL: u64 = 4;
 const SPHERE: u64 = 16;
@@ -52,6 +53,13 @@ const SPHERE: u64 = 16;
 impl FrameShape<'_> {
     fn pixels(&self) -> u64 {
         self.front_depth.pixels.len() as u64
+    }
+
+    fn distant_accumulator_bytes(&self) -> u64 {
+        match self.params.distant_accumulation {
+            DistantAccumulation::Bitmask => MASK_TEXEL,
+            DistantAccumulation::Add | DistantAccumulation::Multiply => AO_DISTANT,
+        }
     }
 
     fn covered(&self) -> u64 {
@@ -88,6 +96,8 @@ impl FrameShape<'_> {
             | PassId::NdMips
             | PassId::Denoise
             | PassId::Distant
+            | PassId::DistantResolve
+            | PassId::DistantDenoise
             | PassId::Combine
             | PassId::CopyProbe => None,
         }
@@ -140,16 +150,32 @@ impl FrameShape<'_> {
                     bytes_written: 2 * pixels * AO_LOCAL,
                 }
             }
-            PassId::Distant => match self.params.distant {
-                DistantMode::Gather => Traffic {
-                    bytes_read: pixels * ND_TEXEL + self.covered() * self.spheres * SPHERE,
-                    bytes_written: pixels * AO_DISTANT,
-                },
-                DistantMode::Scatter | DistantMode::Off => Traffic {
-                    bytes_read: self.spheres * 4 * SPHERE + fragments * (ND_TEXEL + AO_DISTANT),
-                    bytes_written: pixels * AO_DISTANT + fragments * AO_DISTANT,
-                },
-            },
+            // The accumulator is the R32 sum, or for the union of occluders the 16-byte mask
+            // (a logic-op fragment reads and writes it like a blended one).
+            PassId::Distant => {
+                let accumulator = self.distant_accumulator_bytes();
+                match self.params.distant {
+                    DistantMode::Gather => Traffic {
+                        bytes_read: pixels * ND_TEXEL + self.covered() * self.spheres * SPHERE,
+                        bytes_written: pixels * accumulator,
+                    },
+                    DistantMode::Scatter | DistantMode::Off => Traffic {
+                        bytes_read: self.spheres * 4 * SPHERE + fragments * (ND_TEXEL + accumulator),
+                        bytes_written: pixels * accumulator + fragments * accumulator,
+                    },
+                }
+            }
+            PassId::DistantResolve => {
+                Traffic { bytes_read: pixels * MASK_TEXEL, bytes_written: pixels * AO_DISTANT }
+            }
+            // The denoise filter's two directions, on the R32 occlusion.
+            PassId::DistantDenoise => {
+                let taps = 2 * DENOISE_RADIUS as u64;
+                Traffic {
+                    bytes_read: 2 * (pixels + self.covered() * taps) * (ND_TEXEL + AO_DISTANT),
+                    bytes_written: pixels * (AO_LOCAL + AO_DISTANT),
+                }
+            }
             PassId::Combine => Traffic {
                 bytes_read: pixels * ND_TEXEL + self.covered() * (AO_LOCAL + AO_DISTANT + ALBEDO),
                 bytes_written: pixels * (AO_COMBINED + FINAL),

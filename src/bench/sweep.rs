@@ -21,10 +21,11 @@ pub enum SweepKey {
     GtaoThickness,
     NdMips,
     Falloff,
+    DistantAccumulation,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 11] = [
+    pub const ALL: [SweepKey; 12] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -36,6 +37,7 @@ impl SweepKey {
         SweepKey::GtaoThickness,
         SweepKey::NdMips,
         SweepKey::Falloff,
+        SweepKey::DistantAccumulation,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -52,6 +54,7 @@ impl SweepKey {
             SweepKey::GtaoThickness => "gtao_thickness",
             SweepKey::NdMips => "nd_mips",
             SweepKey::Falloff => "falloff",
+            SweepKey::DistantAccumulation => "distant_accumulation",
         }
     }
 }
@@ -140,6 +143,9 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::Denoise => params(AoOverrides { denoise: Some(on_off(key, value)?), ..none() }),
         SweepKey::NdMips => params(AoOverrides { nd_mips: Some(on_off(key, value)?), ..none() }),
         SweepKey::Falloff => params(AoOverrides { falloff: Some(on_off(key, value)?), ..none() }),
+        SweepKey::DistantAccumulation => {
+            params(AoOverrides { distant_accumulation: Some(mode(key, value)?), ..none() })
+        }
     }
 }
 

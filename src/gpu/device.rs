@@ -38,6 +38,9 @@ pub struct DeviceInfo {
     pub timestamp_period_ns: f32,
     pub timestamp_valid_bits: u32,
     pub pipeline_statistics: bool,
+    /// Framebuffer logic ops: the union of occluders (`--distant-accumulation bitmask`) ORs
+    /// visibility bitmasks with them.
+    pub logic_op: bool,
     pub device_local_bytes: u64,
     pub max_image_dimension_2d: u32,
     pub validation: bool,
@@ -54,6 +57,7 @@ impl DeviceInfo {
             timestamp_period_ns: 0.0,
             timestamp_valid_bits: 0,
             pipeline_statistics: false,
+            logic_op: false,
             device_local_bytes: 0,
             max_image_dimension_2d: 0,
             validation: false,
@@ -121,6 +125,7 @@ impl Device {
         // SAFETY: `physical` was enumerated from this instance; the chain lives on the stack.
         unsafe { raw_instance.get_physical_device_features2(physical, &mut features2) };
         let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
+        let logic_op = features2.features.logic_op == vk::TRUE;
         // The front ND pass writes half of the ND texel and all of albedo: per-attachment write
         // masks need independentBlend (universal on desktop GPUs and in lavapipe).
         if features2.features.independent_blend != vk::TRUE {
@@ -180,6 +185,7 @@ impl Device {
             vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
         let enable10 = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(pipeline_statistics)
+            .logic_op(logic_op)
             .independent_blend(true);
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
@@ -216,6 +222,7 @@ impl Device {
             timestamp_period_ns: props.limits.timestamp_period,
             timestamp_valid_bits,
             pipeline_statistics,
+            logic_op,
             device_local_bytes,
             max_image_dimension_2d: props.limits.max_image_dimension2_d,
             validation: options.validation,

@@ -13,6 +13,9 @@ pub enum Blend {
     Replace,
     /// `dst += src`: the distant pass accumulates sphere occlusion this way (paper §5).
     Additive,
+    /// `dst |= src` (integer attachments, the device's `logicOp` feature): the distant pass
+    /// merges visibility bitmasks this way (the union of occluders, paper §8.2).
+    LogicOr,
 }
 
 pub struct GraphicsPipelineDesc<'a> {
@@ -114,7 +117,7 @@ impl GraphicsPipeline {
             .depth_write_enable(desc.depth.is_some_and(|d| d.write))
             .depth_compare_op(desc.depth.map_or(vk::CompareOp::ALWAYS, |d| d.compare));
         let attachment_blend = match desc.blend {
-            Blend::Replace => vk::PipelineColorBlendAttachmentState::default()
+            Blend::Replace | Blend::LogicOr => vk::PipelineColorBlendAttachmentState::default()
                 .color_write_mask(vk::ColorComponentFlags::RGBA),
             Blend::Additive => vk::PipelineColorBlendAttachmentState::default()
                 .blend_enable(true)
@@ -132,7 +135,10 @@ impl GraphicsPipeline {
                 attachment_blend.color_write_mask(mask)
             })
             .collect();
-        let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blends);
+        let color_blend = vk::PipelineColorBlendStateCreateInfo::default()
+            .logic_op_enable(desc.blend == Blend::LogicOr)
+            .logic_op(vk::LogicOp::OR)
+            .attachments(&blends);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let mut rendering = vk::PipelineRenderingCreateInfo::default()

@@ -4,12 +4,13 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+use crate::direction_mask::MASK_DIRECTIONS;
 use crate::error::Result;
 use crate::gpu::{DeviceInfo, PassTiming};
-use crate::params::AoParams;
+use crate::params::{AoParams, DistantAccumulation};
 use crate::scene::camera::Camera;
 use crate::scene::{Occluders, Scene};
-use crate::shader_interface::PATTERN_SIZE;
+use crate::shader_interface::{MASK_RINGS, MASK_SECTORS, PATTERN_SIZE};
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct FrameJson {
@@ -115,5 +116,18 @@ pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Val
     };
     map.insert("pattern_size".into(), PATTERN_SIZE.into());
     map.insert("d_far_over_r".into(), (1.0 / params.epsilon.sqrt()).into());
+    if params.distant_accumulation == DistantAccumulation::Bitmask {
+        map.insert(
+            "distant_bitmask".into(),
+            serde_json::json!({
+                "directions": MASK_DIRECTIONS,
+                "rings": MASK_RINGS,
+                "sectors": MASK_SECTORS,
+                "estimator": "occlusion = popcount/K of K cosine-distributed directions, stratified \
+                              (ring i: sin^2(beta) = (i + xi_u)/rings; sector j: phi = 2pi (j + xi_v)/sectors) \
+                              with a per-pixel jitter xi: unbiased for the union's cosine-weighted solid angle",
+            }),
+        );
+    }
     map
 }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::shader_interface::{
-    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_OCCLUSION,
+    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_BITMASK, DISTANT_ACCUMULATE_OCCLUSION,
     DISTANT_ACCUMULATE_OPTICAL_DEPTH, GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE, PATTERN_FIXED,
     PATTERN_INTERLEAVED, PATTERN_ROTATED, SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC,
 };
@@ -39,6 +39,10 @@ pub enum DistantAccumulation {
     Add,
     /// Σ −log(1 − o): accessibility exp(−Σ) = Π (1 − o), occluders treated as independent.
     Multiply,
+    /// The union (paper §8.2): a per-pixel bitmask of 128 cosine-distributed directions,
+    /// spheres OR their blocked directions in; accessibility 1 − popcount/128. Hidden
+    /// occluders add nothing.
+    Bitmask,
 }
 
 impl DistantAccumulation {
@@ -47,13 +51,15 @@ impl DistantAccumulation {
         match self {
             DistantAccumulation::Add => DISTANT_ACCUMULATE_OCCLUSION,
             DistantAccumulation::Multiply => DISTANT_ACCUMULATE_OPTICAL_DEPTH,
+            DistantAccumulation::Bitmask => DISTANT_ACCUMULATE_BITMASK,
         }
     }
 
-    /// Accessibility from the accumulator value.
+    /// Accessibility from the accumulator value (`ao_distant`: for the bitmask, its resolved
+    /// occlusion).
     pub fn accessibility(self, accumulated: f32) -> f32 {
         match self {
-            DistantAccumulation::Add => 1.0 - accumulated.clamp(0.0, 1.0),
+            DistantAccumulation::Add | DistantAccumulation::Bitmask => 1.0 - accumulated.clamp(0.0, 1.0),
             DistantAccumulation::Multiply => (-accumulated.max(0.0)).exp(),
         }
     }

@@ -4,6 +4,10 @@
 //! a shared pattern (ghost copies of edges) into high-frequency noise, which a small
 //! geometry-aware blur removes while creases and silhouettes stay sharp. The weights are
 //! documented in `glsl/denoise.frag`.
+//!
+//! The same filter denoises the union of occluders' distant term (pass `distant_denoise`):
+//! `ao_distant_raw` → `ao_denoise_tmp` → `ao_distant`, whose bitmask estimate is noise of
+//! the same kind.
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
@@ -14,7 +18,7 @@ use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
-use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
+use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_LOCAL_FORMAT};
 use crate::shader_interface::{BINDING_DENOISE_ND_LAYERS, BINDING_DENOISE_SOURCE};
 
 /// Taps on each side of a pixel, per direction (a 7×7 footprint).
@@ -38,10 +42,15 @@ pub struct DenoiseConstants {
 
 pub struct DenoisePass {
     device: Arc<Device>,
+    /// Writes the R16 targets (`ao_denoise_tmp`, `ao_local`).
     pipeline: GraphicsPipeline,
+    /// Writes the R32 `ao_distant`.
+    distant_pipeline: GraphicsPipeline,
     /// Reads `ao_local_raw` (first direction) and `ao_denoise_tmp` (second direction).
     first: DescriptorBindings,
     second: DescriptorBindings,
+    /// Reads `ao_distant_raw` (first direction of the distant term).
+    distant_first: DescriptorBindings,
     _sampler: Sampler,
 }
 
@@ -73,32 +82,75 @@ impl DenoisePass {
         };
         let first = bindings("denoise (horizontal)", &targets.ao_local_raw)?;
         let second = bindings("denoise (vertical)", &targets.ao_denoise_tmp)?;
-        let pipeline = fullscreen_pipeline(
-            device,
-            "denoise",
-            &shaders::DENOISE_FRAG,
-            &[frame_layout.raw, first.layout.raw],
-            std::mem::size_of::<DenoiseConstants>() as u32,
-            &[AO_LOCAL_FORMAT],
-        )?;
-        Ok(DenoisePass { device: device.clone(), pipeline, first, second, _sampler: sampler })
+        let distant_first = bindings("distant denoise (horizontal)", &targets.ao_distant_raw)?;
+        let pipeline_for = |name, format| {
+            fullscreen_pipeline(
+                device,
+                name,
+                &shaders::DENOISE_FRAG,
+                &[frame_layout.raw, first.layout.raw],
+                std::mem::size_of::<DenoiseConstants>() as u32,
+                &[format],
+            )
+        };
+        let pipeline = pipeline_for("denoise", AO_LOCAL_FORMAT)?;
+        let distant_pipeline = pipeline_for("distant denoise", AO_DISTANT_FORMAT)?;
+        Ok(DenoisePass {
+            device: device.clone(),
+            pipeline,
+            distant_pipeline,
+            first,
+            second,
+            distant_first,
+            _sampler: sampler,
+        })
     }
 
     /// `ao_local_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_local`.
     pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
+        self.record_directions(cmd, frame_set, &self.first, targets, &self.pipeline, &targets.ao_local);
+    }
+
+    /// `ao_distant_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_distant`.
+    pub fn record_distant(
+        &self,
+        cmd: vk::CommandBuffer,
+        targets: &FrameTargets,
+        frame_set: vk::DescriptorSet,
+    ) {
+        self.record_directions(
+            cmd,
+            frame_set,
+            &self.distant_first,
+            targets,
+            &self.distant_pipeline,
+            &targets.ao_distant,
+        );
+    }
+
+    fn record_directions(
+        &self,
+        cmd: vk::CommandBuffer,
+        frame_set: vk::DescriptorSet,
+        first: &DescriptorBindings,
+        targets: &FrameTargets,
+        second_pipeline: &GraphicsPipeline,
+        output: &Image,
+    ) {
         let constants = |direction| DenoiseConstants {
             direction,
             radius: DENOISE_RADIUS,
             plane_tolerance: DENOISE_PLANE_TOLERANCE,
             spatial_falloff: 0.5 / (DENOISE_SIGMA * DENOISE_SIGMA),
         };
-        for (set, direction, output) in
-            [(&self.first, [1, 0], &targets.ao_denoise_tmp), (&self.second, [0, 1], &targets.ao_local)]
-        {
+        for (set, direction, pipeline, output) in [
+            (first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
+            (&self.second, [0, 1], second_pipeline, output),
+        ] {
             record_fullscreen(
                 &self.device,
                 cmd,
-                &self.pipeline,
+                pipeline,
                 &[frame_set, set.set],
                 bytemuck::bytes_of(&constants(direction)),
                 FullscreenTarget { images: &[output], clear: None },

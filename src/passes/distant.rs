@@ -7,24 +7,32 @@
 //!   shader evaluates the sphere at the receiver and the blend unit adds the spheres up.
 //! - **Gather** (baseline): one full-screen pass looping over all spheres per pixel, with the
 //!   same function (`glsl/include/distant_occlusion.glsl`), to measure scatter against.
+//!
+//! With `--distant-accumulation bitmask` (the union of occluders, paper §8.2) both write a
+//! per-pixel visibility bitmask (`ao_distant_mask`) instead: scatter through the blend unit's
+//! logic OR, gather in registers, with the same functions (`glsl/include/distant_mask.glsl`),
+//! so both set the same bits. [`DistantPass::record_resolve`] then turns the mask into
+//! occlusion (pass `distant_resolve`).
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
-use super::fullscreen::{record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{
     write_sampled_image, write_storage_buffer, DescriptorBindings, DescriptorSetLayout, Sampler,
 };
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
-use crate::gpu::{shaders, Buffer, Device};
+use crate::gpu::{shaders, Buffer, Device, Image};
 use crate::params::{DistantAccumulation, DistantMode};
-use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, DEPTH_FORMAT};
+use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FORMAT, DEPTH_FORMAT};
 use crate::scene::Sphere;
-use crate::shader_interface::{BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES};
+use crate::shader_interface::{
+    BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_RESOLVE_MASK, BINDING_DISTANT_SPHERES,
+};
 
 /// Mirrors `glsl/include/distant_constants.glsl`.
 #[repr(C)]
@@ -55,6 +63,12 @@ pub struct DistantPass {
     device: Arc<Device>,
     scatter: GraphicsPipeline,
     gather: GraphicsPipeline,
+    /// The union of occluders: scatter with a logic OR (`None` where the device has no logic
+    /// ops), gather, and the resolve of the mask to occlusion.
+    scatter_mask: Option<GraphicsPipeline>,
+    gather_mask: GraphicsPipeline,
+    resolve: GraphicsPipeline,
+    resolve_bindings: DescriptorBindings,
     bindings: DescriptorBindings,
     _sampler: Sampler,
     /// World-space spheres; host-visible so deforming models can move them every frame
@@ -109,8 +123,36 @@ impl DistantPass {
         // SAFETY: as above.
         unsafe { write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres) };
 
+        let resolve_bindings = DescriptorBindings::new(
+            device,
+            "distant resolve",
+            &[(
+                BINDING_DISTANT_RESOLVE_MASK,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                vk::ShaderStageFlags::FRAGMENT,
+            )],
+        )?;
+        // SAFETY: as above.
+        unsafe {
+            write_sampled_image(
+                device,
+                resolve_bindings.set,
+                BINDING_DISTANT_RESOLVE_MASK,
+                targets.ao_distant_mask.view,
+                &sampler,
+            )
+        };
+        let resolve = fullscreen_pipeline(
+            device,
+            "distant resolve",
+            &shaders::DISTANT_RESOLVE_FRAG,
+            &[frame_layout.raw, resolve_bindings.layout.raw],
+            0,
+            &[AO_DISTANT_FORMAT],
+        )?;
+
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
-        let desc = |name, vertex, fragment, topology, blend, depth| GraphicsPipelineDesc {
+        let desc = |name, vertex, fragment, topology, format, blend, depth| GraphicsPipelineDesc {
             name,
             vertex,
             fragment,
@@ -120,7 +162,7 @@ impl DistantPass {
             vertex_attributes: &[],
             topology,
             cull_mode: vk::CullModeFlags::NONE,
-            color_formats: &[AO_DISTANT_FORMAT],
+            color_formats: std::slice::from_ref(format),
             blend,
             write_masks: &[],
             depth,
@@ -137,8 +179,39 @@ impl DistantPass {
                 &shaders::DISTANT_SCATTER_VERT,
                 &shaders::DISTANT_SCATTER_FRAG,
                 vk::PrimitiveTopology::TRIANGLE_STRIP,
+                &AO_DISTANT_FORMAT,
                 Blend::Additive,
                 Some(billboard_depth),
+            ),
+        )?;
+        let scatter_mask = device
+            .info
+            .logic_op
+            .then(|| {
+                GraphicsPipeline::new(
+                    device,
+                    &desc(
+                        "distant scatter (bitmask)",
+                        &shaders::DISTANT_SCATTER_MASK_VERT,
+                        &shaders::DISTANT_SCATTER_MASK_FRAG,
+                        vk::PrimitiveTopology::TRIANGLE_STRIP,
+                        &AO_DISTANT_MASK_FORMAT,
+                        Blend::LogicOr,
+                        Some(billboard_depth),
+                    ),
+                )
+            })
+            .transpose()?;
+        let gather_mask = GraphicsPipeline::new(
+            device,
+            &desc(
+                "distant gather (bitmask)",
+                &shaders::FULLSCREEN_VERT,
+                &shaders::DISTANT_GATHER_MASK_FRAG,
+                vk::PrimitiveTopology::TRIANGLE_LIST,
+                &AO_DISTANT_MASK_FORMAT,
+                Blend::Replace,
+                None,
             ),
         )?;
         let gather = GraphicsPipeline::new(
@@ -148,6 +221,7 @@ impl DistantPass {
                 &shaders::FULLSCREEN_VERT,
                 &shaders::DISTANT_GATHER_FRAG,
                 vk::PrimitiveTopology::TRIANGLE_LIST,
+                &AO_DISTANT_FORMAT,
                 Blend::Replace,
                 None,
             ),
@@ -156,6 +230,10 @@ impl DistantPass {
             device: device.clone(),
             scatter,
             gather,
+            scatter_mask,
+            gather_mask,
+            resolve,
+            resolve_bindings,
             bindings,
             _sampler: sampler,
             spheres,
@@ -194,6 +272,13 @@ impl DistantPass {
         Ok(())
     }
 
+    /// Whether this device can run the union of occluders' scatter (it needs logic ops).
+    pub fn supports_bitmask_scatter(&self) -> bool {
+        self.scatter_mask.is_some()
+    }
+
+    /// Records the pass: the sum into `ao_distant`, or for the union of occluders the mask
+    /// into `ao_distant_mask` (then [`Self::record_resolve`]). Off: `ao_distant` is cleared.
     pub fn record(&self, cmd: vk::CommandBuffer, inputs: &DistantInputs<'_>) {
         let constants = DistantConstants {
             inv_sqrt_epsilon: 1.0 / inputs.epsilon.sqrt(),
@@ -204,36 +289,76 @@ impl DistantPass {
             falloff: inputs.falloff as u32,
         };
         let sets = [inputs.frame_set, self.bindings.set];
-        let target = &inputs.targets.ao_distant;
-        match inputs.mode {
-            DistantMode::Gather => record_fullscreen(
+        let targets = inputs.targets;
+        let bitmask = inputs.accumulation == DistantAccumulation::Bitmask;
+        let zero_float = vk::ClearColorValue { float32: [0.0; 4] };
+        let zero_uint = vk::ClearColorValue { uint32: [0; 4] };
+        let gather = |pipeline, target| {
+            record_fullscreen(
                 &self.device,
                 cmd,
-                &self.gather,
+                pipeline,
                 &sets,
                 bytemuck::bytes_of(&constants),
                 FullscreenTarget { images: &[target], clear: None },
-            ),
-            DistantMode::Scatter | DistantMode::Off => self.record_scatter(
+            )
+        };
+        match (inputs.mode, bitmask) {
+            (DistantMode::Off, _) => self.record_scatter(
                 cmd,
                 &sets,
                 &constants,
-                target,
-                &inputs.targets.depth_front,
-                inputs.mode == DistantMode::Off,
+                None,
+                &targets.ao_distant,
+                zero_float,
+                &targets.depth_front,
+            ),
+            (DistantMode::Gather, false) => gather(&self.gather, &targets.ao_distant),
+            (DistantMode::Gather, true) => gather(&self.gather_mask, &targets.ao_distant_mask),
+            (DistantMode::Scatter, false) => self.record_scatter(
+                cmd,
+                &sets,
+                &constants,
+                Some(&self.scatter),
+                &targets.ao_distant,
+                zero_float,
+                &targets.depth_front,
+            ),
+            (DistantMode::Scatter, true) => self.record_scatter(
+                cmd,
+                &sets,
+                &constants,
+                self.scatter_mask.as_ref(),
+                &targets.ao_distant_mask,
+                zero_uint,
+                &targets.depth_front,
             ),
         }
     }
 
-    /// Clears the accumulator and (unless `clear_only`) draws one billboard per sphere into it.
+    /// The union of occluders: `ao_distant_mask` → occlusion (popcount / K) into `output`.
+    pub fn record_resolve(&self, cmd: vk::CommandBuffer, frame_set: vk::DescriptorSet, output: &Image) {
+        record_fullscreen(
+            &self.device,
+            cmd,
+            &self.resolve,
+            &[frame_set, self.resolve_bindings.set],
+            &[],
+            FullscreenTarget { images: &[output], clear: None },
+        );
+    }
+
+    /// Clears the accumulator and (given a pipeline) draws one billboard per sphere into it.
+    #[allow(clippy::too_many_arguments)]
     fn record_scatter(
         &self,
         cmd: vk::CommandBuffer,
         sets: &[vk::DescriptorSet],
         constants: &DistantConstants,
-        target: &crate::gpu::Image,
-        front_depth: &crate::gpu::Image,
-        clear_only: bool,
+        pipeline: Option<&GraphicsPipeline>,
+        target: &Image,
+        clear: vk::ClearColorValue,
+        front_depth: &Image,
     ) {
         let device = &*self.device;
         transition(
@@ -254,7 +379,7 @@ impl DistantPass {
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
+            .clear_value(vk::ClearValue { color: clear })];
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
             .layer_count(1)
@@ -263,20 +388,20 @@ impl DistantPass {
         // SAFETY: cmd is recording; pipeline, sets, buffer and image outlive the submission.
         unsafe {
             device.raw.cmd_begin_rendering(cmd, &rendering);
-            if !clear_only && self.sphere_count > 0 {
-                device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.scatter.raw);
+            if let Some(pipeline) = pipeline.filter(|_| self.sphere_count > 0) {
+                device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
                 set_full_viewport(device, cmd, target.extent);
                 device.raw.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
-                    self.scatter.layout,
+                    pipeline.layout,
                     0,
                     sets,
                     &[],
                 );
                 device.raw.cmd_push_constants(
                     cmd,
-                    self.scatter.layout,
+                    pipeline.layout,
                     vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                     0,
                     bytemuck::bytes_of(constants),

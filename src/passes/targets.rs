@@ -10,7 +10,9 @@
 //! | ao_local    | R16_SFLOAT    | 2    | denoise (or image_space, denoise off) | combine, readback |
 //! | ao_local_raw | R16_SFLOAT   | 2    | image_space (denoise on) | denoise, readback   |
 //! | ao_denoise_tmp | R16_SFLOAT | 2    | denoise (first direction) | denoise            |
-//! | ao_distant  | R32_SFLOAT    | 4    | distant (additive blend) | combine, readback   |
+//! | ao_distant  | R32_SFLOAT    | 4    | distant (additive blend), distant_resolve or distant_denoise (bitmask) | combine, readback |
+//! | ao_distant_mask | R32G32B32A32_UINT | 16 | distant (logic OR, bitmask) | distant_resolve |
+//! | ao_distant_raw | R32_SFLOAT | 4    | distant_resolve (bitmask, denoise on) | distant_denoise |
 //! | ao_combined | R16_SFLOAT    | 2    | combine           | readback                   |
 //! | final_color | R8G8B8A8_UNORM| 4    | combine           | readback (sRGB-encoded)    |
 //!
@@ -36,6 +38,8 @@ pub const AO_LOCAL_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 /// Occlusion summed by the blend unit over many spheres: 32-bit floats, so thousands of tiny
 /// contributions (each ≥ ε) do not vanish below half-float resolution.
 pub const AO_DISTANT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+/// The union of occluders' visibility bitmask: 128 directions, one bit each.
+pub const AO_DISTANT_MASK_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
 pub const AO_COMBINED_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 /// Shaded colour, already sRGB-encoded by the shader (a plain UNORM target keeps the bytes as
 /// they will be written to final.png).
@@ -56,8 +60,13 @@ pub struct FrameTargets {
     pub ao_local_raw: Image,
     /// Between the two directions of the denoise pass.
     pub ao_denoise_tmp: Image,
-    /// Occlusion (not accessibility): the distant pass accumulates it additively.
+    /// Occlusion (not accessibility): the distant pass accumulates it additively (or, for the
+    /// union of occluders, its resolve writes it).
     pub ao_distant: Image,
+    /// The union of occluders' per-pixel visibility bitmask (`--distant-accumulation bitmask`).
+    pub ao_distant_mask: Image,
+    /// The bitmask's occlusion before the distant term's denoise.
+    pub ao_distant_raw: Image,
     pub ao_combined: Image,
     pub final_color: Image,
 }
@@ -98,6 +107,14 @@ impl FrameTargets {
             ao_local_raw: Image::new_2d(device, "ao_local_raw", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_denoise_tmp: Image::new_2d(device, "ao_denoise_tmp", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_distant: Image::new_2d(device, "ao_distant", AO_DISTANT_FORMAT, extent, sampled)?,
+            ao_distant_mask: Image::new_2d(
+                device,
+                "ao_distant_mask",
+                AO_DISTANT_MASK_FORMAT,
+                extent,
+                sampled,
+            )?,
+            ao_distant_raw: Image::new_2d(device, "ao_distant_raw", AO_DISTANT_FORMAT, extent, sampled)?,
             ao_combined: Image::new_2d(device, "ao_combined", AO_COMBINED_FORMAT, extent, sampled)?,
             final_color: Image::new_2d(device, "final_color", FINAL_FORMAT, extent, sampled)?,
         })
@@ -113,6 +130,8 @@ impl FrameTargets {
             &self.ao_local_raw,
             &self.ao_denoise_tmp,
             &self.ao_distant,
+            &self.ao_distant_mask,
+            &self.ao_distant_raw,
             &self.ao_combined,
             &self.final_color,
         ];

@@ -22,6 +22,8 @@ pub struct TargetSet {
     pub ao_local_raw: bool,
     /// The distant accumulator (`FrameImages::distant_accumulator`, and `ao_distant` from it).
     pub ao_distant: bool,
+    /// The union of occluders' visibility bitmask (meaningful with `bitmask` accumulation).
+    pub distant_mask: bool,
     pub ao_combined: bool,
     pub albedo: bool,
     pub final_color: bool,
@@ -33,6 +35,7 @@ impl TargetSet {
         ao_local: true,
         ao_local_raw: true,
         ao_distant: true,
+        distant_mask: true,
         ao_combined: true,
         albedo: true,
         final_color: true,
@@ -42,6 +45,7 @@ impl TargetSet {
         ao_local: false,
         ao_local_raw: false,
         ao_distant: false,
+        distant_mask: false,
         ao_combined: false,
         albedo: false,
         final_color: false,
@@ -61,6 +65,8 @@ pub struct FrameImages {
     pub ao_distant: Option<FloatImage>,
     /// The distant pass's raw accumulator (summed occlusion or optical depth), unclamped.
     pub distant_accumulator: Option<FloatImage>,
+    /// The visibility bitmask per pixel, rows top to bottom (`direction_mask` layout).
+    pub distant_mask: Option<Vec<crate::direction_mask::Mask>>,
     /// Combined accessibility (what `--combine` made of both terms).
     pub ao_combined: Option<FloatImage>,
     /// Albedo, RGBA8 rows.
@@ -142,6 +148,7 @@ impl Renderer {
             (wanted.ao_local, &targets.ao_local),
             (wanted.ao_local_raw, self.raw_local_target()),
             (wanted.ao_distant, &targets.ao_distant),
+            (wanted.distant_mask, &targets.ao_distant_mask),
             (wanted.ao_combined, &targets.ao_combined),
             (wanted.albedo, &targets.albedo),
             (wanted.final_color, &targets.final_color),
@@ -179,6 +186,10 @@ impl Renderer {
             let pixels = accumulator.pixels.iter().map(|o| accumulation.accessibility(*o)).collect();
             frame.ao_distant = Some(FloatImage::new(accumulator.width, accumulator.height, pixels));
             frame.distant_accumulator = Some(accumulator);
+        }
+        if wanted.distant_mask {
+            let words: &[u32] = bytemuck::cast_slice(of(&targets.ao_distant_mask));
+            frame.distant_mask = Some(words.chunks_exact(4).map(|t| [t[0], t[1], t[2], t[3]]).collect());
         }
         if wanted.ao_combined {
             frame.ao_combined = Some(half_image(&targets.ao_combined, of(&targets.ao_combined)));
@@ -221,6 +232,12 @@ impl Renderer {
     pub fn read_distant_occlusion(&self) -> Result<FloatImage> {
         let frame = self.read_back(TargetSet { ao_distant: true, ..TargetSet::NONE })?;
         Ok(frame.distant_accumulator.expect("requested"))
+    }
+
+    /// The union of occluders' visibility bitmask of the last frame.
+    pub fn read_distant_mask(&self) -> Result<Vec<crate::direction_mask::Mask>> {
+        let frame = self.read_back(TargetSet { distant_mask: true, ..TargetSet::NONE })?;
+        Ok(frame.distant_mask.expect("requested"))
     }
 
     /// Combined accessibility of the last frame.

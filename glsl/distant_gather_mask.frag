@@ -1,0 +1,25 @@
+#version 460
+// Distant-occluder gather baseline, union of occluders: every receiver ORs the masks of all
+// spheres in registers; the same functions as the scatter version, so both give the same bits.
+#include "distant_constants.glsl"
+#include "distant_mask.glsl"
+
+layout(location = 0) out uvec4 out_mask;
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
+    if (nd_depth(receiver) <= 0.0) {
+        out_mask = uvec4(0u);
+        return;
+    }
+    vec3 p = distant_mask_receiver(pixel, receiver);
+    MaskFrame f = distant_mask_frame(pixel, receiver);
+    uvec4 mask = uvec4(0u);
+    for (uint i = 0u; i < params.sphere_count; ++i) {
+        vec4 sphere = spheres[i];
+        mask |= distant_sphere_mask(p, f, sphere, sphere.w * params.inv_sqrt_epsilon,
+                                    params.near_distance, params.near_band, params.falloff);
+    }
+    out_mask = mask;
+}

@@ -1,0 +1,23 @@
+#version 460
+// Distant-occluder scatter, union of occluders: one sphere's blocked directions at every
+// receiver under its billboard; the pipeline's logic op ORs the spheres' masks together
+// (paper §8.2), so occluders hidden behind others add nothing.
+#include "distant_constants.glsl"
+#include "distant_mask.glsl"
+
+layout(location = 0) flat in vec4 v_world_sphere;
+layout(location = 0) out uvec4 out_mask;
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
+    if (nd_depth(receiver) <= 0.0) discard;
+    vec3 p = distant_mask_receiver(pixel, receiver);
+    float d_far = v_world_sphere.w * params.inv_sqrt_epsilon;
+    // Most fragments of a billboard lie outside its sphere of influence: reject them before
+    // decoding the normal and building the direction frame.
+    vec3 to_centre = v_world_sphere.xyz - p;
+    if (dot(to_centre, to_centre) >= d_far * d_far) discard;
+    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, d_far,
+                                   params.near_distance, params.near_band, params.falloff);
+}

@@ -1,0 +1,12 @@
+#version 460
+// Distant-occluder scatter, union of occluders: the same billboards as distant_scatter.vert;
+// the fragments work in world space (as the gather version does, so both set the same bits).
+#include "distant_billboard.glsl"
+
+layout(location = 0) flat out vec4 v_world_sphere;  // as stored: world centre, radius
+
+void main() {
+    vec4 sphere = spheres[gl_InstanceIndex];
+    v_world_sphere = sphere;
+    gl_Position = billboard_position(sphere, (frame.view * vec4(sphere.xyz, 1.0)).xyz);
+}

@@ -1,0 +1,31 @@
+// The distant pass's union of occluders (`--distant-accumulation bitmask`), shared by its
+// scatter and gather versions so that both set the same bits: both work in world space from
+// the same receiver reconstruction, so scatter ∪ = gather ∪ bit for bit.
+#ifndef VKAO_DISTANT_MASK_GLSL
+#define VKAO_DISTANT_MASK_GLSL
+#include "frame.glsl"
+#include "nd_encoding.glsl"
+#include "direction_mask.glsl"
+#include "distant_occlusion.glsl"
+
+// World-space receiver of a front-layer texel (depth > 0), and its direction frame.
+vec3 distant_mask_receiver(ivec2 pixel, uvec2 texel) {
+    return (frame.inv_view * vec4(frame_pixel_ray(pixel) * nd_depth(texel), 1.0)).xyz;
+}
+
+MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
+    return mask_frame(normalize(mat3(frame.inv_view) * nd_normal(texel)), pixel);
+}
+
+// The bits one sphere blocks. The split's and the falloff's weight w shrinks the cone to
+// sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
+// so its expected occlusion is scaled by w exactly, as in the additive accumulation.
+uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, float d_far, float near, float band, uint falloff) {
+    float d2;
+    float weight = distant_weight(p, sphere.xyz, sphere.w, d_far, near, band, falloff, d2);
+    if (weight <= 0.0) return uvec4(0u);
+    float inv_d = inversesqrt(d2);
+    return cone_mask(f, (sphere.xyz - p) * inv_d, weight * sphere.w * sphere.w * inv_d * inv_d);
+}
+
+#endif

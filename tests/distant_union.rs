@@ -1,0 +1,226 @@
+//! The union of occluders (`--distant-accumulation bitmask`, paper §8.2): the closed form of a
+//! sphere hidden behind another, scatter against gather bit for bit, and the estimator's
+//! expectation over many pixels for one small sphere.
+
+mod common;
+
+use glam::{Vec3, Vec4};
+use vkao::direction_mask::{self, MaskFrame};
+use vkao::params::{AoParams, DistantAccumulation, DistantMode};
+use vkao::renderer::Renderer;
+use vkao::scene::camera::Camera;
+use vkao::scene::{ground_plane, Scene, Sphere};
+
+fn plane_scene(half_extent: f32) -> Scene {
+    Scene {
+        source: "plane".into(),
+        objects: vec![ground_plane("ground", Vec3::ZERO, half_extent, 8, Vec3::splat(0.8))],
+    }
+}
+
+/// The distant pass alone, every sphere kept whole: no near split, no falloff, a tiny ε so the
+/// sphere of influence cuts nothing, no denoise (per-pixel values are compared).
+fn exact_params(scene: &Scene, accumulation: DistantAccumulation) -> AoParams {
+    AoParams {
+        epsilon: 1e-6,
+        distant_near: 0.0,
+        distant_near_band: 0.0,
+        falloff: false,
+        denoise: false,
+        distant_accumulation: accumulation,
+        ..AoParams::defaults_for(scene)
+    }
+}
+
+/// Receiver on a plane under sphere A (r 1, centre 2 up) with sphere B (r 1.5, centre 6 up)
+/// inside A's cone: the union is A alone, accessibility 1 − (1/2)² = 0.75. The sum gives
+/// 1 − 0.25 − 0.0625 = 0.6875, the product 0.75 × 0.9375 = 0.703.
+#[test]
+fn a_sphere_hidden_behind_another_adds_nothing() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(30.0);
+    let spheres = [Sphere::new(Vec3::new(0.0, 2.0, 0.0), 1.0), Sphere::new(Vec3::new(0.0, 6.0, 0.0), 1.5)];
+    // From the side and above, past both spheres, with a narrow field of view: one pixel
+    // is 0.04 units of ground, so the receiver the pixel holds is within 0.02 of the axis.
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 6.0), Vec3::ZERO, Vec3::Y, 10.0, 0.1, 80.0, 160, 120).unwrap();
+    let (col, row, _) = camera.project(Vec3::ZERO);
+    let (col, row) = (col as u32, row as u32);
+    let ray = camera.view.inverse().transform_vector3(camera.unproject(col as f32, row as f32, 1.0));
+    let receiver = camera.eye + ray * (-camera.eye.y / ray.y);
+    assert!(receiver.length() < 0.03, "receiver {receiver}");
+    let device = common::validated_device();
+    let mut renderer =
+        Renderer::new(&device, &scene, 160, 120, &exact_params(&scene, DistantAccumulation::Add)).unwrap();
+    renderer.set_spheres(&spheres).unwrap();
+    let mut under = |accumulation| {
+        renderer.set_params(&exact_params(&scene, accumulation)).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_ao_distant().unwrap().at(col, row)
+    };
+    let (add, multiply, bitmask) = (
+        under(DistantAccumulation::Add),
+        under(DistantAccumulation::Multiply),
+        under(DistantAccumulation::Bitmask),
+    );
+    println!("accessibility under the spheres: add {add:.4}, multiply {multiply:.4}, bitmask {bitmask:.4}");
+    assert!((add - 0.6875).abs() < 0.005, "add {add}");
+    assert!((multiply - 0.703).abs() < 0.005, "multiply {multiply}");
+    assert!((bitmask - 0.75).abs() < 0.01, "bitmask {bitmask}");
+    drop(renderer);
+    common::assert_validation_clean(&device);
+}
+
+/// Scatter ORs masks in the blend unit, gather in registers, from the same functions in world
+/// space: the masks are equal bit for bit, on a cloud of overlapping spheres that includes
+/// spheres around the camera and across the near plane, with the near split's band and the
+/// falloff on (every weight path).
+#[test]
+fn scatter_and_gather_masks_are_equal_bit_for_bit() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(10.0);
+    let eye = Vec3::new(0.0, 1.5, 6.0);
+    let camera = Camera::look_at(eye, Vec3::ZERO, Vec3::Y, 60.0, 0.1, 40.0, 128, 96).unwrap();
+    let params = AoParams {
+        distant_accumulation: DistantAccumulation::Bitmask,
+        denoise: false,
+        distant_near: 0.3,
+        distant_near_band: 0.15,
+        falloff: true,
+        ..AoParams::defaults_for(&scene)
+    };
+    let mut state = 17u64;
+    let mut spheres: Vec<Sphere> = (0..800)
+        .map(|_| {
+            let c = Vec3::new(
+                (common::unit_random(&mut state) - 0.5) * 12.0,
+                0.1 + common::unit_random(&mut state) * 2.5,
+                (common::unit_random(&mut state) - 0.5) * 12.0,
+            );
+            Sphere::new(c, 0.05 + common::unit_random(&mut state) * 0.3)
+        })
+        .collect();
+    let forward = (Vec3::ZERO - eye).normalize();
+    spheres.extend([
+        Sphere::new(eye + Vec3::new(0.3, -0.2, 0.0), 0.2),
+        Sphere::new(eye + forward * 0.05, 0.2),
+        Sphere::new(eye - forward * 0.8, 0.25),
+    ]);
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, 128, 96, &params).unwrap();
+    renderer.set_spheres(&spheres).unwrap();
+    let mut masks = Vec::new();
+    for distant in [DistantMode::Scatter, DistantMode::Gather] {
+        renderer.set_params(&AoParams { distant, ..params.clone() }).unwrap();
+        renderer.render(&camera).unwrap();
+        masks.push((renderer.read_distant_mask().unwrap(), renderer.read_distant_occlusion().unwrap()));
+    }
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let ((scatter, scatter_occlusion), (gather, gather_occlusion)) = (&masks[0], &masks[1]);
+    let set_bits: u32 = gather.iter().flatten().map(|w| w.count_ones()).sum();
+    let differing = scatter.iter().zip(gather).filter(|(s, g)| s != g).count();
+    println!("{set_bits} bits set in all; {differing} pixels differ");
+    assert!(set_bits > 10_000, "the cloud blocks too little to test anything ({set_bits} bits)");
+    assert_eq!(differing, 0, "scatter and gather masks differ at {differing} pixels");
+    // The resolve reads the mask: popcount / 128.
+    for (mask, occlusion) in gather.iter().zip(&gather_occlusion.pixels) {
+        assert_eq!(*occlusion, direction_mask::mask_occlusion(*mask));
+    }
+    assert_eq!(scatter_occlusion.pixels, gather_occlusion.pixels);
+}
+
+/// The estimator is unbiased: a small sphere far away sees every receiver of a small patch of
+/// plane under nearly the same cone (its axis turns by about a degree across the view), whose
+/// cosine-weighted solid angle, cosθ (r/d)² = 0.002, is a quarter of one direction's share
+/// (1/128). Each pixel's estimate is 0 or a few bits; the mean over the pixels must equal the
+/// mean of the closed form within 2%. (Without the per-pixel jitter, every receiver's
+/// directions would miss the cone, or all hit it.)
+#[test]
+fn one_small_sphere_is_right_on_average_over_many_pixels() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(4.0);
+    // d = 100, cosθ = 0.8, sin²α = 0.0025.
+    let sphere = Sphere::new(Vec3::new(60.0, 80.0, 0.0), 5.0);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 30.0, 0.1, 40.0, 256, 192).unwrap();
+    let device = common::validated_device();
+    let mut renderer =
+        Renderer::new(&device, &scene, 256, 192, &exact_params(&scene, DistantAccumulation::Bitmask))
+            .unwrap();
+    renderer.set_spheres(&[sphere]).unwrap();
+    let mut means = Vec::new();
+    for accumulation in [DistantAccumulation::Bitmask, DistantAccumulation::Add] {
+        renderer.set_params(&exact_params(&scene, accumulation)).unwrap();
+        renderer.render(&camera).unwrap();
+        let occlusion = renderer.read_distant_occlusion().unwrap();
+        let nd = renderer.read_nd_layers().unwrap();
+        let values: Vec<f64> = occlusion
+            .pixels
+            .iter()
+            .zip(&nd[0].depth.pixels)
+            .filter(|(_, d)| **d > 0.0)
+            .map(|(o, _)| *o as f64)
+            .collect();
+        means.push((values.iter().sum::<f64>() / values.len() as f64, values.len()));
+    }
+    let mask = renderer.read_distant_mask().unwrap_or_default();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let ((bitmask, pixels), (closed_form, _)) = (means[0], means[1]);
+    println!("{pixels} receivers: mean bitmask occlusion {bitmask:.6}, closed form {closed_form:.6}");
+    assert!(pixels > 30_000);
+    assert!((closed_form - 0.002).abs() < 1e-4, "closed form {closed_form}");
+    assert!((bitmask - closed_form).abs() < 0.02 * closed_form, "{bitmask} vs {closed_form}");
+    assert!(!mask.is_empty());
+}
+
+/// The CPU twin sets the shader's bits for a receiver whose frame and jitter are known.
+#[test]
+fn cpu_twin_matches_the_shader_for_a_receiver_under_the_spheres() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(30.0);
+    let sphere = Vec4::new(0.4, 1.5, -0.3, 0.6);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 0.8, 7.0), Vec3::ZERO, Vec3::Y, 50.0, 0.1, 80.0, 160, 120).unwrap();
+    let device = common::validated_device();
+    let mut renderer =
+        Renderer::new(&device, &scene, 160, 120, &exact_params(&scene, DistantAccumulation::Bitmask))
+            .unwrap();
+    renderer.set_spheres(&[Sphere::new(sphere.truncate(), sphere.w)]).unwrap();
+    renderer.render(&camera).unwrap();
+    let masks = renderer.read_distant_mask().unwrap();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let (mut compared, mut equal) = (0, 0);
+    for row in (40..120).step_by(7) {
+        for col in (10..150).step_by(9) {
+            // The receiver this pixel's centre ray hits on the plane y = 0.
+            let ray = camera.view.inverse().transform_vector3(camera.unproject(col as f32, row as f32, 1.0));
+            if ray.y >= 0.0 {
+                continue;
+            }
+            let p = camera.eye + ray * (-camera.eye.y / ray.y);
+            let (u, v) = direction_mask::mask_jitter(col, row);
+            let cpu = direction_mask::sphere_mask(&MaskFrame::new(Vec3::Y, u, v), p, sphere);
+            let gpu = masks[(row * 160 + col) as usize];
+            compared += 1;
+            // The GPU receiver is reconstructed from the ND-buffer (float depth, packed
+            // normal): a direction on the cone's very edge may flip; nothing more.
+            let differing: u32 = cpu.iter().zip(&gpu).map(|(a, b)| (a ^ b).count_ones()).sum();
+            if differing <= 1 {
+                equal += 1;
+            }
+        }
+    }
+    println!("{equal} of {compared} receivers within one edge bit of the CPU twin");
+    assert!(compared > 100 && equal * 100 >= compared * 95, "{equal} of {compared}");
+}
