@@ -16,7 +16,7 @@ layout(push_constant) uniform CombineConstants {
     vec4 light_direction;  // view space, towards the light; w unused
     vec4 light;            // rgb: directional light colour; a: ambient intensity
     vec4 background;       // rgb: colour where no surface was hit
-    uint mode;             // VKAO_COMBINE_ADD (paper), _MULTIPLY or _MAX
+    uint mode;             // VKAO_COMBINE_ADD (paper), _MULTIPLY, _MAX or _UNION
     uint distant_optical_depth;  // ao_distant holds -log(accessibility) instead of occlusion
 } params;
 
@@ -46,8 +46,10 @@ void main() {
         occlusion = local_occlusion + distant_occlusion;  // paper §6: additive
     } else if (params.mode == VKAO_COMBINE_MULTIPLY) {
         occlusion = 1.0 - (1.0 - local_occlusion) * (1.0 - distant_occlusion);
-    } else {
+    } else if (params.mode == VKAO_COMBINE_MAX) {
         occlusion = max(local_occlusion, distant_occlusion);
+    } else {
+        occlusion = distant_occlusion;  // the union: ao_distant holds both terms' occluders
     }
     float accessibility = clamp(1.0 - occlusion, 0.0, 1.0);
     out_accessibility = accessibility;

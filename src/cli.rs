@@ -400,7 +400,7 @@ impl FrameArgs {
         let (scene, occluders) = load_scene_with_occluders(&self.scene, &self.ao.occluder_args(self.ground))?;
         let camera = app::resolve_camera(&self.camera.to_camera_args(), &scene)?;
         let overrides = self.ao.overrides();
-        let params = AoParams::resolve(&overrides, &scene)?;
+        let params = AoParams::resolve(&overrides, &scene, &occluders)?;
         let validation = (DeviceOptions::default().validation || self.validation) && !self.no_validation;
         Ok(Resolved {
             scene,

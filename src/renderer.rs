@@ -139,8 +139,13 @@ impl Renderer {
         // The pyramid's levels are bound by the local passes whether or not a frame builds
         // them (`--nd-mips off` reads none): they start in the sampled layout, as every pass
         // leaves its outputs, so a frame without the nd_mips pass binds valid images.
-        let to_sampled: Vec<_> =
-            targets.nd_mips.iter().map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED)).collect();
+        // Likewise the union of occluders' targets, which only `bitmask` frames write.
+        let to_sampled: Vec<_> = targets
+            .nd_mips
+            .iter()
+            .chain([&targets.ao_distant_mask, &targets.ao_distant_raw])
+            .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
+            .collect();
         let commands = CommandContext::new(device, "frame")?;
         commands.run_once(|cmd| transition(device, cmd, &to_sampled))?;
         Ok(Renderer {
@@ -263,6 +268,7 @@ impl Renderer {
             output: if denoise { &self.targets.ao_local_raw } else { &self.targets.ao_local },
             frame_set: self.frame.bindings.set,
             constants: ImageSpaceConstants::new(&self.params, camera),
+            union_mask: self.params.local_joins_union().then_some(&self.targets.ao_distant_mask),
         };
         if self.params.local {
             if self.fetch_probe {
@@ -304,6 +310,7 @@ impl Renderer {
             near_band: self.params.distant_near_band,
             falloff: self.params.falloff,
             accumulation: self.params.distant_accumulation,
+            extend_mask: self.params.local_joins_union(),
         };
         if self.params.distant == DistantMode::Off {
             self.distant.record(cmd, &distant_inputs);
@@ -311,19 +318,19 @@ impl Renderer {
             self.timer.begin_pass(cmd, PassId::Distant)?;
             self.distant.record(cmd, &distant_inputs);
             self.timer.end_pass(cmd);
-            if self.params.distant_accumulation == DistantAccumulation::Bitmask {
-                // The union of occluders: mask → occlusion, then (denoise on) the same
-                // edge-aware filter as the local term.
-                let resolved =
-                    if self.params.denoise { &self.targets.ao_distant_raw } else { &self.targets.ao_distant };
-                self.timer.begin_pass(cmd, PassId::DistantResolve)?;
-                self.distant.record_resolve(cmd, self.frame.bindings.set, resolved);
+        }
+        if self.params.writes_distant_mask() {
+            // The union of occluders: mask → occlusion, then (denoise on) the same edge-aware
+            // filter as the local term.
+            let resolved =
+                if self.params.denoise { &self.targets.ao_distant_raw } else { &self.targets.ao_distant };
+            self.timer.begin_pass(cmd, PassId::DistantResolve)?;
+            self.distant.record_resolve(cmd, self.frame.bindings.set, resolved);
+            self.timer.end_pass(cmd);
+            if self.params.denoise {
+                self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
+                self.denoise.record_distant(cmd, &self.targets, self.frame.bindings.set);
                 self.timer.end_pass(cmd);
-                if self.params.denoise {
-                    self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
-                    self.denoise.record_distant(cmd, &self.targets, self.frame.bindings.set);
-                    self.timer.end_pass(cmd);
-                }
             }
         }
 

@@ -28,6 +28,8 @@ shader_constants! {
     COMBINE_ADD = 0;
     COMBINE_MULTIPLY = 1;
     COMBINE_MAX = 2;
+    /// The union of occluders of both terms (one bitmask; `ao_distant` holds it).
+    COMBINE_UNION = 3;
 
     /// `ImageSpaceConstants::pattern`: how each pixel uses the shared sampling pattern.
     /// The paper's: every pixel the same offsets.
@@ -150,7 +152,7 @@ mod tests {
         assert_eq!(lookup("VKAO_PATTERN_SIZE"), Some(PATTERN_SIZE));
         // Values a shader switches on must be distinct, or two modes would take one branch.
         for group in [
-            &[COMBINE_ADD, COMBINE_MULTIPLY, COMBINE_MAX][..],
+            &[COMBINE_ADD, COMBINE_MULTIPLY, COMBINE_MAX, COMBINE_UNION][..],
             &[DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH, DISTANT_ACCUMULATE_BITMASK],
             &[PATTERN_FIXED, PATTERN_ROTATED, PATTERN_INTERLEAVED],
             &[SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC],

@@ -170,7 +170,8 @@ fn one_small_sphere_is_right_on_average_over_many_pixels() {
             .collect();
         means.push((values.iter().sum::<f64>() / values.len() as f64, values.len()));
     }
-    let mask = renderer.read_distant_mask().unwrap_or_default();
+    // The last frame summed (`add`): it wrote no mask, so there is none to read.
+    assert!(renderer.read_distant_mask().is_err());
     drop(renderer);
     common::assert_validation_clean(&device);
     let ((bitmask, pixels), (closed_form, _)) = (means[0], means[1]);
@@ -178,7 +179,6 @@ fn one_small_sphere_is_right_on_average_over_many_pixels() {
     assert!(pixels > 30_000);
     assert!((closed_form - 0.002).abs() < 1e-4, "closed form {closed_form}");
     assert!((bitmask - closed_form).abs() < 0.02 * closed_form, "{bitmask} vs {closed_form}");
-    assert!(!mask.is_empty());
 }
 
 /// The CPU twin sets the shader's bits for a receiver whose frame and jitter are known.

@@ -3,6 +3,12 @@
 //!
 //! The pinned digests are those of Mesa's lavapipe (llvmpipe), the device CI runs on; other
 //! devices rasterise and round differently, so there the digests are printed, not compared.
+//! The AO outputs of the distant term are the exception: its 32-bit float accumulator sums
+//! inverse square roots whose last bits follow the CPU's vector instructions under llvmpipe
+//! (AVX2 and AVX-512 machines differ by ~1e-7), and the union's bitmask turns such a
+//! difference at a cone's edge into one direction (1/128) at a pixel. Those outputs are pinned
+//! by their 8×6 block means instead (to 1e-4: a handful of flipped bits per block), which a
+//! change of behaviour moves by far more.
 //! To re-pin after an intended change of behaviour, run this test with `VKAO_PRINT_DIGESTS=1`
 //! and paste the printed table.
 
@@ -22,26 +28,150 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao.exr", 0x7394cb33cf5d5dfa),
     ("ao_local.exr", 0x8d7f1b5b7c79e41e),
-    ("ao_distant.exr", 0x7bb6169fde605dee),
     ("nd_front_depth.exr", 0x6eddddbd6219cb3b),
     ("nd_back_depth.exr", 0x4a25e3ac7204b3dc),
-    ("final.png", 0xe2419f2c6a1d302c),
     ("albedo.png", 0xc6112871af063d06),
     ("nd_front_normal.png", 0x6c13f03f451f7249),
     ("mask.png", 0x82e297339d4d3d79),
 ];
 
 /// The same with the first version's choices (`--local paper --pattern fixed --denoise off
-/// --falloff off --distant-near-band 0`): the paper's image-space term, pinned since
-/// the first version (these digests predate the per-pixel pattern and the denoise pass).
-const PINNED_PAPER: &[(&str, u64)] = &[
-    ("ao.exr", 0x1dbf1412e414ea1e),
-    ("ao_local.exr", 0xc0753db33469cb9a),
-    ("ao_local_raw.exr", 0xc0753db33469cb9a),
-    ("ao_distant.exr", 0x74a6efc05bf479ac),
-    ("final.png", 0x117817154798db8e),
+/// --falloff off --distant-near-band 0 --distant-accumulation multiply`): the paper's
+/// image-space term, pinned since the first version (these digests predate the per-pixel
+/// pattern and the denoise pass).
+const PINNED_PAPER: &[(&str, u64)] =
+    &[("ao_local.exr", 0xc0753db33469cb9a), ("ao_local_raw.exr", 0xc0753db33469cb9a)];
+
+/// Files pinned by block means (see the module docs).
+const MEAN_PINNED_FILES: [&str; 3] = ["ao.exr", "ao_distant.exr", "final.png"];
+const PINNED_MEANS: [&[f32]; 3] = [
+    &[
+        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9936242,
+        0.8725736, 0.94512844, 0.9983411, 1.0, 1.0, 0.9999194, 0.98723364, 0.8665569, 0.7113108, 0.7765354,
+        0.8144455, 0.9830179, 1.0, 0.9998126, 0.9930029, 0.934695, 0.94782877, 0.9525981, 0.9529543,
+        0.9967227, 1.0, 1.0, 1.0, 1.0, 0.9992056, 0.99746275, 0.9979186, 1.0, 1.0,
+    ],
+    &[
+        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.99688387,
+        0.95442045, 0.95303273, 0.9984478, 1.0, 1.0, 0.99992263, 0.9878947, 0.9207375, 0.843403, 0.8298129,
+        0.94057465, 0.9831164, 1.0, 0.9998197, 0.9930985, 0.97151065, 0.9534958, 0.95460457, 0.95535856,
+        0.99674165, 1.0, 1.0, 1.0, 1.0, 0.9992364, 0.99758065, 0.9980257, 1.0, 1.0,
+    ],
+    &[
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.056519352,
+        0.316862,
+        0.35021958,
+        0.059681375,
+        0.020915033,
+        0.020915033,
+        0.030826185,
+        0.34638864,
+        0.6723269,
+        0.70236677,
+        0.75631386,
+        0.6615949,
+        0.35369435,
+        0.020915033,
+        0.044866983,
+        0.31795472,
+        0.6234107,
+        0.8502119,
+        0.8571525,
+        0.81090176,
+        0.079729624,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.1241562,
+        0.4396612,
+        0.39010546,
+        0.020915033,
+        0.020915033,
+    ],
+];
+const PINNED_PAPER_MEANS: [&[f32]; 3] = [
+    &[
+        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9920144,
+        0.87729126, 0.9175806, 0.9973879, 1.0, 1.0, 0.9998174, 0.9774308, 0.8389876, 0.6787996, 0.71757925,
+        0.80730003, 0.9669304, 1.0, 0.9995818, 0.98456764, 0.9309944, 0.9165883, 0.913254, 0.91806006,
+        0.9927497, 1.0, 1.0, 1.0, 1.0, 0.9975457, 0.9916296, 0.99365616, 1.0, 1.0,
+    ],
+    &[
+        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.99498796,
+        0.93668145, 0.9199226, 0.9974022, 1.0, 1.0, 0.99981993, 0.97850466, 0.8822139, 0.7981657, 0.7573303,
+        0.92351586, 0.967025, 1.0, 0.99958754, 0.9848475, 0.95231956, 0.918639, 0.9145078, 0.91956854,
+        0.99276865, 1.0, 1.0, 1.0, 1.0, 0.997576, 0.9917466, 0.99376374, 1.0, 1.0,
+    ],
+    &[
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.056164473,
+        0.31637818,
+        0.341802,
+        0.059477124,
+        0.020915033,
+        0.020915033,
+        0.03078406,
+        0.34416616,
+        0.6645463,
+        0.6911586,
+        0.7402459,
+        0.6594031,
+        0.35006127,
+        0.020915033,
+        0.044781454,
+        0.31597477,
+        0.6226192,
+        0.84313214,
+        0.84812987,
+        0.8029552,
+        0.078823276,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.020915033,
+        0.12367749,
+        0.43812424,
+        0.3891391,
+        0.020915033,
+        0.020915033,
+    ],
 ];
 
 fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
@@ -61,7 +191,34 @@ fn pixel_digest(path: &Path) -> u64 {
     }
 }
 
-fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], on_lavapipe: bool) {
+/// Mean of each of 8×6 blocks of an image (an EXR's channel, or a PNG's RGB mean in [0, 1]),
+/// row by row.
+fn block_means(path: &Path) -> Vec<f32> {
+    let image = if path.extension().is_some_and(|e| e == "exr") {
+        read_exr(path).expect("read exr")
+    } else {
+        let rgb = image::open(path).expect("read png").to_rgb8();
+        let pixels =
+            rgb.pixels().map(|p| (p[0] as f32 + p[1] as f32 + p[2] as f32) / (3.0 * 255.0)).collect();
+        vkao::float_image::FloatImage::new(rgb.width(), rgb.height(), pixels)
+    };
+    let (bw, bh) = (image.width / 8, image.height / 6);
+    let mut means = Vec::new();
+    for by in 0..6 {
+        for bx in 0..8 {
+            let mut sum = 0.0f64;
+            for y in by * bh..(by + 1) * bh {
+                for x in bx * bw..(bx + 1) * bw {
+                    sum += image.at(x, y) as f64;
+                }
+            }
+            means.push((sum / (bw * bh) as f64) as f32);
+        }
+    }
+    means
+}
+
+fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], means: &[&[f32]; 3], on_lavapipe: bool) {
     let out = tempfile::tempdir().expect("temp dir");
     let output = Command::new(vkao_bin())
         .args(["render", "--validation", "--size", "256x192", "--out"])
@@ -74,22 +231,34 @@ fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], on_lavapipe: bool) {
 
     let digests: Vec<(&str, u64)> =
         pinned.iter().map(|(name, _)| (*name, pixel_digest(&out.path().join(name)))).collect();
+    let measured: Vec<Vec<f32>> =
+        MEAN_PINNED_FILES.iter().map(|name| block_means(&out.path().join(name))).collect();
     if std::env::var_os("VKAO_PRINT_DIGESTS").is_some() || !on_lavapipe {
         println!("{extra:?}:");
         for (name, digest) in &digests {
             println!("    ({name:?}, {digest:#018x}),");
+        }
+        for (name, values) in MEAN_PINNED_FILES.iter().zip(&measured) {
+            println!("    {name} block means: &{values:?},");
         }
     }
     if !on_lavapipe {
         println!("not llvmpipe: digests printed, not compared");
         return;
     }
-    let changed: Vec<String> = digests
+    let mut changed: Vec<String> = digests
         .iter()
         .zip(pinned)
         .filter(|((_, got), (_, want))| got != want)
         .map(|((name, got), (_, want))| format!("{name}: {got:#018x}, pinned {want:#018x}"))
         .collect();
+    for ((name, got), want) in MEAN_PINNED_FILES.iter().zip(&measured).zip(means) {
+        assert_eq!(got.len(), want.len(), "{name}: block count");
+        let worst = got.iter().zip(*want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        if worst > 1e-4 {
+            changed.push(format!("{name}: block means moved by up to {worst:e}"));
+        }
+    }
     assert!(changed.is_empty(), "default-scene outputs {extra:?} changed:\n{}", changed.join("\n"));
 }
 
@@ -99,7 +268,7 @@ fn default_scene_outputs_are_pinned() {
         return;
     }
     let on_lavapipe = common::validated_device().info.name.contains("llvmpipe");
-    check_pinned(&[], PINNED, on_lavapipe);
+    check_pinned(&[], PINNED, &PINNED_MEANS, on_lavapipe);
     let first_version = [
         "--local",
         "paper",
@@ -111,6 +280,8 @@ fn default_scene_outputs_are_pinned() {
         "off",
         "--distant-near-band",
         "0",
+        "--distant-accumulation",
+        "multiply",
     ];
-    check_pinned(&first_version, PINNED_PAPER, on_lavapipe);
+    check_pinned(&first_version, PINNED_PAPER, &PINNED_PAPER_MEANS, on_lavapipe);
 }

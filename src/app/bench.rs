@@ -51,7 +51,7 @@ fn plan_runs(job: &BenchJob) -> Result<Vec<RunPlan>> {
     let base = || -> Result<RunPlan> {
         Ok(RunPlan {
             camera: job.camera.clone(),
-            params: AoParams::resolve(&job.overrides, &job.scene)?,
+            params: AoParams::resolve(&job.overrides, &job.scene, &job.occluders)?,
             occluders: None,
             sweep: None,
         })
@@ -68,7 +68,8 @@ fn plan_runs(job: &BenchJob) -> Result<Vec<RunPlan>> {
                     plan.camera = plan.camera.with_size(*width, *height)?
                 }
                 SweepChange::Params(overrides) => {
-                    plan.params = AoParams::resolve(&job.overrides.with(overrides), &job.scene)?;
+                    plan.params =
+                        AoParams::resolve(&job.overrides.with(overrides), &job.scene, &job.occluders)?;
                 }
                 SweepChange::SpheresPerObject(k) => {
                     let args = OccluderArgs { spheres_per_object: Some(*k), ..job.occluder_args.clone() };

@@ -117,7 +117,10 @@ impl AoParams {
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,
-            distant_accumulation: DistantAccumulation::Multiply,
+            // The union of occluders (paper §8.2), chosen on the suite: combined mean MAE 0.161
+            // (multiply) → 0.140, SSIM 0.744 → 0.781; on proteins, with no near split (their
+            // atoms are exact occluders), MAE 0.17 → 0.04 and bias −0.16 → −0.01.
+            distant_accumulation: DistantAccumulation::Bitmask,
             distant_near: r_far,
             distant_near_band: DEFAULT_NEAR_BAND_FRACTION * r_far,
             // §8 falloff, chosen on the suite: combined MAE 0.1817 → 0.1749 on the tuning
@@ -125,6 +128,18 @@ impl AoParams {
             falloff: true,
             local: true,
         }
+    }
+
+    /// Whether the image-space pass writes its samples into the union's bitmask
+    /// (`--combine union` with the local term on).
+    pub fn local_joins_union(&self) -> bool {
+        self.combine == CombineMode::Union && self.local
+    }
+
+    /// Whether a frame writes the union of occluders' bitmask (and resolves it).
+    pub fn writes_distant_mask(&self) -> bool {
+        self.distant_accumulation == DistantAccumulation::Bitmask
+            && (self.distant != DistantMode::Off || self.local_joins_union())
     }
 
     pub fn validate(&self) -> Result<()> {
@@ -165,6 +180,16 @@ impl AoParams {
             return Err(Error::invalid(
                 "--epsilon",
                 format!("{}: must be in [1e-6, 1) (d_far = r/sqrt(epsilon))", self.epsilon),
+            ));
+        }
+        if self.combine == CombineMode::Union
+            && (self.local_method != LocalMethod::Paper
+                || self.distant_accumulation != DistantAccumulation::Bitmask)
+        {
+            return Err(Error::invalid(
+                "--combine",
+                "union merges the paper's sample spheres with the distant spheres in one bitmask: \
+                 it needs --local paper and --distant-accumulation bitmask",
             ));
         }
         Ok(())

@@ -4,9 +4,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::shader_interface::{
-    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, DISTANT_ACCUMULATE_BITMASK, DISTANT_ACCUMULATE_OCCLUSION,
-    DISTANT_ACCUMULATE_OPTICAL_DEPTH, GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE, PATTERN_FIXED,
-    PATTERN_INTERLEAVED, PATTERN_ROTATED, SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC,
+    COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, COMBINE_UNION, DISTANT_ACCUMULATE_BITMASK,
+    DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH, GTAO_THICKNESS_LAYERS,
+    GTAO_THICKNESS_NONE, PATTERN_FIXED, PATTERN_INTERLEAVED, PATTERN_ROTATED, SAMPLE_SPHERES_AREA,
+    SAMPLE_SPHERES_DISC,
 };
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -75,6 +76,10 @@ pub enum CombineMode {
     Multiply,
     /// 1 − max(o_local, o_distant).
     Max,
+    /// One union of occluders for both terms (paper §8.2): the image-space pass's sample
+    /// spheres and the distant spheres OR into one bitmask, so nothing is counted twice and no
+    /// near split is needed. Needs `--local paper` and `--distant-accumulation bitmask`.
+    Union,
 }
 
 impl CombineMode {
@@ -84,6 +89,7 @@ impl CombineMode {
             CombineMode::Add => COMBINE_ADD,
             CombineMode::Multiply => COMBINE_MULTIPLY,
             CombineMode::Max => COMBINE_MAX,
+            CombineMode::Union => COMBINE_UNION,
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::error::Result;
 /// Chosen on the suite: 0, 0.5 and 1 give combined MAE 0.1749, 0.1758, 0.1773 and SSIM 0.712,
 /// 0.717, 0.719 on the tuning cases; 0.5 removes the visible disc edges at no measurable cost.
 pub const DEFAULT_NEAR_BAND_FRACTION: f32 = 0.5;
-use crate::scene::Scene;
+use crate::scene::{Occluders, Scene};
 
 /// Which AO terms a frame computes (`--passes local,distant`); the combine always runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -101,13 +101,23 @@ impl AoParams {
     ///
     /// Derived rules (written here and nowhere else):
     /// - the near-field split `distant_near` follows the `r_far` actually used, unless given;
+    ///   with the union of occluders (`bitmask`) and spheres that are the geometry itself (a
+    ///   molecule's atoms) there is no split (0): near atoms are exact occluders, and the union
+    ///   counts overlapping ones once, so nothing needs leaving to the local term; likewise with
+    ///   `--combine union`, where both terms' occluders merge in one bitmask;
     /// - the hand-over band of that split is `DEFAULT_NEAR_BAND_FRACTION` of it, unless given;
     /// - with the distant term not requested (`terms.distant == false`), the distant pass is off.
-    pub fn resolve(overrides: &AoOverrides, scene: &Scene) -> Result<AoParams> {
+    pub fn resolve(overrides: &AoOverrides, scene: &Scene, occluders: &Occluders) -> Result<AoParams> {
         let defaults = AoParams::defaults_for(scene);
         let r_far = overrides.r_far.unwrap_or(defaults.r_far);
         let terms = overrides.terms.unwrap_or(AoTerms { local: true, distant: true });
-        let distant_near = overrides.distant_near.unwrap_or(r_far);
+        let distant_accumulation = overrides.distant_accumulation.unwrap_or(defaults.distant_accumulation);
+        let combine = overrides.combine.unwrap_or(defaults.combine);
+        // One union for both terms counts nothing twice: no near split either.
+        let exact_union = (distant_accumulation == DistantAccumulation::Bitmask
+            && occluders.are_the_geometry())
+            || combine == CombineMode::Union;
+        let distant_near = overrides.distant_near.unwrap_or(if exact_union { 0.0 } else { r_far });
         let params = AoParams {
             r_far,
             max_samples: overrides.max_samples.unwrap_or(defaults.max_samples),
@@ -127,8 +137,8 @@ impl AoParams {
             } else {
                 DistantMode::Off
             },
-            combine: overrides.combine.unwrap_or(defaults.combine),
-            distant_accumulation: overrides.distant_accumulation.unwrap_or(defaults.distant_accumulation),
+            combine,
+            distant_accumulation,
             distant_near,
             distant_near_band: overrides
                 .distant_near_band
@@ -154,7 +164,7 @@ mod tests {
     fn no_overrides_resolve_to_the_scene_defaults() {
         let scene = sphere();
         assert_eq!(
-            AoParams::resolve(&AoOverrides::default(), &scene).unwrap(),
+            AoParams::resolve(&AoOverrides::default(), &scene, &Occluders::default()).unwrap(),
             AoParams::defaults_for(&scene)
         );
     }
@@ -162,25 +172,53 @@ mod tests {
     #[test]
     fn distant_near_follows_the_r_far_used_unless_given() {
         let scene = sphere();
-        let p = AoParams::resolve(&AoOverrides { r_far: Some(0.3), ..Default::default() }, &scene).unwrap();
+        let none = Occluders::default();
+        let p = AoParams::resolve(&AoOverrides { r_far: Some(0.3), ..Default::default() }, &scene, &none)
+            .unwrap();
         assert_eq!((p.r_far, p.distant_near), (0.3, 0.3));
         let given = AoOverrides { r_far: Some(0.3), distant_near: Some(0.0), ..Default::default() };
-        assert_eq!(AoParams::resolve(&given, &scene).unwrap().distant_near, 0.0);
+        assert_eq!(AoParams::resolve(&given, &scene, &none).unwrap().distant_near, 0.0);
+    }
+
+    /// Atoms are the molecule's surface: with the union there is no near split; with a sum or
+    /// product (which would count overlapping near atoms over and over) the split stays.
+    #[test]
+    fn a_molecules_union_has_no_near_split() {
+        let scene = sphere();
+        let atoms = Occluders { source: "atoms".into(), ..Default::default() };
+        let fitted = Occluders { source: "lloyd".into(), ..Default::default() };
+        let bitmask = AoOverrides {
+            r_far: Some(0.3),
+            distant_accumulation: Some(DistantAccumulation::Bitmask),
+            ..Default::default()
+        };
+        let multiply =
+            AoOverrides { distant_accumulation: Some(DistantAccumulation::Multiply), ..bitmask.clone() };
+        let near = |o: &AoOverrides, occluders: &Occluders| {
+            let p = AoParams::resolve(o, &scene, occluders).unwrap();
+            (p.distant_near, p.distant_near_band)
+        };
+        assert_eq!(near(&bitmask, &atoms), (0.0, 0.0));
+        assert_eq!(near(&bitmask, &fitted), (0.3, 0.15));
+        assert_eq!(near(&multiply, &atoms), (0.3, 0.15));
+        let given = AoOverrides { distant_near: Some(0.2), ..bitmask.clone() };
+        assert_eq!(near(&given, &atoms).0, 0.2);
     }
 
     #[test]
     fn terms_switch_the_passes_off() {
         let scene = sphere();
+        let none = Occluders::default();
         let only_local = AoOverrides {
             distant: Some(DistantMode::Gather),
             terms: Some(AoTerms { local: true, distant: false }),
             ..Default::default()
         };
-        let p = AoParams::resolve(&only_local, &scene).unwrap();
+        let p = AoParams::resolve(&only_local, &scene, &none).unwrap();
         assert_eq!((p.local, p.distant), (true, DistantMode::Off));
         let only_distant =
             AoOverrides { terms: Some(AoTerms { local: false, distant: true }), ..Default::default() };
-        let p = AoParams::resolve(&only_distant, &scene).unwrap();
+        let p = AoParams::resolve(&only_distant, &scene, &none).unwrap();
         assert_eq!((p.local, p.distant), (false, DistantMode::Scatter));
     }
 
@@ -192,7 +230,7 @@ mod tests {
         assert_eq!((merged.max_samples, merged.r_far), (Some(8), Some(0.2)));
         let bad = AoOverrides { max_samples: Some(0), ..Default::default() };
         assert!(matches!(
-            AoParams::resolve(&bad, &sphere()),
+            AoParams::resolve(&bad, &sphere(), &Occluders::default()),
             Err(Error::InvalidParameter { name: "--max-samples", .. })
         ));
     }

@@ -57,6 +57,9 @@ pub struct DistantInputs<'a> {
     /// Scale each sphere's occlusion to zero at d_far (paper §8).
     pub falloff: bool,
     pub accumulation: DistantAccumulation,
+    /// `--combine union`: the image-space pass already wrote its samples into the mask, so
+    /// the distant spheres are ORed into it instead of into a cleared one.
+    pub extend_mask: bool,
 }
 
 pub struct DistantPass {
@@ -67,6 +70,8 @@ pub struct DistantPass {
     /// ops), gather, and the resolve of the mask to occlusion.
     scatter_mask: Option<GraphicsPipeline>,
     gather_mask: GraphicsPipeline,
+    /// Gather ORing into a mask that already holds the image-space samples (`--combine union`).
+    gather_mask_or: Option<GraphicsPipeline>,
     resolve: GraphicsPipeline,
     resolve_bindings: DescriptorBindings,
     bindings: DescriptorBindings,
@@ -202,18 +207,26 @@ impl DistantPass {
                 )
             })
             .transpose()?;
-        let gather_mask = GraphicsPipeline::new(
-            device,
-            &desc(
-                "distant gather (bitmask)",
-                &shaders::FULLSCREEN_VERT,
-                &shaders::DISTANT_GATHER_MASK_FRAG,
-                vk::PrimitiveTopology::TRIANGLE_LIST,
-                &AO_DISTANT_MASK_FORMAT,
-                Blend::Replace,
-                None,
-            ),
-        )?;
+        let gather_mask_with = |name, blend| {
+            GraphicsPipeline::new(
+                device,
+                &desc(
+                    name,
+                    &shaders::FULLSCREEN_VERT,
+                    &shaders::DISTANT_GATHER_MASK_FRAG,
+                    vk::PrimitiveTopology::TRIANGLE_LIST,
+                    &AO_DISTANT_MASK_FORMAT,
+                    blend,
+                    None,
+                ),
+            )
+        };
+        let gather_mask = gather_mask_with("distant gather (bitmask)", Blend::Replace)?;
+        let gather_mask_or = device
+            .info
+            .logic_op
+            .then(|| gather_mask_with("distant gather (bitmask, OR)", Blend::LogicOr))
+            .transpose()?;
         let gather = GraphicsPipeline::new(
             device,
             &desc(
@@ -232,6 +245,7 @@ impl DistantPass {
             gather,
             scatter_mask,
             gather_mask,
+            gather_mask_or,
             resolve,
             resolve_bindings,
             bindings,
@@ -293,46 +307,40 @@ impl DistantPass {
         let bitmask = inputs.accumulation == DistantAccumulation::Bitmask;
         let zero_float = vk::ClearColorValue { float32: [0.0; 4] };
         let zero_uint = vk::ClearColorValue { uint32: [0; 4] };
-        let gather = |pipeline, target| {
-            record_fullscreen(
-                &self.device,
-                cmd,
-                pipeline,
-                &sets,
-                bytemuck::bytes_of(&constants),
-                FullscreenTarget { images: &[target], clear: None },
-            )
-        };
+        let zero = if bitmask { zero_uint } else { zero_float };
+        let accumulator = if bitmask { &targets.ao_distant_mask } else { &targets.ao_distant };
+        // Where the mask already holds the image-space samples, it is kept and ORed into.
+        let start = if inputs.extend_mask { Start::Keep } else { Start::Clear(zero) };
         match (inputs.mode, bitmask) {
-            (DistantMode::Off, _) => self.record_scatter(
+            (DistantMode::Off, _) => self.record_raster(
                 cmd,
                 &sets,
                 &constants,
-                None,
+                Draw::Nothing,
                 &targets.ao_distant,
-                zero_float,
+                Start::Clear(zero_float),
                 &targets.depth_front,
             ),
-            (DistantMode::Gather, false) => gather(&self.gather, &targets.ao_distant),
-            (DistantMode::Gather, true) => gather(&self.gather_mask, &targets.ao_distant_mask),
-            (DistantMode::Scatter, false) => self.record_scatter(
+            (DistantMode::Scatter, _) => {
+                let pipeline = if bitmask { self.scatter_mask.as_ref() } else { Some(&self.scatter) };
+                let draw = pipeline.map_or(Draw::Nothing, Draw::Billboards);
+                self.record_raster(cmd, &sets, &constants, draw, accumulator, start, &targets.depth_front)
+            }
+            (DistantMode::Gather, false) => self.record_raster(
                 cmd,
                 &sets,
                 &constants,
-                Some(&self.scatter),
-                &targets.ao_distant,
-                zero_float,
+                Draw::Fullscreen(&self.gather),
+                accumulator,
+                start,
                 &targets.depth_front,
             ),
-            (DistantMode::Scatter, true) => self.record_scatter(
-                cmd,
-                &sets,
-                &constants,
-                self.scatter_mask.as_ref(),
-                &targets.ao_distant_mask,
-                zero_uint,
-                &targets.depth_front,
-            ),
+            (DistantMode::Gather, true) => {
+                let pipeline =
+                    if inputs.extend_mask { self.gather_mask_or.as_ref() } else { Some(&self.gather_mask) };
+                let draw = pipeline.map_or(Draw::Nothing, Draw::Fullscreen);
+                self.record_raster(cmd, &sets, &constants, draw, accumulator, start, &targets.depth_front)
+            }
         }
     }
 
@@ -348,24 +356,31 @@ impl DistantPass {
         );
     }
 
-    /// Clears the accumulator and (given a pipeline) draws one billboard per sphere into it.
+    /// Records into the accumulator: cleared or kept (`start`), then the billboards (depth-
+    /// tested against the front layer), a full-screen gather, or nothing.
     #[allow(clippy::too_many_arguments)]
-    fn record_scatter(
+    fn record_raster(
         &self,
         cmd: vk::CommandBuffer,
         sets: &[vk::DescriptorSet],
         constants: &DistantConstants,
-        pipeline: Option<&GraphicsPipeline>,
+        draw: Draw<'_>,
         target: &Image,
-        clear: vk::ClearColorValue,
+        start: Start,
         front_depth: &Image,
     ) {
         let device = &*self.device;
+        let (from, load_op, clear) = match start {
+            Start::Clear(color) => (Use::DISCARD, vk::AttachmentLoadOp::CLEAR, color),
+            Start::Keep => {
+                (Use::FRAGMENT_SAMPLED, vk::AttachmentLoadOp::LOAD, vk::ClearColorValue::default())
+            }
+        };
         transition(
             device,
             cmd,
             &[
-                image_barrier(target, Use::DISCARD, Use::COLOR_ATTACHMENT),
+                image_barrier(target, from, Use::COLOR_ATTACHMENT),
                 image_barrier(front_depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ),
             ],
         );
@@ -377,18 +392,28 @@ impl DistantPass {
         let attachments = [vk::RenderingAttachmentInfo::default()
             .image_view(target.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .load_op(load_op)
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue { color: clear })];
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
             .layer_count(1)
-            .color_attachments(&attachments)
-            .depth_attachment(&depth_attachment);
+            .color_attachments(&attachments);
+        // Billboards test against the front layer's depth; a full-screen gather needs none
+        // (its pipeline has no depth state).
+        let rendering = match draw {
+            Draw::Billboards(_) => rendering.depth_attachment(&depth_attachment),
+            Draw::Fullscreen(_) | Draw::Nothing => rendering,
+        };
+        let (pipeline, vertices, instances) = match draw {
+            Draw::Billboards(pipeline) => (Some(pipeline), 4, self.sphere_count),
+            Draw::Fullscreen(pipeline) => (Some(pipeline), 3, 1),
+            Draw::Nothing => (None, 0, 0),
+        };
         // SAFETY: cmd is recording; pipeline, sets, buffer and image outlive the submission.
         unsafe {
             device.raw.cmd_begin_rendering(cmd, &rendering);
-            if let Some(pipeline) = pipeline.filter(|_| self.sphere_count > 0) {
+            if let Some(pipeline) = pipeline.filter(|_| instances > 0) {
                 device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
                 set_full_viewport(device, cmd, target.extent);
                 device.raw.cmd_bind_descriptor_sets(
@@ -406,12 +431,30 @@ impl DistantPass {
                     0,
                     bytemuck::bytes_of(constants),
                 );
-                device.raw.cmd_draw(cmd, 4, self.sphere_count, 0, 0);
+                device.raw.cmd_draw(cmd, vertices, instances, 0, 0);
             }
             device.raw.cmd_end_rendering(cmd);
         }
         transition(device, cmd, &[image_barrier(target, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
     }
+}
+
+/// How the accumulator starts.
+#[derive(Clone, Copy)]
+enum Start {
+    Clear(vk::ClearColorValue),
+    /// Keep what an earlier pass wrote (the image-space samples of `--combine union`).
+    Keep,
+}
+
+/// What the pass draws into the accumulator.
+#[derive(Clone, Copy)]
+enum Draw<'a> {
+    /// One instanced quad per sphere (scatter).
+    Billboards(&'a GraphicsPipeline),
+    /// One full-screen triangle looping over every sphere (gather).
+    Fullscreen(&'a GraphicsPipeline),
+    Nothing,
 }
 
 #[cfg(test)]

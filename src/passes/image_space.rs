@@ -17,7 +17,7 @@ use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, Descripto
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, OccluderLayers};
-use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
+use crate::passes::targets::{FrameTargets, AO_DISTANT_MASK_FORMAT, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{
     BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_ND_MIP1, BINDING_IMAGE_SPACE_PATTERN, ND_MIP_LEVELS,
@@ -60,11 +60,16 @@ pub struct ImageSpaceInputs<'a> {
     pub output: &'a Image,
     pub frame_set: vk::DescriptorSet,
     pub constants: ImageSpaceConstants,
+    /// `--combine union`: also write the samples' cones into this visibility bitmask
+    /// (`ao_distant_mask`, which the distant pass then ORs its spheres into).
+    pub union_mask: Option<&'a Image>,
 }
 
 pub struct ImageSpacePass {
     device: Arc<Device>,
     pipeline: GraphicsPipeline,
+    /// The same pass writing the union of its samples' occluders as a second target.
+    union: GraphicsPipeline,
     probe: GraphicsPipeline,
     bindings: DescriptorBindings,
     sampler: Sampler,
@@ -112,14 +117,20 @@ impl ImageSpacePass {
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
         let push_bytes = std::mem::size_of::<ImageSpaceConstants>() as u32;
-        let pipeline = |name, fragment| {
-            fullscreen_pipeline(device, name, fragment, &set_layouts, push_bytes, &[AO_LOCAL_FORMAT])
+        let pipeline = |name, fragment, formats: &[vk::Format]| {
+            fullscreen_pipeline(device, name, fragment, &set_layouts, push_bytes, formats)
         };
-        let probe = pipeline("fetch_probe", &shaders::FETCH_PROBE_FRAG)?;
-        let pipeline = pipeline("image_space", &shaders::IMAGE_SPACE_FRAG)?;
+        let probe = pipeline("fetch_probe", &shaders::FETCH_PROBE_FRAG, &[AO_LOCAL_FORMAT])?;
+        let union = pipeline(
+            "image_space (union)",
+            &shaders::IMAGE_SPACE_UNION_FRAG,
+            &[AO_LOCAL_FORMAT, AO_DISTANT_MASK_FORMAT],
+        )?;
+        let pipeline = pipeline("image_space", &shaders::IMAGE_SPACE_FRAG, &[AO_LOCAL_FORMAT])?;
         Ok(ImageSpacePass {
             device: device.clone(),
             pipeline,
+            union,
             probe,
             bindings,
             sampler,
@@ -152,7 +163,17 @@ impl ImageSpacePass {
     }
 
     pub fn record(&self, cmd: vk::CommandBuffer, inputs: &ImageSpaceInputs<'_>) {
-        self.record_with(&self.pipeline, cmd, inputs);
+        match inputs.union_mask {
+            Some(mask) => record_fullscreen(
+                &self.device,
+                cmd,
+                &self.union,
+                &[inputs.frame_set, self.bindings.set],
+                bytemuck::bytes_of(&inputs.constants),
+                FullscreenTarget { images: &[inputs.output, mask], clear: None },
+            ),
+            None => self.record_with(&self.pipeline, cmd, inputs),
+        }
     }
 
     /// Records the fetch-only probe into the same target (the real pass, recorded after it,

@@ -141,7 +141,10 @@ impl Renderer {
     }
 
     /// Copies the requested targets of the last frame back, in one submission, and decodes them.
+    /// The distant mask comes back only from frames that wrote it (`bitmask` accumulation).
     pub fn read_back(&self, wanted: TargetSet) -> Result<FrameImages> {
+        let wanted =
+            TargetSet { distant_mask: wanted.distant_mask && self.params.writes_distant_mask(), ..wanted };
         let targets = &self.targets;
         let requested = [
             (wanted.nd_layers, &targets.nd_layers),
@@ -234,10 +237,16 @@ impl Renderer {
         Ok(frame.distant_accumulator.expect("requested"))
     }
 
-    /// The union of occluders' visibility bitmask of the last frame.
+    /// The union of occluders' visibility bitmask of the last frame (an error unless it ran
+    /// with `bitmask` accumulation).
     pub fn read_distant_mask(&self) -> Result<Vec<crate::direction_mask::Mask>> {
         let frame = self.read_back(TargetSet { distant_mask: true, ..TargetSet::NONE })?;
-        Ok(frame.distant_mask.expect("requested"))
+        frame.distant_mask.ok_or_else(|| {
+            crate::error::Error::invalid(
+                "distant mask",
+                "the last frame did not use --distant-accumulation bitmask",
+            )
+        })
     }
 
     /// Combined accessibility of the last frame.

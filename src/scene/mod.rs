@@ -30,7 +30,7 @@ pub use motion::SphereMotion;
 pub use obj::load_obj;
 pub use occluders::{
     add_ground, load_scene, load_scene_with_occluders, OccluderArgs, OccluderObject, Occluders, ATOMS_OBJECT,
-    MAX_SPHERES_PER_OBJECT,
+    BUILTIN_MOLECULE, MAX_SPHERES_PER_OBJECT,
 };
 pub use pdb::{load_pdb, parse_pdb, Atom, Molecule};
 pub use primitives::{ground_plane, uv_sphere, uv_sphere_max_deviation};

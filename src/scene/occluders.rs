@@ -18,7 +18,7 @@ pub fn load_scene(spec: &str) -> Result<Scene> {
         _ => Err(Error::invalid(
             "--scene",
             format!(
-                "{spec:?} is neither a built-in scene ({}) nor an .obj or .pdb file",
+                "{spec:?} is neither a built-in scene ({}, {BUILTIN_MOLECULE}) nor an .obj or .pdb file",
                 builtin_scene_names().join(", ")
             ),
         )),
@@ -65,6 +65,12 @@ pub struct OccluderObject {
 }
 
 impl Occluders {
+    /// Whether the spheres *are* the scene's surface (a molecule's atoms) rather than stand-ins
+    /// fitted inside meshes: then nothing near a receiver is missing from them.
+    pub fn are_the_geometry(&self) -> bool {
+        self.source == "atoms"
+    }
+
     /// Spheres from a file of `x y z r` lines. They are bound to no vertex, so a deforming
     /// model leaves them where the file puts them.
     pub fn from_file(path: &Path) -> Result<Self> {
@@ -104,6 +110,12 @@ pub fn add_ground(scene: &mut Scene) {
     scene.objects.push(super::ground_plane("ground", centre, 1.5 * extent, 32, glam::Vec3::splat(0.8)));
 }
 
+/// The built-in molecule (`--scene globule`): a synthetic protein-like globule of 417 atoms
+/// (`scripts/make_test_molecule.py`), embedded so the evaluation suite and the tests have a
+/// molecule without any files.
+pub const BUILTIN_MOLECULE: &str = "globule";
+const BUILTIN_MOLECULE_PDB: &str = include_str!("../../assets/globule.pdb");
+
 /// Name of the object that draws a molecule's atoms.
 pub const ATOMS_OBJECT: &str = "atoms";
 
@@ -116,11 +128,15 @@ pub const MAX_SPHERES_PER_OBJECT: usize = 2048;
 pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Scene, Occluders)> {
     let is_pdb =
         Path::new(spec).extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("pdb"));
-    if is_pdb {
+    if is_pdb || spec == BUILTIN_MOLECULE {
         if args.spheres_per_object.is_some() {
             return Err(Error::invalid("--spheres", "applies to meshes; a molecule's atoms are its spheres"));
         }
-        let molecule = super::load_pdb(Path::new(spec))?;
+        let molecule = if is_pdb {
+            super::load_pdb(Path::new(spec))?
+        } else {
+            super::parse_pdb(BUILTIN_MOLECULE_PDB, BUILTIN_MOLECULE)?
+        };
         let mesh = super::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
         let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
         if args.ground {

@@ -151,13 +151,15 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
         &spec,
         &OccluderArgs {
             ground: case.ground,
-            spheres_per_object: job.spheres_per_object.filter(|_| !spec.ends_with(".pdb")),
+            spheres_per_object: job
+                .spheres_per_object
+                .filter(|_| !spec.ends_with(".pdb") && spec != crate::scene::BUILTIN_MOLECULE),
             spheres_file: None,
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
     let case_overrides = AoOverrides { r_far: case.r_far, ..Default::default() };
-    let params = AoParams::resolve(&case_overrides.with(&job.overrides), &scene)?;
+    let params = AoParams::resolve(&case_overrides.with(&job.overrides), &scene, &occluders)?;
 
     let mut renderer = Renderer::new(device, &scene, camera.width, camera.height, &params)?;
     renderer.set_spheres(&occluders.spheres)?;

@@ -72,6 +72,15 @@ pub fn repo_cases() -> Vec<EvalCase> {
             r_far: Some(1.0),
             held_out: false,
         },
+        // The built-in molecule (synthetic): overlapping atoms, crevices, hidden atoms.
+        EvalCase {
+            name: "globule",
+            scene: CaseScene::Builtin("globule"),
+            ground: false,
+            view: CaseView::Framed,
+            r_far: None,
+            held_out: true,
+        },
     ]
 }
 
@@ -110,6 +119,7 @@ pub fn model_cases() -> Vec<EvalCase> {
         model("trpcage", "trpcage.pdb", false, CaseView::Framed, false),
         model("cobrotoxin", "suite/cobrotoxin.pdb", false, CaseView::Framed, true),
         model("hiv-protease", "suite/4E43.pdb", false, CaseView::Framed, false),
+        model("md-1u19", "md_1u19.pdb", false, CaseView::Framed, true),
     ]
 }
 
@@ -156,7 +166,8 @@ mod tests {
         }
         for case in repo_cases() {
             let CaseScene::Builtin(name) = case.scene else { panic!("repo cases are built-ins") };
-            assert!(crate::scene::builtin_scene(name).is_some(), "{name}");
+            let options = crate::scene::OccluderArgs::default();
+            assert!(crate::scene::load_scene_with_occluders(name, &options).is_ok(), "{name}");
         }
     }
 }
