@@ -168,7 +168,19 @@ fn render_sphere_writes_the_output_contract() {
     assert_eq!(frame["depth"], "zero_to_one");
     let passes = frame["passes"].as_array().expect("passes is an array");
     let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
-    assert_eq!(names, ["nd_front", "nd_back", "gtao", "denoise", "distant", "combine"]);
+    assert_eq!(
+        names,
+        [
+            "nd_front",
+            "nd_back",
+            "gtao",
+            "denoise",
+            "distant",
+            "distant_resolve",
+            "distant_denoise",
+            "combine"
+        ]
+    );
     for pass in passes {
         let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
         assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);
@@ -403,7 +415,7 @@ fn passes_selects_the_ao_terms() {
         .iter()
         .map(|p| p["name"].as_str().unwrap().to_string())
         .collect();
-    assert_eq!(names, ["nd_front", "nd_back", "distant", "combine"]);
+    assert_eq!(names, ["nd_front", "nd_back", "distant", "distant_resolve", "distant_denoise", "combine"]);
     assert!(read_exr(&out.join("ao_local.exr")).unwrap().pixels.iter().all(|a| *a == 1.0));
     let out = dir.path().join("local_only");
     render_ok(&out, &["--scene", "sphere-on-plane", "--passes", "local"]);
@@ -499,7 +511,20 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
         assert!(run["memory_bytes"].as_u64().unwrap() > 64 * 48);
         let names: Vec<&str> =
             run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-        assert_eq!(names, ["nd_front", "nd_back", "fetch_probe", "gtao", "denoise", "distant", "combine"]);
+        assert_eq!(
+            names,
+            [
+                "nd_front",
+                "nd_back",
+                "fetch_probe",
+                "gtao",
+                "denoise",
+                "distant",
+                "distant_resolve",
+                "distant_denoise",
+                "combine"
+            ]
+        );
         for pass in run["passes"].as_array().unwrap() {
             for key in ["median_ms", "p5_ms", "p95_ms", "min_ms", "gb_per_s"] {
                 assert!(pass[key].as_f64().unwrap() >= 0.0, "{key}");
@@ -528,10 +553,10 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     );
     let records: Vec<csv::StringRecord> =
         reader.records().collect::<Result<_, _>>().expect("well-formed csv");
-    assert_eq!(records.len(), 2 * 7, "one row per pass and run");
+    assert_eq!(records.len(), 2 * 9, "one row per pass and run");
     let column = |name: &str| header.iter().position(|h| h == name).unwrap();
     for (row, record) in records.iter().enumerate() {
-        let (run, pass) = (&runs[row / 7], &runs[row / 7]["passes"][row % 7]);
+        let (run, pass) = (&runs[row / 9], &runs[row / 9]["passes"][row % 9]);
         assert_eq!(&record[column("device")], report["device"]["name"].as_str().unwrap());
         assert_eq!(&record[column("scene")], run["config"]["scene"].as_str().unwrap());
         assert_eq!(&record[column("sweep")], run["config"]["sweep"].as_str().unwrap());
@@ -542,7 +567,7 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     }
     let svg = std::fs::read_to_string(dir.path().join("sweep_max_samples.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    assert_eq!(svg.matches("<polyline").count(), 7, "one line per pass");
+    assert_eq!(svg.matches("<polyline").count(), 9, "one line per pass");
     // A bad sweep is one error line.
     let bad = vkao(&["bench", "--scene", "sphere", "--sweep", "colour=red"]);
     assert_one_line_error(&bad, "unknown sweep key");

@@ -211,6 +211,8 @@ fn combine_modes_merge_the_two_terms_as_documented() {
                 CombineMode::Add => 1.0 - (ol + od).clamp(0.0, 1.0),
                 CombineMode::Multiply => (1.0 - ol) * (1.0 - od),
                 CombineMode::Max => 1.0 - ol.max(od),
+                // Tested in distant_union.rs (it needs the paper's term).
+                CombineMode::Union => unreachable!("not in this loop"),
             };
             worst = worst.max((ao.pixels[i] - expected).abs());
         }
@@ -279,7 +281,14 @@ fn distant_term_has_no_seams_at_the_near_split_or_d_far() {
         rows,
     )
     .unwrap();
-    let base = AoParams { distant_near: 1.0, ..AoParams::defaults_for(&scene) };
+    // The weights (hand-over band, falloff) are the same for every accumulation; the analytic
+    // product shows them without the union's per-pixel estimator noise (about 0.002 between
+    // neighbours after the denoise pass, which would hide a seam of that size).
+    let base = AoParams {
+        distant_near: 1.0,
+        distant_accumulation: vkao::params::DistantAccumulation::Multiply,
+        ..AoParams::defaults_for(&scene)
+    };
     let largest_jump = |params: &AoParams| -> (f32, usize) {
         let accumulator = &distant_occlusion(&scene, &spheres, &camera, params, &[DistantMode::Scatter])[0];
         let row = rows / 2;

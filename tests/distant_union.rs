@@ -224,3 +224,63 @@ fn cpu_twin_matches_the_shader_for_a_receiver_under_the_spheres() {
     println!("{equal} of {compared} receivers within one edge bit of the CPU twin");
     assert!(compared > 100 && equal * 100 >= compared * 95, "{equal} of {compared}");
 }
+
+/// `--combine union`: one mask for both terms. The image-space pass's sample spheres and the
+/// distant spheres land in the same bitmask, so the frame's mask is exactly the OR of the
+/// local-only mask (distant pass off) and the distant-only mask, the combined accessibility
+/// is that mask's, and scatter and gather agree bit for bit.
+#[test]
+fn combine_union_is_the_or_of_both_terms_masks() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = vkao::scene::builtin_scene("default").unwrap();
+    let camera = Camera::framing(&scene.bounds(), 128, 96, 45.0).unwrap();
+    let spheres: Vec<Sphere> = {
+        let occluders =
+            vkao::scene::load_scene_with_occluders("default", &vkao::scene::OccluderArgs::default())
+                .unwrap()
+                .1;
+        occluders.spheres
+    };
+    let union = AoParams {
+        local_method: vkao::params::LocalMethod::Paper,
+        combine: vkao::params::CombineMode::Union,
+        distant_accumulation: DistantAccumulation::Bitmask,
+        distant_near: 0.0,
+        distant_near_band: 0.0,
+        denoise: false,
+        ..AoParams::defaults_for(&scene)
+    };
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, 128, 96, &union).unwrap();
+    renderer.set_spheres(&spheres).unwrap();
+    let mut frame = |params: AoParams| {
+        renderer.set_params(&params).unwrap();
+        renderer.render(&camera).unwrap();
+        (renderer.read_distant_mask().unwrap(), renderer.read_ao_combined().unwrap())
+    };
+    let (both, combined) = frame(union.clone());
+    let (both_gather, _) = frame(AoParams { distant: DistantMode::Gather, ..union.clone() });
+    let (local_only, _) = frame(AoParams { distant: DistantMode::Off, ..union.clone() });
+    let (distant_only, _) = frame(AoParams { combine: vkao::params::CombineMode::Max, ..union.clone() });
+    drop(renderer);
+    common::assert_validation_clean(&device);
+
+    let bits =
+        |masks: &[direction_mask::Mask]| -> u32 { masks.iter().flatten().map(|w| w.count_ones()).sum() };
+    println!("bits: local {}, distant {}, union {}", bits(&local_only), bits(&distant_only), bits(&both));
+    assert!(bits(&local_only) > 1000 && bits(&distant_only) > 1000, "both terms must block something");
+    let expected: Vec<direction_mask::Mask> =
+        local_only.iter().zip(&distant_only).map(|(a, b)| direction_mask::union(*a, *b)).collect();
+    assert!(both == expected, "the union's mask is not the OR of the two terms' masks");
+    assert!(both_gather == both, "gather's union differs from scatter's");
+    // Overlap exists (else this would not test double counting): the union has fewer bits
+    // than the two added.
+    assert!(bits(&both) < bits(&local_only) + bits(&distant_only));
+    // ao.exr is the union's accessibility (half floats).
+    for (mask, a) in both.iter().zip(&combined.pixels) {
+        let expected = 1.0 - direction_mask::mask_occlusion(*mask);
+        assert!((a - expected).abs() < 1e-3, "{a} vs {expected}");
+    }
+}

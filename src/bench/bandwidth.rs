@@ -215,11 +215,19 @@ mod tests {
         let front = shape.traffic(PassId::NdFront, Some(5));
         assert_eq!(front.bytes_read, 360 + 5 * 4);
         assert_eq!(front.bytes_written, 8 * 24 + 5 * 16);
+        // The union of occluders (default): 16-byte mask texels; the resolve reads them once.
         let distant = shape.traffic(PassId::Distant, Some(10));
-        assert_eq!(distant.bytes_read, 3 * 64 + 10 * 20);
-        assert_eq!(distant.bytes_written, 8 * 4 + 10 * 4);
+        assert_eq!(distant.bytes_read, 3 * 64 + 10 * (16 + 16));
+        assert_eq!(distant.bytes_written, 8 * 16 + 10 * 16);
+        let resolve = shape.traffic(PassId::DistantResolve, None);
+        assert_eq!(resolve, Traffic { bytes_read: 8 * 16, bytes_written: 8 * 4 });
         let combine = shape.traffic(PassId::Combine, None);
         assert_eq!(combine, Traffic { bytes_read: 8 * 16 + 2 * 10, bytes_written: 8 * 6 });
         assert_eq!(shape.traffic(PassId::CopyProbe, None), Traffic::default());
+        // A sum or product: a 4-byte accumulator.
+        let multiply = AoParams { distant_accumulation: DistantAccumulation::Multiply, ..params.clone() };
+        let distant = FrameShape { params: &multiply, ..shape }.traffic(PassId::Distant, Some(10));
+        assert_eq!(distant.bytes_read, 3 * 64 + 10 * 20);
+        assert_eq!(distant.bytes_written, 8 * 4 + 10 * 4);
     }
 }

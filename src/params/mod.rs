@@ -227,10 +227,28 @@ mod tests {
                 OccluderLayers::Both,
                 DistantMode::Scatter,
                 CombineMode::Max,
-                DistantAccumulation::Multiply,
+                DistantAccumulation::Bitmask,
                 true
             )
         );
+    }
+
+    #[test]
+    fn combine_union_needs_the_papers_term_and_the_bitmask() {
+        let union = AoParams {
+            combine: CombineMode::Union,
+            local_method: LocalMethod::Paper,
+            distant_accumulation: DistantAccumulation::Bitmask,
+            ..params()
+        };
+        union.validate().unwrap();
+        for bad in [
+            AoParams { local_method: LocalMethod::Gtao, ..union.clone() },
+            AoParams { distant_accumulation: DistantAccumulation::Multiply, ..union.clone() },
+        ] {
+            let message = bad.validate().unwrap_err().to_string();
+            assert!(message.contains("--local paper") && message.contains("bitmask"), "{message}");
+        }
     }
 
     #[test]
