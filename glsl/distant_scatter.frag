@@ -7,6 +7,7 @@
 #include "distant_occlusion.glsl"
 
 layout(location = 0) flat in vec4 v_sphere;
+layout(location = 1) flat in vec3 v_facing;
 layout(location = 0) out float out_occlusion;
 
 void main() {
@@ -26,7 +27,7 @@ void main() {
         out_occlusion = 0.0;
         return;
     }
-    float occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere.xyz, v_sphere.w, d_far,
+    float occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere, v_facing, d_far,
                                          params.near_distance, params.near_band, params.falloff);
     out_occlusion = distant_accumuland(occlusion, params.accumulate);
 }

@@ -4,10 +4,12 @@
 #include "distant_billboard.glsl"
 
 layout(location = 0) flat out vec4 v_sphere;  // view-space centre, radius
+layout(location = 1) flat out vec3 v_facing;  // view-space surfel normal, zero for a sphere
 
 void main() {
     vec4 sphere = spheres[gl_InstanceIndex];
     vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
     v_sphere = vec4(c, sphere.w);
+    v_facing = mat3(frame.view) * facing[gl_InstanceIndex].xyz;
     gl_Position = billboard_position(sphere, c);
 }

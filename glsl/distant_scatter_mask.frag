@@ -6,6 +6,7 @@
 #include "distant_mask.glsl"
 
 layout(location = 0) flat in vec4 v_world_sphere;
+layout(location = 1) flat in vec3 v_world_facing;
 layout(location = 0) out uvec4 out_mask;
 
 void main() {
@@ -18,6 +19,6 @@ void main() {
     // decoding the normal and building the direction frame.
     vec3 to_centre = v_world_sphere.xyz - p;
     if (dot(to_centre, to_centre) >= d_far * d_far) discard;
-    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, d_far,
+    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

@@ -287,6 +287,10 @@ pub struct AoOptions {
     /// Distant spheres from a file of `x y z r` lines instead.
     #[arg(long)]
     pub spheres_file: Option<PathBuf>,
+    /// Surfels of every mesh object's surface among the distant occluders, one per r_far cell
+    /// (default on; off: fitted spheres only, as in the paper).
+    #[arg(long, value_parser = parse_on_off)]
+    pub surfels: Option<bool>,
     /// How the local and distant terms are merged into ao.exr (default max; the paper adds).
     #[arg(long, value_enum)]
     pub combine: Option<CombineMode>,
@@ -347,7 +351,14 @@ impl AoOptions {
     }
 
     pub fn occluder_args(&self, ground: bool) -> OccluderArgs {
-        OccluderArgs { ground, spheres_per_object: self.spheres, spheres_file: self.spheres_file.clone() }
+        OccluderArgs {
+            ground,
+            spheres_per_object: self.spheres,
+            spheres_file: self.spheres_file.clone(),
+            // Surfels are as far apart as the local term reaches.
+            surfel_spacing: self.r_far,
+            no_surfels: self.surfels == Some(false),
+        }
     }
 }
 

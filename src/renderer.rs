@@ -181,8 +181,14 @@ impl Renderer {
     /// The distant occluders (world space) for the following frames; may change every frame
     /// (deforming models) without reallocating unless the count grows.
     pub fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
+        self.set_occluders(spheres, &[])
+    }
+
+    /// Spheres and surfels: `facing[i]` is surfel i's unit normal, zero for a sphere (empty:
+    /// all spheres); see `scene::surfels`.
+    pub fn set_occluders(&mut self, spheres: &[Sphere], facing: &[glam::Vec3]) -> Result<()> {
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
-        unsafe { self.distant.set_spheres(spheres) }
+        unsafe { self.distant.set_spheres(spheres, facing) }
     }
 
     pub fn sphere_count(&self) -> u32 {

@@ -92,6 +92,8 @@ shader_constants! {
     /// Set 1 of the distant pass (scatter and gather).
     BINDING_DISTANT_ND_LAYERS = 0;
     BINDING_DISTANT_SPHERES = 1;
+    /// Per sphere: a surfel's unit normal (xyz), zero for a sphere.
+    BINDING_DISTANT_FACING = 2;
 
     /// Set 1 of the distant pass's resolve (bitmask → occlusion).
     BINDING_DISTANT_RESOLVE_MASK = 0;
@@ -163,7 +165,7 @@ mod tests {
                 BINDING_COMBINE_AO_DISTANT,
                 BINDING_COMBINE_ALBEDO,
             ],
-            &[BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES],
+            &[BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES, BINDING_DISTANT_FACING],
             &[BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN],
             &[BINDING_DENOISE_ND_LAYERS, BINDING_DENOISE_SOURCE],
         ] {

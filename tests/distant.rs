@@ -316,3 +316,46 @@ fn distant_term_has_no_seams_at_the_near_split_or_d_far() {
     println!("hand-over without falloff: {cut:.5}");
     assert!(smooth <= 0.002, "a seam of {smooth} between neighbouring receivers");
 }
+
+/// A surfel (a patch of area A facing `m`) occludes a receiver in front of it as the sphere of
+/// radius² A·cosφ/π: straight under a patch facing down, at height h, A/(πh²); a patch facing
+/// up (the receiver behind it) or standing on edge over it (cosφ = 0) occludes nothing.
+#[test]
+fn a_surfel_occludes_only_what_faces_it() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(20.0);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 6.0), Vec3::ZERO, Vec3::Y, 10.0, 0.1, 80.0, 96, 72).unwrap();
+    let (col, row, _) = camera.project(Vec3::ZERO);
+    let (col, row) = (col as u32, row as u32);
+    let (h, area) = (1.5f32, 0.2f32);
+    let surfel = [Sphere::new(Vec3::new(0.0, h, 0.0), (area / std::f32::consts::PI).sqrt())];
+    let params = AoParams {
+        epsilon: 1e-6,
+        distant_near: 0.0,
+        distant_near_band: 0.0,
+        falloff: false,
+        denoise: false,
+        distant_accumulation: vkao::params::DistantAccumulation::Add,
+        ..AoParams::defaults_for(&scene)
+    };
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, 96, 72, &params).unwrap();
+    let mut under = |facing: Vec3| {
+        renderer.set_occluders(&surfel, &[facing]).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_distant_occlusion().unwrap().at(col, row)
+    };
+    let down = under(-Vec3::Y);
+    let up = under(Vec3::Y);
+    let edge_on = under(Vec3::X);
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let expected = area / (std::f32::consts::PI * h * h);
+    println!("facing down {down:.5} (A/πh² = {expected:.5}), up {up}, edge-on {edge_on}");
+    assert!((down - expected).abs() < 0.03 * expected, "{down} vs {expected}");
+    assert_eq!(up, 0.0);
+    assert!(edge_on < 0.05 * expected, "{edge_on}");
+}

@@ -19,5 +19,9 @@ layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_ND_LAYERS) uniform us
 layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_SPHERES) readonly buffer Spheres {
     vec4 spheres[];
 };
+// Per sphere: a surfel's unit normal in xyz (world space), zero for a sphere.
+layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_FACING) readonly buffer Facing {
+    vec4 facing[];
+};
 
 #endif

@@ -17,15 +17,19 @@ MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
     return mask_frame(normalize(mat3(frame.inv_view) * nd_normal(texel)), pixel);
 }
 
-// The bits one sphere blocks. The split's and the falloff's weight w shrinks the cone to
+// The bits one sphere (or surfel, unit normal m ≠ 0) blocks. The split's and the falloff's weight w shrinks the cone to
 // sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
-uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, float d_far, float near, float band, uint falloff) {
+uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec3 m, float d_far, float near, float band,
+                          uint falloff) {
     float d2;
     float weight = distant_weight(p, sphere.xyz, sphere.w, d_far, near, band, falloff, d2);
     if (weight <= 0.0) return uvec4(0u);
     float inv_d = inversesqrt(d2);
-    return cone_mask(f, (sphere.xyz - p) * inv_d, weight * sphere.w * sphere.w * inv_d * inv_d);
+    vec3 to_centre = sphere.xyz - p;
+    float r2 = occluder_radius2(to_centre, inv_d, sphere.w, m);
+    if (r2 <= 0.0) return uvec4(0u);
+    return cone_mask(f, to_centre * inv_d, weight * r2 * inv_d * inv_d);
 }
 
 #endif

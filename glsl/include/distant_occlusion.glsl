@@ -34,12 +34,24 @@ float distant_weight(vec3 p, vec3 c, float r, float d_far, float near, float ban
     return weight;
 }
 
-float distant_occlusion(vec3 p, vec3 n, vec3 c, float r, float d_far, float near, float band, uint falloff) {
+// An occluder's radius² as seen from p, given the direction to its centre (`to_centre`,
+// 1/|to_centre| = `inv_d`): a sphere's own; a surfel's (unit normal m ≠ 0, head-on radius r)
+// is r²·cosφ, φ between m and the direction from the surfel to p: the stand-in sphere's
+// cross-section is the patch's area as seen from p (scene/surfels.rs), 0 behind the patch or
+// in its plane.
+float occluder_radius2(vec3 to_centre, float inv_d, float r, vec3 m) {
+    float r2 = r * r;
+    return dot(m, m) > 0.0 ? r2 * max(-dot(m, to_centre) * inv_d, 0.0) : r2;
+}
+
+float distant_occlusion(vec3 p, vec3 n, vec4 sphere, vec3 m, float d_far, float near, float band, uint falloff) {
     float d2;
-    float weight = distant_weight(p, c, r, d_far, near, band, falloff, d2);
+    float weight = distant_weight(p, sphere.xyz, sphere.w, d_far, near, band, falloff, d2);
     if (weight <= 0.0) return 0.0;
     float inv_d = inversesqrt(d2);
-    return weight * sphere_cap_occlusion(dot(n, c - p) * inv_d, r * r * inv_d * inv_d);
+    vec3 to_centre = sphere.xyz - p;
+    float r2 = occluder_radius2(to_centre, inv_d, sphere.w, m);
+    return weight * sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
 }
 
 // What the accumulator adds for one sphere's occlusion o. Additive (the paper): o, so the

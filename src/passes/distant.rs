@@ -31,7 +31,7 @@ use crate::params::{DistantAccumulation, DistantMode};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FORMAT, DEPTH_FORMAT};
 use crate::scene::Sphere;
 use crate::shader_interface::{
-    BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_RESOLVE_MASK, BINDING_DISTANT_SPHERES,
+    BINDING_DISTANT_FACING, BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_RESOLVE_MASK, BINDING_DISTANT_SPHERES,
 };
 
 /// Mirrors `glsl/include/distant_constants.glsl`.
@@ -79,6 +79,8 @@ pub struct DistantPass {
     /// World-space spheres; host-visible so deforming models can move them every frame
     /// without a reallocation (it grows only when the count exceeds its capacity).
     spheres: Buffer,
+    /// Per sphere a vec4: a surfel's unit normal, zero for a sphere (same capacity).
+    facing: Buffer,
     sphere_count: u32,
     /// Host copy of what `spheres` holds (for debug output and tests).
     host_spheres: Vec<Sphere>,
@@ -116,6 +118,11 @@ impl DistantPass {
                     vk::DescriptorType::STORAGE_BUFFER,
                     vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                 ),
+                (
+                    BINDING_DISTANT_FACING,
+                    vk::DescriptorType::STORAGE_BUFFER,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                ),
             ],
         )?;
         let set = bindings.set;
@@ -125,8 +132,12 @@ impl DistantPass {
             write_sampled_image(device, set, BINDING_DISTANT_ND_LAYERS, targets.nd_layers.view, &sampler)
         };
         let spheres = sphere_buffer(device, 1)?;
+        let facing = sphere_buffer(device, 1)?;
         // SAFETY: as above.
-        unsafe { write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres) };
+        unsafe {
+            write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres);
+            write_storage_buffer(device, set, BINDING_DISTANT_FACING, &facing);
+        }
 
         let resolve_bindings = DescriptorBindings::new(
             device,
@@ -251,6 +262,7 @@ impl DistantPass {
             bindings,
             _sampler: sampler,
             spheres,
+            facing,
             sphere_count: 0,
             host_spheres: Vec::new(),
         })
@@ -264,22 +276,36 @@ impl DistantPass {
         &self.host_spheres
     }
 
-    /// Replaces the spheres (world space).
+    /// Replaces the spheres (world space) and which of them are surfels: `facing[i]` is surfel
+    /// i's unit normal, zero for a sphere; empty means all are spheres.
     ///
     /// # Safety
-    /// No submitted frame that uses this pass may still be executing (the sphere buffer and
-    /// its descriptor are rewritten in place): call it between frames, after the fence.
-    pub unsafe fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
+    /// No submitted frame that uses this pass may still be executing (the sphere buffers and
+    /// their descriptors are rewritten in place): call it between frames, after the fence.
+    pub unsafe fn set_spheres(&mut self, spheres: &[Sphere], facing: &[glam::Vec3]) -> Result<()> {
+        if !facing.is_empty() && facing.len() != spheres.len() {
+            return Err(crate::error::Error::invalid(
+                "occluders",
+                format!("{} spheres but {} surfel normals", spheres.len(), facing.len()),
+            ));
+        }
         let needed = spheres.len() as u64 * SPHERE_BYTES;
         if needed > self.spheres.size {
             self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
+            self.facing = sphere_buffer(&self.device, spheres.len() as u64)?;
             // SAFETY: the caller guarantees no frame using the set is in flight.
             unsafe {
-                write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_SPHERES, &self.spheres)
+                write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_SPHERES, &self.spheres);
+                write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_FACING, &self.facing);
             };
         }
-        // SAFETY: as above: the GPU is not reading the sphere buffer.
-        unsafe { self.spheres.write(0, bytemuck::cast_slice(spheres)) };
+        let facing: Vec<[f32; 4]> =
+            (0..spheres.len()).map(|i| facing.get(i).map_or([0.0; 4], |n| [n.x, n.y, n.z, 0.0])).collect();
+        // SAFETY: as above: the GPU is not reading the sphere buffers.
+        unsafe {
+            self.spheres.write(0, bytemuck::cast_slice(spheres));
+            self.facing.write(0, bytemuck::cast_slice(&facing));
+        }
         self.sphere_count = spheres.len() as u32;
         self.host_spheres.clear();
         self.host_spheres.extend_from_slice(spheres);

@@ -19,6 +19,7 @@ pub mod sphere;
 pub mod sphere_file;
 pub mod sphere_set;
 pub mod suite;
+pub mod surfels;
 mod text_file;
 pub mod voxel;
 
@@ -38,3 +39,4 @@ pub use procedural::{builtin_scene, builtin_scene_names, default_scene};
 pub use sphere::Sphere;
 pub use sphere_file::{load_spheres_file, parse_spheres, spheres_mesh, write_spheres_obj};
 pub use sphere_set::{build_sphere_set, default_sphere_count, SphereSet, SphereSetOptions, SphereSetQuality};
+pub use surfels::{surface_surfels, Surfel};

@@ -34,7 +34,16 @@ pub struct OccluderArgs {
     pub spheres_per_object: Option<usize>,
     /// A file of `x y z r` lines instead.
     pub spheres_file: Option<PathBuf>,
+    /// Grid side of the surfels; default [`SURFEL_SPACING_OF_DIAGONAL`] of the scene's
+    /// bounding-box diagonal (the default r_far).
+    pub surfel_spacing: Option<f32>,
+    /// Give mesh objects no surfels (`--surfels off`): spheres only, as in the paper.
+    pub no_surfels: bool,
 }
+
+/// Default surfel spacing as a fraction of the scene's diagonal: the default r_far, the scale
+/// below which the local term covers occluders.
+pub const SURFEL_SPACING_OF_DIAGONAL: f32 = 0.04;
 
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -49,6 +58,12 @@ pub struct Occluders {
     pub objects: Vec<OccluderObject>,
     pub radius_min: f32,
     pub radius_max: f32,
+    /// Surfels among the spheres (see [`super::surfels`]).
+    #[serde(default)]
+    pub surfels: usize,
+    /// Per sphere: the unit normal of a surfel, zero for a sphere (empty: all spheres).
+    #[serde(skip)]
+    pub facing: Vec<glam::Vec3>,
     /// How the spheres follow a deforming model (`--animate`).
     #[serde(skip)]
     pub motions: Vec<SphereMotion>,
@@ -58,8 +73,11 @@ pub struct Occluders {
 pub struct OccluderObject {
     pub name: String,
     pub spheres: usize,
+    /// Surfels of its surface (in `spheres` too).
+    #[serde(default)]
+    pub surfels: usize,
     pub volume_coverage: f32,
-    /// Why the object has no spheres, when it has none (e.g. a flat ground plane has no volume).
+    /// Why the object has no fitted spheres (e.g. a flat ground plane has no volume).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub skipped: Option<String>,
 }
@@ -96,6 +114,8 @@ impl Occluders {
             objects,
             radius_min: if radius_min.is_finite() { radius_min } else { 0.0 },
             radius_max,
+            surfels: 0,
+            facing: Vec::new(),
             motions: Vec::new(),
         }
     }
@@ -170,33 +190,56 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     }
     let start = std::time::Instant::now();
     let options = super::SphereSetOptions::default();
+    let spacing = args.surfel_spacing.unwrap_or(SURFEL_SPACING_OF_DIAGONAL * scene.bounds().diagonal());
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(Error::invalid("--r-far", format!("{spacing}: must be a positive, finite distance")));
+    }
     let mut spheres = Vec::new();
+    let mut facing = Vec::new();
+    let mut surfel_count = 0;
     let mut objects = Vec::new();
     let mut motions = Vec::new();
     for (object, mesh) in scene.objects.iter().enumerate() {
+        // Spheres fitted inside the solid (where it has one) ...
         let k = args.spheres_per_object.unwrap_or_else(|| super::default_sphere_count(mesh));
+        let mut record = OccluderObject {
+            name: mesh.name.clone(),
+            spheres: 0,
+            surfels: 0,
+            volume_coverage: 0.0,
+            skipped: None,
+        };
         match super::build_sphere_set(mesh, k, &options) {
             Ok(set) => {
-                objects.push(OccluderObject {
-                    name: mesh.name.clone(),
-                    spheres: set.spheres.len(),
-                    volume_coverage: set.quality.volume_coverage,
-                    skipped: None,
-                });
+                record.spheres = set.spheres.len();
+                record.volume_coverage = set.quality.volume_coverage;
+                facing.resize(spheres.len() + set.spheres.len(), glam::Vec3::ZERO);
                 spheres.extend_from_slice(&set.spheres);
                 motions.push(SphereMotion::Bound { object, rest: set.spheres, binding: set.binding });
             }
-            // Objects without volume (a ground plane) cannot be approximated by spheres; the
-            // image-space pass still sees them as occluders.
-            Err(e) => objects.push(OccluderObject {
-                name: mesh.name.clone(),
-                spheres: 0,
-                volume_coverage: 0.0,
-                skipped: Some(e.to_string()),
-            }),
+            // Objects without volume (a ground plane, walls of one sheet) have no spheres;
+            // their surfels stand for them.
+            Err(e) => record.skipped = Some(e.to_string()),
         }
+        // ... and surfels of its surface: walls, floors and sheets that a few spheres inside a
+        // solid cannot stand for. They stay in their rest pose.
+        if !args.no_surfels {
+            let surfels = super::surface_surfels(mesh, spacing);
+            let rest: Vec<Sphere> = surfels.iter().map(|s| s.sphere).collect();
+            record.spheres += surfels.len();
+            record.surfels = surfels.len();
+            surfel_count += surfels.len();
+            spheres.extend_from_slice(&rest);
+            facing.extend(surfels.iter().map(|s| s.facing));
+            motions.push(SphereMotion::Static { rest });
+        }
+        objects.push(record);
     }
     let mut occluders = Occluders::from_spheres(spheres, "lloyd", start.elapsed().as_secs_f64(), objects);
     occluders.motions = motions;
+    occluders.surfels = surfel_count;
+    if surfel_count > 0 {
+        occluders.facing = facing;
+    }
     Ok((scene, occluders))
 }

@@ -40,6 +40,8 @@ pub struct EvalJob {
     pub overrides: AoOverrides,
     /// Distant spheres per mesh object (`--spheres`); `None`: each object's default.
     pub spheres_per_object: Option<usize>,
+    /// `--surfels off`: fitted spheres only.
+    pub no_surfels: bool,
     /// Where references are cached; `None`: not cached.
     pub cache: Option<PathBuf>,
     pub device: DeviceOptions,
@@ -155,6 +157,8 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
                 .spheres_per_object
                 .filter(|_| !spec.ends_with(".pdb") && spec != crate::scene::BUILTIN_MOLECULE),
             spheres_file: None,
+            surfel_spacing: case.r_far.or(job.overrides.r_far),
+            no_surfels: job.no_surfels,
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
@@ -162,7 +166,7 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
     let params = AoParams::resolve(&case_overrides.with(&job.overrides), &scene, &occluders)?;
 
     let mut renderer = Renderer::new(device, &scene, camera.width, camera.height, &params)?;
-    renderer.set_spheres(&occluders.spheres)?;
+    renderer.set_occluders(&occluders.spheres, &occluders.facing)?;
     renderer.render(&camera)?;
     let frame = renderer.read_back(TargetSet {
         nd_layers: true,
