@@ -45,6 +45,10 @@ pub struct OccluderArgs {
 /// below which the local term covers occluders.
 pub const SURFEL_SPACING_OF_DIAGONAL: f32 = 0.04;
 
+/// Scene-wide cap on surfels: a large scene with a small r_far gets a coarser grid (about one
+/// surfel per cell of surface), so the distant pass's cost stays bounded.
+pub const MAX_SURFELS: usize = 65_536;
+
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Occluders {
@@ -61,6 +65,9 @@ pub struct Occluders {
     /// Surfels among the spheres (see [`super::surfels`]).
     #[serde(default)]
     pub surfels: usize,
+    /// Their grid's side (world units; raised from r_far where [`MAX_SURFELS`] required it).
+    #[serde(default)]
+    pub surfel_spacing: f32,
     /// Per sphere: the unit normal of a surfel, zero for a sphere (empty: all spheres).
     #[serde(skip)]
     pub facing: Vec<glam::Vec3>,
@@ -115,6 +122,7 @@ impl Occluders {
             radius_min: if radius_min.is_finite() { radius_min } else { 0.0 },
             radius_max,
             surfels: 0,
+            surfel_spacing: 0.0,
             facing: Vec::new(),
             motions: Vec::new(),
         }
@@ -194,6 +202,9 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     if !(spacing.is_finite() && spacing > 0.0) {
         return Err(Error::invalid("--r-far", format!("{spacing}: must be a positive, finite distance")));
     }
+    // A flat surface gives about one surfel per spacing² of area; curved ones a few more.
+    let area: f32 = scene.objects.iter().map(super::surfels::surface_area).sum();
+    let spacing = spacing.max((2.0 * area / MAX_SURFELS as f32).sqrt());
     let mut spheres = Vec::new();
     let mut facing = Vec::new();
     let mut surfel_count = 0;
@@ -238,8 +249,32 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     let mut occluders = Occluders::from_spheres(spheres, "lloyd", start.elapsed().as_secs_f64(), objects);
     occluders.motions = motions;
     occluders.surfels = surfel_count;
+    occluders.surfel_spacing = if surfel_count > 0 { spacing } else { 0.0 };
     if surfel_count > 0 {
         occluders.facing = facing;
     }
     Ok((scene, occluders))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mesh_objects_get_surfels_and_a_scene_wide_cap_holds() {
+        let args = OccluderArgs::default();
+        let (scene, occluders) = load_scene_with_occluders("sphere-on-plane", &args).unwrap();
+        assert!(occluders.surfels > 0 && occluders.facing.len() == occluders.count);
+        let flat = occluders.objects.iter().find(|o| o.skipped.is_some()).expect("the ground has no volume");
+        assert!(flat.surfels > 0 && flat.spheres == flat.surfels, "{flat:?}");
+        let expected = SURFEL_SPACING_OF_DIAGONAL * scene.bounds().diagonal();
+        assert!((occluders.surfel_spacing - expected).abs() < 1e-6);
+        // A tiny spacing would ask for millions: the grid coarsens to stay under the cap.
+        let tiny = OccluderArgs { surfel_spacing: Some(1e-4), ..Default::default() };
+        let capped = load_scene_with_occluders("sphere-on-plane", &tiny).unwrap().1;
+        assert!(capped.surfels <= MAX_SURFELS && capped.surfels > MAX_SURFELS / 8, "{}", capped.surfels);
+        let off = OccluderArgs { no_surfels: true, ..Default::default() };
+        let spheres_only = load_scene_with_occluders("sphere-on-plane", &off).unwrap().1;
+        assert_eq!((spheres_only.surfels, spheres_only.facing.len()), (0, 0));
+    }
 }

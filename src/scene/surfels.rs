@@ -45,6 +45,17 @@ fn normal_bucket(n: Vec3) -> u8 {
     axis * 2 + (n[axis as usize] < 0.0) as u8
 }
 
+/// Total triangle area of `mesh`.
+pub fn surface_area(mesh: &Mesh) -> f32 {
+    mesh.indices
+        .chunks_exact(3)
+        .map(|t| {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize]);
+            0.5 * (b - a).cross(c - a).length()
+        })
+        .sum()
+}
+
 /// Surfels of `mesh` on a grid of side `spacing` (world units). Each triangle is split into
 /// points a cell or less apart, so large triangles spread over the cells they cross.
 pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
