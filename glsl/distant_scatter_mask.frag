@@ -19,6 +19,8 @@ void main() {
     // decoding the normal and building the direction frame.
     vec3 to_centre = v_world_sphere.xyz - p;
     if (dot(to_centre, to_centre) >= d_far * d_far) discard;
+    // A surfel occludes nothing behind its patch or in its plane (see occluder_radius2).
+    if (dot(v_world_facing, to_centre) >= 0.0 && dot(v_world_facing, v_world_facing) > 0.0) discard;
     out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

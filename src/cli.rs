@@ -12,7 +12,7 @@ use crate::params::{
     parse_on_off, AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode,
     GtaoThickness, LocalMethod, OccluderLayers, PatternMode, SampleSpheres,
 };
-use crate::scene::{load_scene_with_occluders, OccluderArgs, Occluders};
+use crate::scene::{load_scene_with_occluders, OccluderArgs, Occluders, SurfelObjects};
 
 #[derive(Parser)]
 #[command(
@@ -287,10 +287,10 @@ pub struct AoOptions {
     /// Distant spheres from a file of `x y z r` lines instead.
     #[arg(long)]
     pub spheres_file: Option<PathBuf>,
-    /// Surfels of every mesh object's surface among the distant occluders, one per r_far cell
-    /// (default on; off: fitted spheres only, as in the paper).
-    #[arg(long, value_parser = parse_on_off)]
-    pub surfels: Option<bool>,
+    /// Which mesh objects get surfels of their surface among the distant occluders, one per
+    /// r_far cell (default all; flat: objects without volume only; off: spheres only).
+    #[arg(long, value_enum)]
+    pub surfels: Option<SurfelObjects>,
     /// How the local and distant terms are merged into ao.exr (default max; the paper adds).
     #[arg(long, value_enum)]
     pub combine: Option<CombineMode>,
@@ -357,7 +357,7 @@ impl AoOptions {
             spheres_file: self.spheres_file.clone(),
             // Surfels are as far apart as the local term reaches.
             surfel_spacing: self.r_far,
-            no_surfels: self.surfels == Some(false),
+            surfels: self.surfels.unwrap_or_default(),
         }
     }
 }

@@ -113,7 +113,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 erode: args.erode,
                 overrides: args.ao.overrides(),
                 spheres_per_object: args.ao.spheres,
-                no_surfels: args.ao.surfels == Some(false),
+                surfels: args.ao.surfels.unwrap_or_default(),
                 cache: (!args.no_cache).then(|| args.cache.clone()),
                 device: DeviceOptions {
                     validation: DeviceOptions::default().validation || args.validation,

@@ -37,8 +37,23 @@ pub struct OccluderArgs {
     /// Grid side of the surfels; default [`SURFEL_SPACING_OF_DIAGONAL`] of the scene's
     /// bounding-box diagonal (the default r_far).
     pub surfel_spacing: Option<f32>,
-    /// Give mesh objects no surfels (`--surfels off`): spheres only, as in the paper.
-    pub no_surfels: bool,
+    /// Which mesh objects get surfels (`--surfels`).
+    pub surfels: SurfelObjects,
+}
+
+/// Which mesh objects get surfels of their surface (`--surfels`).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum SurfelObjects {
+    /// Every object (beside the spheres fitted inside its solid).
+    #[default]
+    All,
+    /// Only objects without a volume (ground planes, single walls, sheets): cheaper.
+    Flat,
+    /// None: fitted spheres only, as in the paper.
+    Off,
 }
 
 /// Default surfel spacing as a fraction of the scene's diagonal: the default r_far, the scale
@@ -234,7 +249,12 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         }
         // ... and surfels of its surface: walls, floors and sheets that a few spheres inside a
         // solid cannot stand for. They stay in their rest pose.
-        if !args.no_surfels {
+        let wanted = match args.surfels {
+            SurfelObjects::All => true,
+            SurfelObjects::Flat => record.skipped.is_some(),
+            SurfelObjects::Off => false,
+        };
+        if wanted {
             let surfels = super::surface_surfels(mesh, spacing);
             let rest: Vec<Sphere> = surfels.iter().map(|s| s.sphere).collect();
             record.spheres += surfels.len();
@@ -273,7 +293,11 @@ mod tests {
         let tiny = OccluderArgs { surfel_spacing: Some(1e-4), ..Default::default() };
         let capped = load_scene_with_occluders("sphere-on-plane", &tiny).unwrap().1;
         assert!(capped.surfels <= MAX_SURFELS && capped.surfels > MAX_SURFELS / 8, "{}", capped.surfels);
-        let off = OccluderArgs { no_surfels: true, ..Default::default() };
+        let flat = OccluderArgs { surfels: SurfelObjects::Flat, ..Default::default() };
+        let flat_only = load_scene_with_occluders("sphere-on-plane", &flat).unwrap().1;
+        assert!(flat_only.surfels > 0 && flat_only.surfels < occluders.surfels);
+        assert!(flat_only.objects.iter().all(|o| (o.surfels > 0) == o.skipped.is_some()));
+        let off = OccluderArgs { surfels: SurfelObjects::Off, ..Default::default() };
         let spheres_only = load_scene_with_occluders("sphere-on-plane", &off).unwrap().1;
         assert_eq!((spheres_only.surfels, spheres_only.facing.len()), (0, 0));
     }

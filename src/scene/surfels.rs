@@ -65,7 +65,8 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
         let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize]);
         let cross = (b - a).cross(c - a);
         let area = 0.5 * cross.length();
-        if !(area > 0.0) {
+        // Degenerate (zero-area or non-finite) triangles stand for no surface.
+        if area.is_nan() || area <= 0.0 {
             continue;
         }
         let normal = cross / (2.0 * area);

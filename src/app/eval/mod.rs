@@ -40,8 +40,8 @@ pub struct EvalJob {
     pub overrides: AoOverrides,
     /// Distant spheres per mesh object (`--spheres`); `None`: each object's default.
     pub spheres_per_object: Option<usize>,
-    /// `--surfels off`: fitted spheres only.
-    pub no_surfels: bool,
+    /// `--surfels`: which objects get surfels.
+    pub surfels: crate::scene::SurfelObjects,
     /// Where references are cached; `None`: not cached.
     pub cache: Option<PathBuf>,
     pub device: DeviceOptions,
@@ -158,7 +158,7 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
                 .filter(|_| !spec.ends_with(".pdb") && spec != crate::scene::BUILTIN_MOLECULE),
             spheres_file: None,
             surfel_spacing: case.r_far.or(job.overrides.r_far),
-            no_surfels: job.no_surfels,
+            surfels: job.surfels,
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
