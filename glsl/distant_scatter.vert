@@ -11,5 +11,5 @@ void main() {
     vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
     v_sphere = vec4(c, sphere.w);
     v_facing = mat3(frame.view) * facing[gl_InstanceIndex].xyz;
-    gl_Position = billboard_position(sphere, c);
+    gl_Position = billboard_position(vec4(c, sphere.w * params.inv_sqrt_epsilon));
 }

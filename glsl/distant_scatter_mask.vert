@@ -10,5 +10,6 @@ void main() {
     vec4 sphere = spheres[gl_InstanceIndex];
     v_world_sphere = sphere;
     v_world_facing = facing[gl_InstanceIndex].xyz;
-    gl_Position = billboard_position(sphere, (frame.view * vec4(sphere.xyz, 1.0)).xyz);
+    vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
+    gl_Position = billboard_position(vec4(c, sphere.w * params.inv_sqrt_epsilon));
 }

@@ -168,19 +168,7 @@ fn render_sphere_writes_the_output_contract() {
     assert_eq!(frame["depth"], "zero_to_one");
     let passes = frame["passes"].as_array().expect("passes is an array");
     let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap_or("")).collect();
-    assert_eq!(
-        names,
-        [
-            "nd_front",
-            "nd_back",
-            "gtao",
-            "denoise",
-            "distant",
-            "distant_resolve",
-            "distant_denoise",
-            "combine"
-        ]
-    );
+    assert_eq!(names, common::DEFAULT_FRAME_PASSES);
     for pass in passes {
         let gpu_ms = pass["gpu_ms"].as_f64().unwrap_or(0.0);
         assert!(gpu_ms > 0.0, "pass {}: gpu_ms {gpu_ms}", pass["name"]);
@@ -511,20 +499,10 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
         assert!(run["memory_bytes"].as_u64().unwrap() > 64 * 48);
         let names: Vec<&str> =
             run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-        assert_eq!(
-            names,
-            [
-                "nd_front",
-                "nd_back",
-                "fetch_probe",
-                "gtao",
-                "denoise",
-                "distant",
-                "distant_resolve",
-                "distant_denoise",
-                "combine"
-            ]
-        );
+        // A benchmark also times the fetch probe, before the local pass.
+        let mut expected = common::DEFAULT_FRAME_PASSES.to_vec();
+        expected.insert(2, "fetch_probe");
+        assert_eq!(names, expected);
         for pass in run["passes"].as_array().unwrap() {
             for key in ["median_ms", "p5_ms", "p95_ms", "min_ms", "gb_per_s"] {
                 assert!(pass[key].as_f64().unwrap() >= 0.0, "{key}");

@@ -101,19 +101,7 @@ fn every_pass_is_timed_in_order() {
     for _ in 0..2 {
         let stats = renderer.render(&camera).unwrap();
         let names: Vec<&str> = stats.passes.iter().map(|p| p.name.name()).collect();
-        assert_eq!(
-            names,
-            [
-                "nd_front",
-                "nd_back",
-                "gtao",
-                "denoise",
-                "distant",
-                "distant_resolve",
-                "distant_denoise",
-                "combine"
-            ]
-        );
+        assert_eq!(names, common::DEFAULT_FRAME_PASSES);
         for pass in &stats.passes {
             assert!(pass.gpu_ms > 0.0 && pass.gpu_ms < 10_000.0, "{}: {} ms", pass.name, pass.gpu_ms);
             if device.info.pipeline_statistics {

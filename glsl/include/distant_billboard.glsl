@@ -19,10 +19,11 @@ vec2 tangent_slopes(float u, float w, float R) {
     return vec2((u * t - R * w) / (w * t + R * u), (u * t + R * w) / (w * t - R * u));
 }
 
-// Clip position of this vertex of sphere `sphere`'s billboard (world centre, radius); `c` is
-// the view-space centre.
-vec4 billboard_position(vec4 sphere, vec3 c) {
-    float d_far = sphere.w * params.inv_sqrt_epsilon;
+// Clip position of this vertex of the billboard bounding `reach` (view-space centre, radius:
+// the occluder's sphere of influence, d_far around its centre).
+vec4 billboard_position(vec4 reach) {
+    vec3 c = reach.xyz;
+    float d_far = reach.w;
     vec2 lo = vec2(-1.0);
     vec2 hi = vec2(1.0);
     float w = -c.z;

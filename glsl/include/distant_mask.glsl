@@ -22,13 +22,11 @@ MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
 uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec3 m, float d_far, float near, float band,
                           uint falloff) {
-    float d2;
-    float weight = distant_weight(p, sphere.xyz, sphere.w, d_far, near, band, falloff, d2);
-    if (weight <= 0.0) return uvec4(0u);
-    float inv_d = inversesqrt(d2);
-    vec3 to_centre = sphere.xyz - p;
-    float r2 = occluder_radius2(to_centre, inv_d, sphere.w, m);
-    if (r2 <= 0.0) return uvec4(0u);
+    vec3 to_centre;
+    float inv_d;
+    float weight;
+    float r2;
+    if (!distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return uvec4(0u);
     return cone_mask(f, to_centre * inv_d, weight * r2 * inv_d * inv_d);
 }
 

@@ -17,40 +17,45 @@
 //     0 where its surface is `near − band` away to 1 at `near` (band 0: the hard split);
 //   - `falloff` (paper §8) scales the occlusion by 1 − d²/d_far², so it reaches zero at d_far
 //     continuously; on the sphere's axis that is exactly subtracting ε, what the cut drops.
-// The weight (0..1) a sphere's occlusion gets at a receiver: 0 where it is not a distant
-// occluder of it (beyond d_far, inside it, or the local pass's); `d2` returns |c − p|².
-float distant_weight(vec3 p, vec3 c, float r, float d_far, float near, float band, uint falloff, out float d2) {
-    vec3 to_centre = c - p;
-    d2 = dot(to_centre, to_centre);
-    float d_far2 = d_far * d_far;
-    if (d2 >= d_far2 || d2 <= r * r * 1.0001) return 0.0;
-    float weight = 1.0;
+//   - a surfel (unit normal m ≠ 0, head-on radius r, scene/surfels.rs) stands in as the
+//     sphere of radius² r²·cosφ, φ between m and the direction from the surfel to p: its
+//     cross-section is the patch's area as seen from p, 0 behind the patch or in its plane.
+//     Its reach stays d_far, that of its head-on size: cutting each surfel where it occludes
+//     less than ε (d_far·√cosφ) halves the billboard fragments but drops what many grazing
+//     surfels of a wall add up to (suite: combined MAE 0.0715 → 0.0817).
+// What an occluder is at receiver p: false where it is not a distant occluder of p (beyond
+// its reach, p inside it, behind a surfel, or the local pass's); else its weight (0..1), its
+// radius² as seen from p, the vector to its centre and 1/|that|.
+bool distant_occluder(vec3 p, vec4 sphere, vec3 m, float d_far, float near, float band, uint falloff,
+                      out vec3 to_centre, out float inv_d, out float weight, out float radius2) {
+    to_centre = sphere.xyz - p;
+    float d2 = dot(to_centre, to_centre);
+    float r = sphere.w;
+    weight = 0.0;
+    radius2 = 0.0;
+    inv_d = 0.0;
+    if (d2 <= r * r * 1.0001) return false;
+    inv_d = inversesqrt(d2);
+    float facing = dot(m, m) > 0.0 ? max(-dot(m, to_centre) * inv_d, 0.0) : 1.0;
+    float reach2 = d_far * d_far;
+    if (d2 >= reach2 || facing <= 0.0) return false;
+    weight = 1.0;
     if (near > 0.0) {
         float surface = sqrt(d2) - r;
         weight = band > 0.0 ? smoothstep(near - band, near, surface) : float(surface > near);
-        if (weight <= 0.0) return 0.0;
+        if (weight <= 0.0) return false;
     }
-    if (falloff != 0u) weight *= 1.0 - d2 / d_far2;
-    return weight;
-}
-
-// An occluder's radius² as seen from p, given the direction to its centre (`to_centre`,
-// 1/|to_centre| = `inv_d`): a sphere's own; a surfel's (unit normal m ≠ 0, head-on radius r)
-// is r²·cosφ, φ between m and the direction from the surfel to p: the stand-in sphere's
-// cross-section is the patch's area as seen from p (scene/surfels.rs), 0 behind the patch or
-// in its plane.
-float occluder_radius2(vec3 to_centre, float inv_d, float r, vec3 m) {
-    float r2 = r * r;
-    return dot(m, m) > 0.0 ? r2 * max(-dot(m, to_centre) * inv_d, 0.0) : r2;
+    if (falloff != 0u) weight *= 1.0 - d2 / reach2;
+    radius2 = r * r * facing;
+    return true;
 }
 
 float distant_occlusion(vec3 p, vec3 n, vec4 sphere, vec3 m, float d_far, float near, float band, uint falloff) {
-    float d2;
-    float weight = distant_weight(p, sphere.xyz, sphere.w, d_far, near, band, falloff, d2);
-    if (weight <= 0.0) return 0.0;
-    float inv_d = inversesqrt(d2);
-    vec3 to_centre = sphere.xyz - p;
-    float r2 = occluder_radius2(to_centre, inv_d, sphere.w, m);
+    vec3 to_centre;
+    float inv_d;
+    float weight;
+    float r2;
+    if (!distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return 0.0;
     return weight * sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
 }
 

@@ -76,3 +76,7 @@ pub fn assert_pinned(what: &str, values: &[f32], pinned: &[f32], max_mae: f32) {
     println!("{what}: MAE {mae:.5} against the pinned values");
     assert!(mae <= max_mae, "{what}: MAE {mae:.5} against the pinned values > {max_mae}; now: [{listing}]");
 }
+
+/// The passes of a default frame, in order (frame.json's `passes`, the timer's scopes).
+pub const DEFAULT_FRAME_PASSES: [&str; 8] =
+    ["nd_front", "nd_back", "gtao", "denoise", "distant", "distant_resolve", "distant_denoise", "combine"];
