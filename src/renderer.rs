@@ -1,11 +1,18 @@
 //! The frame: which passes run, in which order, on which targets.
 //!
 //! ```text
-//! nd_front     ─► nd_layers.xy (normal+depth), albedo              paper §4.1
-//! nd_back      ─► nd_layers.zw (normal+depth of nearest back face)
-//! image_space  nd_layers, sampling pattern ─► ao_local               paper §4.2
-//! distant      nd_layers, spheres ─► ao_distant (scatter or gather)  paper §5
-//! combine      ao_local, ao_distant, albedo, normals ─► ao_combined, final_color   paper §6
+//! nd_front        ─► nd_layers.xy (normal+depth), albedo              paper §4.1
+//! nd_back         ─► nd_layers.zw (normal+depth of nearest back face)
+//! nd_mips         nd_layers ─► nd_mip1..4 (`--nd-mips on`)              paper §8
+//! image_space     nd_layers, sampling pattern ─► ao_local(_raw)        paper §4.2
+//!   or gtao       nd_layers ─► ao_local(_raw)
+//!                 (`--combine union`: image_space also ─► ao_distant_mask)
+//! denoise         ao_local_raw ─► ao_local
+//! distant         nd_layers, spheres, surfels ─► ao_distant (sum or product), or
+//!                 ─► ao_distant_mask (the union, logic OR)          paper §5, §8.2
+//! distant_resolve ao_distant_mask ─► ao_distant(_raw)  (the union only)
+//! distant_denoise ao_distant_raw ─► ao_distant          (the union, denoise on)
+//! combine         ao_local, ao_distant, albedo, normals ─► ao_combined, final_color   paper §6
 //! ```
 //! Each pass is bracketed by the GPU timer (timestamps, fragment invocations, debug label).
 //! The frame is one command buffer, submitted and waited on; readback happens afterwards.
