@@ -31,14 +31,23 @@ fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
     assert_eq!(spheres.len(), occluders.count);
     let moved = spheres.iter().zip(&occluders.spheres).filter(|(a, b)| a.center != b.center).count();
     assert!(moved > 0, "the deformation moved no sphere");
+    // Surfels follow the deformation field too (the ground's stay: the wave moves them in its
+    // plane or not at all, the sphere's move).
+    let surfels_moved = spheres
+        .iter()
+        .zip(&occluders.spheres)
+        .zip(&occluders.facing)
+        .filter(|((a, b), facing)| **facing != Vec3::ZERO && a.center != b.center)
+        .count();
+    assert!(surfels_moved > 0, "no surfel followed the deformation");
 
     let device = common::validated_device();
     // Animated: rest-pose upload, one rest frame, then the deformed vertices copied on the GPU.
     let mut animated = Renderer::new(&device, &scene, 96, 72, &params).unwrap();
-    animated.set_spheres(&occluders.spheres).unwrap();
+    animated.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
     animated.render(&camera).unwrap();
     animated.update_vertices(&vertices).unwrap();
-    animated.set_spheres(&spheres).unwrap();
+    animated.set_occluders(&spheres, &occluders.facing).unwrap();
     let stats = animated.render(&camera).unwrap();
     assert_eq!(stats.passes[0].name, PassId::VertexUpdate);
     let names: Vec<_> = animated.render(&camera).unwrap().passes.into_iter().map(|p| p.name).collect();
@@ -55,7 +64,7 @@ fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
         }
     }
     let mut fresh = Renderer::new(&device, &deformed, 96, 72, &params).unwrap();
-    fresh.set_spheres(&spheres).unwrap();
+    fresh.set_occluders(&spheres, &occluders.facing).unwrap();
     fresh.render(&camera).unwrap();
 
     let depth_a = animated.read_nd_layer(NdLayer::Front).unwrap().depth;

@@ -8,8 +8,8 @@ use super::{Sphere, SphereBinding};
 pub enum SphereMotion {
     /// Lloyd sphere set of object `object`, bound to its rest-pose vertices.
     Bound { object: usize, rest: Vec<Sphere>, binding: SphereBinding },
-    /// Spheres that move with the deformation field itself (atoms: their centres are deformed
-    /// like any point of the object).
+    /// Spheres that move with the deformation field itself (atoms, surfels: their centres are
+    /// deformed like any point of the object).
     Field { object: usize, rest: Vec<Sphere> },
     /// Spheres bound to no vertex (read from a file): they stay where the file puts them.
     Static { rest: Vec<Sphere> },

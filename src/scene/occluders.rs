@@ -248,7 +248,8 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             Err(e) => record.skipped = Some(e.to_string()),
         }
         // ... and surfels of its surface: walls, floors and sheets that a few spheres inside a
-        // solid cannot stand for. They stay in their rest pose.
+        // solid cannot stand for. Under deformation their centres follow the deformation field
+        // (as atoms do); their normals keep the rest pose.
         let wanted = match args.surfels {
             SurfelObjects::All => true,
             SurfelObjects::Flat => record.skipped.is_some(),
@@ -262,7 +263,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             surfel_count += surfels.len();
             spheres.extend_from_slice(&rest);
             facing.extend(surfels.iter().map(|s| s.facing));
-            motions.push(SphereMotion::Static { rest });
+            motions.push(SphereMotion::Field { object, rest });
         }
         objects.push(record);
     }
