@@ -113,7 +113,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         albedo: Some(albedo),
         final_color: Some(final_color),
         ..
-    } = renderer.read_back(TargetSet::ALL)?
+    } = renderer.read_back(TargetSet::OUTPUTS)?
     else {
         unreachable!("every target was requested");
     };

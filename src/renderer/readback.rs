@@ -30,12 +30,14 @@ pub struct TargetSet {
 }
 
 impl TargetSet {
-    pub const ALL: TargetSet = TargetSet {
+    /// Every target an output file is made from (`vkao render`); the union's mask, which no
+    /// file holds, is read only when asked for by name.
+    pub const OUTPUTS: TargetSet = TargetSet {
         nd_layers: true,
         ao_local: true,
         ao_local_raw: true,
         ao_distant: true,
-        distant_mask: true,
+        distant_mask: false,
         ao_combined: true,
         albedo: true,
         final_color: true,
