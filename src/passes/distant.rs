@@ -337,37 +337,21 @@ impl DistantPass {
         let accumulator = if bitmask { &targets.ao_distant_mask } else { &targets.ao_distant };
         // Where the mask already holds the image-space samples, it is kept and ORed into.
         let start = if inputs.extend_mask { Start::Keep } else { Start::Clear(zero) };
-        match (inputs.mode, bitmask) {
-            (DistantMode::Off, _) => self.record_raster(
-                cmd,
-                &sets,
-                &constants,
-                Draw::Nothing,
-                &targets.ao_distant,
-                Start::Clear(zero_float),
-                &targets.depth_front,
-            ),
-            (DistantMode::Scatter, _) => {
-                let pipeline = if bitmask { self.scatter_mask.as_ref() } else { Some(&self.scatter) };
-                let draw = pipeline.map_or(Draw::Nothing, Draw::Billboards);
-                self.record_raster(cmd, &sets, &constants, draw, accumulator, start, &targets.depth_front)
+        let (draw, target, start) = match (inputs.mode, bitmask) {
+            // Off: the sum is cleared, so ao_distant reads as open.
+            (DistantMode::Off, _) => (Draw::Nothing, &targets.ao_distant, Start::Clear(zero_float)),
+            (DistantMode::Scatter, false) => (Draw::Billboards(&self.scatter), accumulator, start),
+            (DistantMode::Scatter, true) => {
+                (self.scatter_mask.as_ref().map_or(Draw::Nothing, Draw::Billboards), accumulator, start)
             }
-            (DistantMode::Gather, false) => self.record_raster(
-                cmd,
-                &sets,
-                &constants,
-                Draw::Fullscreen(&self.gather),
-                accumulator,
-                start,
-                &targets.depth_front,
-            ),
+            (DistantMode::Gather, false) => (Draw::Fullscreen(&self.gather), accumulator, start),
             (DistantMode::Gather, true) => {
                 let pipeline =
                     if inputs.extend_mask { self.gather_mask_or.as_ref() } else { Some(&self.gather_mask) };
-                let draw = pipeline.map_or(Draw::Nothing, Draw::Fullscreen);
-                self.record_raster(cmd, &sets, &constants, draw, accumulator, start, &targets.depth_front)
+                (pipeline.map_or(Draw::Nothing, Draw::Fullscreen), accumulator, start)
             }
-        }
+        };
+        self.record_raster(cmd, &sets, &constants, draw, target, start, &targets.depth_front);
     }
 
     /// The union of occluders: `ao_distant_mask` → occlusion (popcount / K) into `output`.

@@ -164,22 +164,15 @@ impl ImageSpacePass {
 
     pub fn record(&self, cmd: vk::CommandBuffer, inputs: &ImageSpaceInputs<'_>) {
         match inputs.union_mask {
-            Some(mask) => record_fullscreen(
-                &self.device,
-                cmd,
-                &self.union,
-                &[inputs.frame_set, self.bindings.set],
-                bytemuck::bytes_of(&inputs.constants),
-                FullscreenTarget { images: &[inputs.output, mask], clear: None },
-            ),
-            None => self.record_with(&self.pipeline, cmd, inputs),
+            Some(mask) => self.record_with(&self.union, cmd, inputs, &[inputs.output, mask]),
+            None => self.record_with(&self.pipeline, cmd, inputs, &[inputs.output]),
         }
     }
 
     /// Records the fetch-only probe into the same target (the real pass, recorded after it,
     /// overwrites the probe's output).
     pub fn record_fetch_probe(&self, cmd: vk::CommandBuffer, inputs: &ImageSpaceInputs<'_>) {
-        self.record_with(&self.probe, cmd, inputs);
+        self.record_with(&self.probe, cmd, inputs, &[inputs.output]);
     }
 
     fn record_with(
@@ -187,6 +180,7 @@ impl ImageSpacePass {
         pipeline: &GraphicsPipeline,
         cmd: vk::CommandBuffer,
         inputs: &ImageSpaceInputs<'_>,
+        images: &[&Image],
     ) {
         record_fullscreen(
             &self.device,
@@ -194,7 +188,7 @@ impl ImageSpacePass {
             pipeline,
             &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&inputs.constants),
-            FullscreenTarget { images: &[inputs.output], clear: None },
+            FullscreenTarget { images, clear: None },
         );
     }
 }
