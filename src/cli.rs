@@ -37,6 +37,9 @@ pub enum Command {
     Reference(ReferenceArgs),
     /// Compare two AO images: MAE, RMSE, PSNR, SSIM over their masks.
     Compare(CompareArgs),
+    /// An interactive window on the same renderer: fly around, switch buffers and parameters,
+    /// watch the per-pass GPU times.
+    View(ViewArgs),
     /// List Vulkan devices; the one vkao would use is marked with '*'.
     Devices(GpuArgs),
 }
@@ -70,6 +73,40 @@ pub struct RenderArgs {
     /// Also write the distant spheres as spheres.obj (an 80-triangle icosphere each), to inspect the sphere set.
     #[arg(long)]
     pub spheres_obj: bool,
+}
+
+#[derive(Args)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// Deform the model, played in real time (Space pauses): twist, bend or wave.
+    #[arg(long)]
+    pub animate: Option<String>,
+    /// Animation time of the first frame, seconds.
+    #[arg(long, default_value_t = 1.0)]
+    pub time: f32,
+    /// Exit after N presented frames (scripted runs and tests).
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Write the presented image as PNG here: the last frame (with --frames), and on F12.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Hide the on-screen panel (H toggles it).
+    #[arg(long)]
+    pub no_ui: bool,
+    /// Buffer shown first: final, ao, ao_local, ao_local_raw, ao_distant, normals, depth, back_depth.
+    #[arg(long, default_value = "final")]
+    pub show: String,
+    /// Swapchain present mode; a mode the window does not offer falls back to fifo (with a note).
+    #[arg(long, value_enum, default_value = "fifo")]
+    pub present_mode: app::view::PresentMode,
+    /// Scripted input after FRAME presented frames: FRAME:key=NAME, FRAME:resize=WxH,
+    /// FRAME:minimize, FRAME:restore (repeatable; in order).
+    #[arg(long = "at", value_name = "FRAME:ACTION")]
+    pub script: Vec<String>,
+    /// Output folder of the save key (P): the files of `vkao render`.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
 }
 
 #[derive(Args)]

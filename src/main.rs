@@ -63,6 +63,69 @@ fn run(cli: Cli) -> vkao::Result<()> {
             println!("wrote {} files to {}", report.written.len(), job.out_dir.display());
             Ok(())
         }
+        Command::View(args) => {
+            let animation = match &args.animate {
+                Some(name) => Some(app::view::ViewAnimation {
+                    name: name.clone(),
+                    deformation: vkao::scene::Deformation::from_name(name)?,
+                    time: args.time,
+                }),
+                None => None,
+            };
+            if !args.time.is_finite() {
+                return Err(vkao::Error::invalid("--time", "must be finite"));
+            }
+            if args.frames == Some(0) {
+                return Err(vkao::Error::invalid("--frames", "0: must be at least 1"));
+            }
+            let view = vkao::passes::ViewBuffer::from_name(&args.show).ok_or_else(|| {
+                let names: Vec<_> = vkao::passes::ViewBuffer::ALL.iter().map(|v| v.name()).collect();
+                vkao::Error::invalid("--show", format!("{:?}: one of {}", args.show, names.join(", ")))
+            })?;
+            let mut script: Vec<_> =
+                args.script.iter().map(|s| app::view::parse_step(s)).collect::<vkao::Result<_>>()?;
+            script.sort_by_key(|step| step.after_frames);
+            let Resolved { scene, occluders, camera, overrides, params, device } = args.frame.resolve()?;
+            let job = app::view::ViewJob {
+                scene,
+                occluders,
+                camera,
+                overrides,
+                params,
+                device,
+                animation,
+                present_mode: args.present_mode,
+                frames: args.frames,
+                screenshot: args.screenshot,
+                show_panel: !args.no_ui,
+                view,
+                script,
+                out_dir: args.out,
+            };
+            let report = app::view::view(&job)?;
+            println!(
+                "view: {} frames presented on {} ({}); swapchain created {}x, renderer resized {}x",
+                report.frames_presented,
+                report.device_name,
+                report.present_mode,
+                report.swapchain_recreations,
+                report.renderer_rebuilds
+            );
+            if let Some((first, last)) = report.animation_times {
+                println!("animation: t = {first:.3} s to {last:.3} s");
+            }
+            for path in &report.screenshots {
+                println!("screenshot: {}", path.display());
+            }
+            if !report.saved.is_empty() {
+                println!("saved {} files", report.saved.len());
+            }
+            println!(
+                "validation: {} errors, {} warnings",
+                report.validation_errors, report.validation_warnings
+            );
+            Ok(())
+        }
         Command::Reference(args) => {
             let occluder_args = OccluderArgs { ground: args.ground, ..Default::default() };
             let (scene, occluders) = load_scene_with_occluders(&args.scene, &occluder_args)?;

@@ -34,13 +34,16 @@ pub enum PassId {
     DistantDenoise,
     /// Combine and deferred shading (paper §6).
     Combine,
+    /// The viewer's picture and panel (`vkao view` only): one target → the view image, then
+    /// the copy to the swapchain image.
+    Display,
     /// A device-local buffer copy (`vkao bench`): the device's copy bandwidth, for reference.
     CopyProbe,
 }
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 13] = [
+    pub const ALL: [PassId; 14] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
@@ -53,6 +56,7 @@ impl PassId {
         PassId::DistantResolve,
         PassId::DistantDenoise,
         PassId::Combine,
+        PassId::Display,
         PassId::CopyProbe,
     ];
 
@@ -71,6 +75,7 @@ impl PassId {
             PassId::DistantResolve => "distant_resolve",
             PassId::DistantDenoise => "distant_denoise",
             PassId::Combine => "combine",
+            PassId::Display => "display",
             PassId::CopyProbe => "copy_probe",
         }
     }
@@ -89,7 +94,8 @@ impl PassId {
             | PassId::Distant
             | PassId::DistantResolve
             | PassId::DistantDenoise
-            | PassId::Combine => false,
+            | PassId::Combine
+            | PassId::Display => false,
         }
     }
 
@@ -131,6 +137,7 @@ mod tests {
                 "distant_resolve",
                 "distant_denoise",
                 "combine",
+                "display",
                 "copy_probe"
             ]
         );

@@ -228,6 +228,12 @@ impl Renderer {
         &self.device
     }
 
+    /// Set 0 of every pass (the frame uniforms of the last frame rendered), for passes the
+    /// renderer does not own (the viewer's display pass).
+    pub fn frame_bindings(&self) -> (&crate::gpu::descriptors::DescriptorSetLayout, vk::DescriptorSet) {
+        (&self.frame.bindings.layout, self.frame.bindings.set)
+    }
+
     pub fn targets(&self) -> &FrameTargets {
         &self.targets
     }

@@ -103,6 +103,27 @@ shader_constants! {
     BINDING_COMBINE_AO_LOCAL = 1;
     BINDING_COMBINE_AO_DISTANT = 2;
     BINDING_COMBINE_ALBEDO = 3;
+
+    /// Set 1 of the viewer's display pass: the targets it can show, and the panel's text.
+    BINDING_DISPLAY_ND_LAYERS = 0;
+    BINDING_DISPLAY_AO_LOCAL = 1;
+    BINDING_DISPLAY_AO_LOCAL_RAW = 2;
+    BINDING_DISPLAY_AO_DISTANT = 3;
+    BINDING_DISPLAY_AO_COMBINED = 4;
+    BINDING_DISPLAY_FINAL = 5;
+    BINDING_DISPLAY_FONT = 6;
+    BINDING_DISPLAY_TEXT = 7;
+
+    /// `DisplayConstants::view`: which buffer the viewer shows.
+    VIEW_FINAL = 0;
+    VIEW_AO = 1;
+    VIEW_AO_LOCAL = 2;
+    VIEW_AO_LOCAL_RAW = 3;
+    VIEW_AO_DISTANT = 4;
+    VIEW_NORMALS = 5;
+    VIEW_DEPTH = 6;
+    /// Depth of the ND-buffer's second layer (nearest back faces).
+    VIEW_BACK_DEPTH = 7;
 }
 
 /// File name of the generated header (resolved by `build.rs`'s include callback).
@@ -168,6 +189,26 @@ mod tests {
             &[BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES, BINDING_DISTANT_FACING],
             &[BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN],
             &[BINDING_DENOISE_ND_LAYERS, BINDING_DENOISE_SOURCE],
+            &[
+                BINDING_DISPLAY_ND_LAYERS,
+                BINDING_DISPLAY_AO_LOCAL,
+                BINDING_DISPLAY_AO_LOCAL_RAW,
+                BINDING_DISPLAY_AO_DISTANT,
+                BINDING_DISPLAY_AO_COMBINED,
+                BINDING_DISPLAY_FINAL,
+                BINDING_DISPLAY_FONT,
+                BINDING_DISPLAY_TEXT,
+            ],
+            &[
+                VIEW_FINAL,
+                VIEW_AO,
+                VIEW_AO_LOCAL,
+                VIEW_AO_LOCAL_RAW,
+                VIEW_AO_DISTANT,
+                VIEW_NORMALS,
+                VIEW_DEPTH,
+                VIEW_BACK_DEPTH,
+            ],
         ] {
             let mut sorted = group.to_vec();
             sorted.sort();

@@ -8,6 +8,7 @@ pub mod camera;
 pub mod eval;
 pub mod reference;
 pub mod render;
+pub mod view;
 
 pub use bench::{bench, BenchJob};
 pub use camera::{resolve_camera, CameraArgs, DEFAULT_FOV_Y_DEG, DEFAULT_SIZE};

@@ -10,7 +10,7 @@ use crate::output::frame_json::{params_json, FrameJson};
 use crate::output::images::{write_exr, write_png16, write_png8_grey, write_png8_rgb};
 use crate::output::write_atomically;
 use crate::params::AoParams;
-use crate::renderer::{FrameImages, NdLayerImage, Renderer, TargetSet};
+use crate::renderer::{FrameImages, FrameStats, NdLayerImage, Renderer, TargetSet};
 use crate::scene::camera::Camera;
 use crate::scene::{Occluders, Scene};
 
@@ -103,6 +103,60 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         }
     }
     let stats = stats.expect("at least one frame");
+    let animation = job.animation.as_ref().map(|animation| {
+        let median = |v: &[f64]| crate::stats::Summary::of(v).map_or(0.0, |s| s.median);
+        serde_json::json!({
+            "deformation": animation.name, "time": animation.time, "frames": animation.frames,
+            "fps": animation.fps, "last_time": animation.time + (animation.frames - 1) as f32 / animation.fps,
+            "deform_cpu_median_ms": median(&deform_ms), "sphere_update_cpu_median_ms": median(&spheres_ms),
+        })
+    });
+    let output = FrameOutput {
+        scene: &job.scene,
+        occluders: &job.occluders,
+        camera: &job.camera,
+        animation,
+        out_dir: &job.out_dir,
+        spheres_obj: job.spheres_obj,
+    };
+    let (frame, files) = write_frame_outputs(&renderer, &device, &stats, &output)?;
+    written.extend(files);
+
+    drop(renderer);
+    let (validation_errors, validation_warnings) =
+        device.validation().map(|v| (v.errors(), v.warnings())).unwrap_or((0, 0));
+    Ok(RenderReport {
+        device_name: device.info.name.clone(),
+        passes: stats.passes,
+        frame,
+        written,
+        validation_errors,
+        validation_warnings,
+    })
+}
+
+/// What a frame's output folder records beside the renderer's own state.
+pub struct FrameOutput<'a> {
+    pub scene: &'a Scene,
+    pub occluders: &'a Occluders,
+    /// The camera the frame was rendered with (frame.json's, so `--camera-json` reproduces it).
+    pub camera: &'a Camera,
+    /// frame.json's `params.animation`, for a deformed frame.
+    pub animation: Option<serde_json::Value>,
+    pub out_dir: &'a std::path::Path,
+    /// Also write the distant spheres as `spheres.obj`.
+    pub spheres_obj: bool,
+}
+
+/// Writes the output folder (DESIGN §3) of the frame the renderer last rendered: reads its
+/// targets back, refuses a frame the validation layers objected to, then writes every file
+/// (each atomically). Shared by `vkao render` and the viewer's save key.
+pub fn write_frame_outputs(
+    renderer: &Renderer,
+    device: &Device,
+    stats: &FrameStats,
+    output: &FrameOutput<'_>,
+) -> Result<(FrameJson, Vec<PathBuf>)> {
     let FrameImages {
         nd_front: Some(front),
         nd_back: Some(back),
@@ -118,28 +172,23 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
         unreachable!("every target was requested");
     };
     // A frame the validation layers objected to is not written out (nothing is published).
-    check_validation(&device)?;
+    check_validation(device)?;
 
-    let mut frame = FrameJson::new(&job.camera, &job.scene, &device.info, stats.passes.clone());
+    let (w, h) = (output.camera.width, output.camera.height);
+    let mut frame = FrameJson::new(output.camera, output.scene, &device.info, stats.passes.clone());
     frame.coverage = front.coverage();
-    frame.params = params_json(&job.params);
-    if let Some(animation) = &job.animation {
-        let median = |v: &[f64]| crate::stats::Summary::of(v).map_or(0.0, |s| s.median);
-        frame.params.insert(
-            "animation".into(),
-            serde_json::json!({
-                "deformation": animation.name, "time": animation.time, "frames": animation.frames,
-                "fps": animation.fps, "last_time": animation.time + (animation.frames - 1) as f32 / animation.fps,
-                "deform_cpu_median_ms": median(&deform_ms), "sphere_update_cpu_median_ms": median(&spheres_ms),
-            }),
-        );
+    frame.params = params_json(renderer.params());
+    if let Some(animation) = &output.animation {
+        frame.params.insert("animation".into(), animation.clone());
     }
-    frame.scene.spheres = job.occluders.count;
-    frame.occluders = Some(job.occluders.clone());
+    frame.scene.spheres = output.occluders.count;
+    frame.occluders = Some(output.occluders.clone());
     frame.target_memory_bytes = renderer.target_memory_bytes();
 
-    std::fs::create_dir_all(&job.out_dir)
-        .map_err(|source| Error::Io { path: job.out_dir.clone(), source })?;
+    let out_dir = output.out_dir;
+    std::fs::create_dir_all(out_dir).map_err(|source| Error::Io { path: out_dir.to_path_buf(), source })?;
+    let out = |name: &str| out_dir.join(name);
+    let mut written = Vec::new();
     let mut record = |path: PathBuf| {
         written.push(path.clone());
         path
@@ -160,24 +209,13 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
     write_png16(&record(out("ao.png")), &ao_combined, 0.0, 1.0)?;
     write_png8_rgb(&record(out("final.png")), w, h, rgb(&final_color))?;
     write_png8_rgb(&record(out("albedo.png")), w, h, rgb(&albedo))?;
-    if job.spheres_obj {
+    if output.spheres_obj {
         let path = record(out("spheres.obj"));
         let spheres = renderer.spheres().to_vec();
         write_atomically(&path, |tmp| Ok(crate::scene::write_spheres_obj(&spheres, tmp)?))?;
     }
     frame.write(&record(out("frame.json")))?;
-
-    drop(renderer);
-    let (validation_errors, validation_warnings) =
-        device.validation().map(|v| (v.errors(), v.warnings())).unwrap_or((0, 0));
-    Ok(RenderReport {
-        device_name: device.info.name.clone(),
-        passes: stats.passes,
-        frame,
-        written,
-        validation_errors,
-        validation_warnings,
-    })
+    Ok((frame, written))
 }
 
 /// View-space normals as RGB = n * 0.5 + 0.5; background black.

@@ -99,6 +99,7 @@ impl FrameShape<'_> {
             | PassId::DistantResolve
             | PassId::DistantDenoise
             | PassId::Combine
+            | PassId::Display
             | PassId::CopyProbe => None,
         }
     }
@@ -179,6 +180,12 @@ impl FrameShape<'_> {
             PassId::Combine => Traffic {
                 bytes_read: pixels * ND_TEXEL + self.covered() * (AO_LOCAL + AO_DISTANT + ALBEDO),
                 bytes_written: pixels * (AO_COMBINED + FINAL),
+            },
+            // The viewer's: one target texel (at most 16 B, the ND texel) and the panel's cells
+            // read, the view written, then copied (read and written again) to the swapchain.
+            PassId::Display => Traffic {
+                bytes_read: pixels * (ND_TEXEL + FINAL),
+                bytes_written: 2 * pixels * FINAL,
             },
             // Not a frame pass: the copy probe reports its own bandwidth.
             PassId::CopyProbe => Traffic::default(),

@@ -34,6 +34,9 @@ pub enum Error {
     Camera { path: PathBuf, message: String },
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
+    /// `vkao view`: no window system, or the window could not be made.
+    #[error("{0}")]
+    Window(String),
     #[error("{path}: {message}")]
     Image { path: PathBuf, message: String },
 }

@@ -61,6 +61,30 @@ impl Use {
         access: vk::AccessFlags2::TRANSFER_READ,
         layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
     };
+    /// Source and destination of `vkCmdBlitImage` (the viewer's copy to the swapchain).
+    pub const BLIT_SRC: Use = Use {
+        stage: vk::PipelineStageFlags2::BLIT,
+        access: vk::AccessFlags2::TRANSFER_READ,
+        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+    };
+    pub const BLIT_DST: Use = Use {
+        stage: vk::PipelineStageFlags2::BLIT,
+        access: vk::AccessFlags2::TRANSFER_WRITE,
+        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+    };
+    /// A swapchain image just acquired: the submission waits on the acquire semaphore at the
+    /// blit stage, so a barrier from this stage chains after the presentation engine's read.
+    pub const ACQUIRED: Use = Use {
+        stage: vk::PipelineStageFlags2::BLIT,
+        access: vk::AccessFlags2::NONE,
+        layout: vk::ImageLayout::UNDEFINED,
+    };
+    /// Handed to the presentation engine (the present waits on a semaphore, not a stage).
+    pub const PRESENT: Use = Use {
+        stage: vk::PipelineStageFlags2::NONE,
+        access: vk::AccessFlags2::NONE,
+        layout: vk::ImageLayout::PRESENT_SRC_KHR,
+    };
     pub const TRANSFER_DST: Use = Use {
         stage: vk::PipelineStageFlags2::COPY,
         access: vk::AccessFlags2::TRANSFER_WRITE,
@@ -79,6 +103,16 @@ const READ_ACCESSES: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
 );
 
 pub fn image_barrier(image: &Image, from: Use, to: Use) -> vk::ImageMemoryBarrier2<'static> {
+    raw_image_barrier(image.raw, image.full_range(), from, to)
+}
+
+/// The same for an image this crate does not own (a swapchain's).
+pub fn raw_image_barrier(
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    from: Use,
+    to: Use,
+) -> vk::ImageMemoryBarrier2<'static> {
     vk::ImageMemoryBarrier2::default()
         .src_stage_mask(from.stage)
         .src_access_mask(from.access & !READ_ACCESSES)
@@ -88,8 +122,8 @@ pub fn image_barrier(image: &Image, from: Use, to: Use) -> vk::ImageMemoryBarrie
         .new_layout(to.layout)
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image.raw)
-        .subresource_range(image.full_range())
+        .image(image)
+        .subresource_range(range)
 }
 
 /// Records one `vkCmdPipelineBarrier2` for all `barriers` (one call, so the driver can batch).

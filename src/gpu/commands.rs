@@ -62,11 +62,36 @@ impl CommandContext {
 
     /// Ends, submits and blocks until the GPU has finished the work.
     pub fn submit_and_wait(&self) -> Result<()> {
+        self.submit_with_semaphores_and_wait(None, None)
+    }
+
+    /// The same, waiting on `wait` (a semaphore and the stage it unblocks) before the work
+    /// starts and signalling `signal` when it ends (the viewer: acquire → frame → present).
+    pub fn submit_with_semaphores_and_wait(
+        &self,
+        wait: Option<(vk::Semaphore, vk::PipelineStageFlags2)>,
+        signal: Option<vk::Semaphore>,
+    ) -> Result<()> {
+        let waits: Vec<_> = wait
+            .iter()
+            .map(|(semaphore, stage)| vk::SemaphoreSubmitInfo::default().semaphore(*semaphore).stage_mask(*stage))
+            .collect();
+        let signals: Vec<_> = signal
+            .iter()
+            .map(|semaphore| {
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(*semaphore)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
+            })
+            .collect();
         // SAFETY: cmd is recording (begin was called); the fence is unsignalled (reset below after wait).
         unsafe {
             self.device.raw.end_command_buffer(self.cmd).vk("vkEndCommandBuffer")?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
-            let submit = vk::SubmitInfo2::default().command_buffer_infos(&cmds);
+            let submit = vk::SubmitInfo2::default()
+                .command_buffer_infos(&cmds)
+                .wait_semaphore_infos(&waits)
+                .signal_semaphore_infos(&signals);
             self.device.raw.queue_submit2(self.device.queue, &[submit], self.fence).vk("vkQueueSubmit2")?;
             self.device.raw.wait_for_fences(&[self.fence], true, u64::MAX).vk("vkWaitForFences")?;
             self.device.raw.reset_fences(&[self.fence]).vk("vkResetFences")?;

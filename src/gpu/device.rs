@@ -10,7 +10,7 @@ use std::ffi::CString;
 use std::mem::ManuallyDrop;
 use std::sync::{Mutex, MutexGuard};
 
-use super::instance::{select_device, version_string, Instance, ValidationCounters};
+use super::instance::{select_device, version_string, Instance, Surface, ValidationCounters};
 use crate::error::{Error, Result, VkResultExt};
 
 #[derive(Debug, Clone)]
@@ -98,6 +98,8 @@ pub struct Device {
     pub queue_family: u32,
     pub info: DeviceInfo,
     debug_utils: Option<ash::ext::debug_utils::Device>,
+    /// `VK_KHR_swapchain`'s functions, on a device made for a window (`new_presenting`).
+    swapchain_loader: Option<ash::khr::swapchain::Device>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     /// Declared last: dropped after the logical device is gone.
     instance: Instance,
@@ -105,7 +107,38 @@ pub struct Device {
 
 impl Device {
     pub fn new(options: &DeviceOptions) -> Result<std::sync::Arc<Self>> {
-        let instance = Instance::new(options.validation)?;
+        Self::create(options, None)
+    }
+
+    /// A device that can also present to a window: the instance enables the window system's
+    /// surface extensions, the queue must be able to present to the window's surface, and the
+    /// device enables `VK_KHR_swapchain`.
+    ///
+    /// # Safety
+    /// The handles must describe a live window that outlives the returned device.
+    pub unsafe fn new_presenting(
+        options: &DeviceOptions,
+        display: raw_window_handle::RawDisplayHandle,
+        window: raw_window_handle::RawWindowHandle,
+    ) -> Result<std::sync::Arc<Self>> {
+        Self::create(options, Some((display, window)))
+    }
+
+    fn create(
+        options: &DeviceOptions,
+        window: Option<(raw_window_handle::RawDisplayHandle, raw_window_handle::RawWindowHandle)>,
+    ) -> Result<std::sync::Arc<Self>> {
+        let surface_extensions = match window {
+            Some((display, _)) => ash_window::enumerate_required_extensions(display)
+                .vk("ash_window::enumerate_required_extensions (this window system has no Vulkan surface)")?,
+            None => &[],
+        };
+        let mut instance = Instance::with_extensions(options.validation, surface_extensions)?;
+        if let Some((display, window)) = window {
+            // SAFETY: `new_presenting`'s caller guarantees the window outlives the device (and
+            // so the instance); the instance enabled the extensions listed for `display`.
+            unsafe { instance.create_surface(display, window)? };
+        }
         let candidates = instance.physical_devices()?;
         let summaries: Vec<_> = candidates.iter().map(|(_, s)| s.clone()).collect();
         let chosen = select_device(&summaries, options.device.as_deref())?;
@@ -140,10 +173,22 @@ impl Device {
 
         // SAFETY: queries of a physical device enumerated from this live instance.
         let families = unsafe { raw_instance.get_physical_device_queue_family_properties(physical) };
+        let presents = |family: usize| match &instance.surface {
+            None => true,
+            // SAFETY: a query on a live surface of this instance and one of its devices.
+            Some(surface) => unsafe {
+                surface.loader.get_physical_device_surface_support(physical, family as u32, surface.raw)
+            }
+            .unwrap_or(false),
+        };
         let graphics = families
             .iter()
-            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
-            .ok_or_else(|| missing("a graphics queue"))?;
+            .enumerate()
+            .position(|(family, f)| f.queue_flags.contains(vk::QueueFlags::GRAPHICS) && presents(family))
+            .ok_or_else(|| match instance.surface {
+                None => missing("a graphics queue"),
+                Some(_) => missing("a graphics queue that can present to the window"),
+            })?;
         let timestamp_valid_bits = families[graphics].timestamp_valid_bits;
         if timestamp_valid_bits == 0 || props.limits.timestamp_period <= 0.0 {
             return Err(missing("timestamp queries on its graphics queue (per-pass GPU timing needs them)"));
@@ -187,8 +232,19 @@ impl Device {
             .pipeline_statistics_query(pipeline_statistics)
             .logic_op(logic_op)
             .independent_blend(true);
+        let mut device_extensions = Vec::new();
+        if instance.surface.is_some() {
+            // SAFETY: an enumeration query on a device of this live instance.
+            let offered = unsafe { raw_instance.enumerate_device_extension_properties(physical) }
+                .vk("vkEnumerateDeviceExtensionProperties")?;
+            if !offered.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME)) {
+                return Err(missing("VK_KHR_swapchain (it cannot present to a window)"));
+            }
+            device_extensions.push(ash::khr::swapchain::NAME.as_ptr());
+        }
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
+            .enabled_extension_names(&device_extensions)
             .enabled_features(&enable10)
             .push_next(&mut enable13);
         // SAFETY: create_info only points at locals that outlive the call.
@@ -213,6 +269,8 @@ impl Device {
             }
         };
         let debug_utils = options.validation.then(|| ash::ext::debug_utils::Device::new(raw_instance, &raw));
+        let swapchain_loader =
+            instance.surface.is_some().then(|| ash::khr::swapchain::Device::new(raw_instance, &raw));
 
         let info = DeviceInfo {
             name,
@@ -234,6 +292,7 @@ impl Device {
             queue_family: graphics as u32,
             info,
             debug_utils,
+            swapchain_loader,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             instance,
         };
@@ -245,6 +304,11 @@ impl Device {
         // A poisoned lock only means another thread panicked mid-allocation; the allocator's
         // bookkeeping is still the best we have, and freeing must go on.
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The window surface and the swapchain functions, on a device made by `new_presenting`.
+    pub fn presentation(&self) -> Option<(&Surface, &ash::khr::swapchain::Device)> {
+        self.instance.surface.as_ref().zip(self.swapchain_loader.as_ref())
     }
 
     /// Counts from the validation messenger; `None` when validation is off.

@@ -37,6 +37,14 @@ pub struct Instance {
     messenger: vk::DebugUtilsMessengerEXT,
     /// Boxed so its address, given to the layer as user data, stays fixed.
     pub counters: Box<ValidationCounters>,
+    /// The window surface of `vkao view` (destroyed before the instance).
+    pub surface: Option<Surface>,
+}
+
+/// A window's `VkSurfaceKHR` and the instance-level functions that query it.
+pub struct Surface {
+    pub loader: ash::khr::surface::Instance,
+    pub raw: vk::SurfaceKHR,
 }
 
 fn messenger_create_info(user_data: *mut c_void) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
@@ -83,6 +91,12 @@ unsafe extern "system" fn debug_callback(
 
 impl Instance {
     pub fn new(validation: bool) -> Result<Self> {
+        Self::with_extensions(validation, &[])
+    }
+
+    /// An instance that also enables `extra` instance extensions (a window system's surface
+    /// extensions, for `vkao view`).
+    pub fn with_extensions(validation: bool, extra: &[*const std::ffi::c_char]) -> Result<Self> {
         // SAFETY: loading the system Vulkan loader; it stays loaded for the lifetime of `entry`.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::Loader(e.to_string()))?;
 
@@ -103,7 +117,10 @@ impl Instance {
             .api_version(vk::API_VERSION_1_3);
 
         let layer_names = [VALIDATION_LAYER.as_ptr()];
-        let extension_names = [ash::ext::debug_utils::NAME.as_ptr()];
+        let mut extension_names = extra.to_vec();
+        if validation {
+            extension_names.push(ash::ext::debug_utils::NAME.as_ptr());
+        }
         // Synchronization validation is off by default in the layer; the project treats hazards
         // as bugs, so it is always on together with validation.
         let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
@@ -116,11 +133,11 @@ impl Instance {
         let mut instance_messenger = messenger_create_info(user_data);
         let messenger_info = messenger_create_info(user_data);
 
-        let mut create_info = vk::InstanceCreateInfo::default().application_info(&app_info);
+        let mut create_info =
+            vk::InstanceCreateInfo::default().application_info(&app_info).enabled_extension_names(&extension_names);
         if validation {
             create_info = create_info
                 .enabled_layer_names(&layer_names)
-                .enabled_extension_names(&extension_names)
                 .push_next(&mut features)
                 // Also catches messages from vkCreateInstance/vkDestroyInstance themselves.
                 .push_next(&mut instance_messenger);
@@ -144,7 +161,25 @@ impl Instance {
             (None, vk::DebugUtilsMessengerEXT::null())
         };
 
-        Ok(Instance { entry, raw, debug_utils, messenger, counters })
+        Ok(Instance { entry, raw, debug_utils, messenger, counters, surface: None })
+    }
+
+    /// Creates the window's surface, owned by this instance from now on.
+    ///
+    /// # Safety
+    /// The handles must describe a live window that outlives this instance, and the instance
+    /// must have been created with the extensions `ash_window::enumerate_required_extensions`
+    /// lists for `display`.
+    pub unsafe fn create_surface(
+        &mut self,
+        display: raw_window_handle::RawDisplayHandle,
+        window: raw_window_handle::RawWindowHandle,
+    ) -> Result<()> {
+        // SAFETY: the caller guarantees the handles and the enabled extensions.
+        let raw = unsafe { ash_window::create_surface(&self.entry, &self.raw, display, window, None) }
+            .vk("vkCreate*SurfaceKHR")?;
+        self.surface = Some(Surface { loader: ash::khr::surface::Instance::new(&self.entry, &self.raw), raw });
+        Ok(())
     }
 
     /// All physical devices with what vkao needs to know to choose one.
@@ -177,8 +212,12 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        // SAFETY: the Device that owns this Instance has already destroyed the logical device.
+        // SAFETY: the Device that owns this Instance has already destroyed the logical device,
+        // and with it every swapchain of the surface (each holds an Arc<Device>).
         unsafe {
+            if let Some(surface) = &self.surface {
+                surface.loader.destroy_surface(surface.raw, None);
+            }
             if let Some(loader) = &self.debug_utils {
                 loader.destroy_debug_utils_messenger(self.messenger, None);
             }

@@ -18,6 +18,7 @@ pub mod pipeline;
 pub mod probe;
 pub mod readback;
 pub mod shaders;
+pub mod swapchain;
 pub mod timer;
 
 pub use buffer::Buffer;
@@ -25,4 +26,5 @@ pub use commands::CommandContext;
 pub use device::{Device, DeviceInfo, DeviceOptions};
 pub use image::Image;
 pub use instance::{list_devices, DeviceSummary};
+pub use swapchain::Swapchain;
 pub use timer::{GpuTimer, PassTiming};

@@ -4,6 +4,7 @@
 
 pub mod combine;
 pub mod denoise;
+pub mod display;
 pub mod distant;
 pub mod fullscreen;
 pub mod geometry;
@@ -16,6 +17,7 @@ pub mod targets;
 
 pub use combine::{CombineConstants, CombinePass};
 pub use denoise::DenoisePass;
+pub use display::{DisplayInputs, DisplayPass, Panel, ViewBuffer};
 pub use distant::{DistantInputs, DistantPass};
 pub use gtao::{GtaoConstants, GtaoPass};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
