@@ -2,12 +2,16 @@
 # Installs what vkao needs on Debian/Ubuntu, and nothing that is already there:
 #   - a Vulkan driver and loader (Mesa's lavapipe works without a GPU), validation layers,
 #   - shaderc/glslang/SPIRV-Tools static libraries (shaders are compiled at build time),
-#   - a C++ toolchain for linking them, and a Rust toolchain (rustup) if cargo is missing.
+#   - a C++ toolchain for linking them, and a Rust toolchain (rustup) if cargo is missing,
+#   - the X11 client libraries of `vkao view` and Xvfb for its tests.
 # Uses sudo only when not root. Sourced by demo.sh and test.sh.
 set -euo pipefail
 
 packages=(mesa-vulkan-drivers libvulkan1 libshaderc-dev glslang-dev spirv-tools
-          vulkan-validationlayers g++ pkg-config)
+          vulkan-validationlayers g++ pkg-config
+          # `vkao view`: the X11 libraries the window code loads at run time, and Xvfb, the
+          # X server its tests start.
+          libx11-6 libx11-xcb1 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0 xvfb)
 
 as_root() {
     if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi

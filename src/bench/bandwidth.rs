@@ -183,10 +183,9 @@ impl FrameShape<'_> {
             },
             // The viewer's: one target texel (at most 16 B, the ND texel) and the panel's cells
             // read, the view written, then copied (read and written again) to the swapchain.
-            PassId::Display => Traffic {
-                bytes_read: pixels * (ND_TEXEL + FINAL),
-                bytes_written: 2 * pixels * FINAL,
-            },
+            PassId::Display => {
+                Traffic { bytes_read: pixels * (ND_TEXEL + FINAL), bytes_written: 2 * pixels * FINAL }
+            }
             // Not a frame pass: the copy probe reports its own bandwidth.
             PassId::CopyProbe => Traffic::default(),
         }

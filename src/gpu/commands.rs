@@ -74,7 +74,9 @@ impl CommandContext {
     ) -> Result<()> {
         let waits: Vec<_> = wait
             .iter()
-            .map(|(semaphore, stage)| vk::SemaphoreSubmitInfo::default().semaphore(*semaphore).stage_mask(*stage))
+            .map(|(semaphore, stage)| {
+                vk::SemaphoreSubmitInfo::default().semaphore(*semaphore).stage_mask(*stage)
+            })
             .collect();
         let signals: Vec<_> = signal
             .iter()

@@ -133,8 +133,9 @@ impl Instance {
         let mut instance_messenger = messenger_create_info(user_data);
         let messenger_info = messenger_create_info(user_data);
 
-        let mut create_info =
-            vk::InstanceCreateInfo::default().application_info(&app_info).enabled_extension_names(&extension_names);
+        let mut create_info = vk::InstanceCreateInfo::default()
+            .application_info(&app_info)
+            .enabled_extension_names(&extension_names);
         if validation {
             create_info = create_info
                 .enabled_layer_names(&layer_names)
@@ -178,7 +179,8 @@ impl Instance {
         // SAFETY: the caller guarantees the handles and the enabled extensions.
         let raw = unsafe { ash_window::create_surface(&self.entry, &self.raw, display, window, None) }
             .vk("vkCreate*SurfaceKHR")?;
-        self.surface = Some(Surface { loader: ash::khr::surface::Instance::new(&self.entry, &self.raw), raw });
+        self.surface =
+            Some(Surface { loader: ash::khr::surface::Instance::new(&self.entry, &self.raw), raw });
         Ok(())
     }
 

@@ -42,11 +42,16 @@ fn present_mode_name(mode: vk::PresentModeKHR) -> &'static str {
 
 /// The present mode to use for `wanted`, and a note when the surface does not offer it (FIFO,
 /// which every surface supports, is used instead).
-pub fn choose_present_mode(device: &Device, wanted: vk::PresentModeKHR) -> Result<(vk::PresentModeKHR, Option<String>)> {
-    let (surface, _) = device.presentation().ok_or_else(|| Error::invalid("swapchain", "the device has no window"))?;
+pub fn choose_present_mode(
+    device: &Device,
+    wanted: vk::PresentModeKHR,
+) -> Result<(vk::PresentModeKHR, Option<String>)> {
+    let (surface, _) =
+        device.presentation().ok_or_else(|| Error::invalid("swapchain", "the device has no window"))?;
     // SAFETY: a query on the device's live surface.
-    let offered = unsafe { surface.loader.get_physical_device_surface_present_modes(device.physical, surface.raw) }
-        .vk("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
+    let offered =
+        unsafe { surface.loader.get_physical_device_surface_present_modes(device.physical, surface.raw) }
+            .vk("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
     if offered.contains(&wanted) {
         return Ok((wanted, None));
     }
@@ -99,9 +104,7 @@ impl Swapchain {
         let format = UNORM_FORMATS
             .iter()
             .find_map(|f| {
-                formats
-                    .iter()
-                    .find(|s| s.format == *f && s.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR)
+                formats.iter().find(|s| s.format == *f && s.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR)
             })
             .copied()
             .ok_or_else(|| Error::MissingFeature {
@@ -184,7 +187,9 @@ impl Swapchain {
         let (_, loader) = self.device.presentation().expect("a swapchain exists only on a presenting device");
         // SAFETY: the swapchain and semaphore are live; the semaphore is unsignalled (the
         // previous frame's submission, which waited on it, has finished).
-        match unsafe { loader.acquire_next_image(self.raw, u64::MAX, self.image_available, vk::Fence::null()) } {
+        match unsafe {
+            loader.acquire_next_image(self.raw, u64::MAX, self.image_available, vk::Fence::null())
+        } {
             Ok((index, suboptimal)) => Ok(Some((index, suboptimal))),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(None),
             Err(result) => Err(Error::Vulkan { call: "vkAcquireNextImageKHR", result }),
@@ -198,7 +203,10 @@ impl Swapchain {
         let waits = [self.render_finished[index as usize]];
         let swapchains = [self.raw];
         let indices = [index];
-        let info = vk::PresentInfoKHR::default().wait_semaphores(&waits).swapchains(&swapchains).image_indices(&indices);
+        let info = vk::PresentInfoKHR::default()
+            .wait_semaphores(&waits)
+            .swapchains(&swapchains)
+            .image_indices(&indices);
         // SAFETY: the image was acquired and its frame submitted with `waits` to signal.
         match unsafe { loader.queue_present(self.device.queue, &info) } {
             Ok(suboptimal) => Ok(suboptimal),

@@ -138,7 +138,12 @@ pub struct DisplayPass {
 fn font_words() -> Vec<u32> {
     font8x8::legacy::BASIC_LEGACY
         .iter()
-        .flat_map(|rows| [u32::from_le_bytes([rows[0], rows[1], rows[2], rows[3]]), u32::from_le_bytes([rows[4], rows[5], rows[6], rows[7]])])
+        .flat_map(|rows| {
+            [
+                u32::from_le_bytes([rows[0], rows[1], rows[2], rows[3]]),
+                u32::from_le_bytes([rows[4], rows[5], rows[6], rows[7]]),
+            ]
+        })
         .collect()
 }
 
@@ -150,14 +155,19 @@ fn panel_cells(panel: &Panel) -> (usize, usize, Vec<u32>) {
     for (row, line) in panel.lines.iter().take(rows).enumerate() {
         for (column, byte) in line.bytes().take(columns).enumerate() {
             // Outside ASCII: a '?' (the font has only ASCII); a space still gets a backdrop.
-            cells[row * columns + column] = if byte.is_ascii() && byte >= b' ' { byte as u32 } else { b'?' as u32 };
+            cells[row * columns + column] =
+                if byte.is_ascii() && byte >= b' ' { byte as u32 } else { b'?' as u32 };
         }
     }
     (columns, rows, cells)
 }
 
 impl DisplayPass {
-    pub fn new(device: &Arc<Device>, frame_layout: &DescriptorSetLayout, targets: &FrameTargets) -> Result<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let storage = vk::DescriptorType::STORAGE_BUFFER;
         let fragment = vk::ShaderStageFlags::FRAGMENT;
@@ -200,7 +210,9 @@ impl DisplayPass {
             "view",
             VIEW_FORMAT,
             targets.extent,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT
+                | vk::ImageUsageFlags::SAMPLED
+                | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
         let pipeline = fullscreen_pipeline(
             device,
@@ -210,7 +222,15 @@ impl DisplayPass {
             std::mem::size_of::<DisplayConstants>() as u32,
             &[VIEW_FORMAT],
         )?;
-        Ok(DisplayPass { device: device.clone(), pipeline, bindings, _font: font, text, view, _sampler: sampler })
+        Ok(DisplayPass {
+            device: device.clone(),
+            pipeline,
+            bindings,
+            _font: font,
+            text,
+            view,
+            _sampler: sampler,
+        })
     }
 
     /// Writes the panel's text for the next `record`.
@@ -286,7 +306,8 @@ mod tests {
 
     #[test]
     fn panel_cells_are_row_major_and_clipped() {
-        let panel = Panel { lines: vec!["ab".into(), "c\u{e9}".into(), String::new()], highlight: None, scale: 1 };
+        let panel =
+            Panel { lines: vec!["ab".into(), "c\u{e9}".into(), String::new()], highlight: None, scale: 1 };
         let (columns, rows, cells) = panel_cells(&panel);
         assert_eq!((columns, rows), (3, 3), "the widest line is 3 bytes (é is two)");
         assert_eq!(&cells[..3], &[b'a' as u32, b'b' as u32, 0]);
@@ -294,7 +315,10 @@ mod tests {
         assert_eq!(&cells[6..], &[0, 0, 0]);
         let wide = Panel { lines: vec!["x".repeat(500); 100], highlight: None, scale: 1 };
         let (columns, rows, cells) = panel_cells(&wide);
-        assert_eq!((columns, rows, cells.len()), (PANEL_MAX_COLUMNS, PANEL_MAX_ROWS, PANEL_MAX_COLUMNS * PANEL_MAX_ROWS));
+        assert_eq!(
+            (columns, rows, cells.len()),
+            (PANEL_MAX_COLUMNS, PANEL_MAX_ROWS, PANEL_MAX_COLUMNS * PANEL_MAX_ROWS)
+        );
     }
 
     #[test]

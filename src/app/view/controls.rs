@@ -88,14 +88,16 @@ pub fn changed_overrides(action: Action, overrides: &AoOverrides, current: &AoPa
     let mut next_overrides = overrides.clone();
     match action {
         Action::CycleLocal => {
-            next_overrides.local_method = Some(next(&[LocalMethod::Gtao, LocalMethod::Paper], current.local_method));
+            next_overrides.local_method =
+                Some(next(&[LocalMethod::Gtao, LocalMethod::Paper], current.local_method));
         }
         Action::CycleDistant => {
             let cycle = [DistantMode::Scatter, DistantMode::Gather, DistantMode::Off];
             next_overrides.distant = Some(next(&cycle, current.distant));
         }
         Action::CycleAccumulation => {
-            let cycle = [DistantAccumulation::Bitmask, DistantAccumulation::Multiply, DistantAccumulation::Add];
+            let cycle =
+                [DistantAccumulation::Bitmask, DistantAccumulation::Multiply, DistantAccumulation::Add];
             next_overrides.distant_accumulation = Some(next(&cycle, current.distant_accumulation));
         }
         Action::CycleCombine => {
@@ -134,7 +136,8 @@ mod tests {
 
     #[test]
     fn parameter_controls_change_what_they_name_and_resolve() {
-        let (scene, occluders) = load_scene_with_occluders("sphere-on-plane", &OccluderArgs::default()).unwrap();
+        let (scene, occluders) =
+            load_scene_with_occluders("sphere-on-plane", &OccluderArgs::default()).unwrap();
         let overrides = AoOverrides::default();
         let params = AoParams::resolve(&overrides, &scene, &occluders).unwrap();
         let apply = |action| {

@@ -122,7 +122,8 @@ pub struct ViewReport {
 pub fn view(job: &ViewJob) -> Result<ViewReport> {
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         return Err(Error::Window(
-            "no window system: neither DISPLAY nor WAYLAND_DISPLAY is set (vkao render works without one)".into(),
+            "no window system: neither DISPLAY nor WAYLAND_DISPLAY is set (vkao render works without one)"
+                .into(),
         ));
     }
     let event_loop =
@@ -180,7 +181,9 @@ impl ApplicationHandler for App<'_> {
             WindowEvent::KeyboardInput { event, .. } => {
                 let name = key_name(&event.logical_key);
                 match (event.state, name) {
-                    (ElementState::Pressed, Some(name)) if !event.repeat => viewer.key(&name, &mut self.report),
+                    (ElementState::Pressed, Some(name)) if !event.repeat => {
+                        viewer.key(&name, &mut self.report)
+                    }
                     (ElementState::Released, Some(name)) => {
                         viewer.fly_keys.remove(&name.to_lowercase());
                         Ok(false)
@@ -276,9 +279,11 @@ impl<'a> Viewer<'a> {
         let attributes = Window::default_attributes()
             .with_title(format!("vkao view: {}", job.scene.source))
             .with_inner_size(PhysicalSize::new(width, height));
-        let window =
-            event_loop.create_window(attributes).map_err(|e| Error::Window(format!("cannot open a window: {e}")))?;
-        let display = window.display_handle().map_err(|e| Error::Window(format!("window display handle: {e}")))?;
+        let window = event_loop
+            .create_window(attributes)
+            .map_err(|e| Error::Window(format!("cannot open a window: {e}")))?;
+        let display =
+            window.display_handle().map_err(|e| Error::Window(format!("window display handle: {e}")))?;
         let handle = window.window_handle().map_err(|e| Error::Window(format!("window handle: {e}")))?;
         // SAFETY: the window is a field of the viewer declared after the device, so it
         // outlives the device and the surface made for it.
@@ -478,7 +483,9 @@ impl<'a> Viewer<'a> {
         let panel = self.show_panel.then(|| self.panel(report));
         let last_frame = self.job.frames.is_some_and(|n| report.frames_presented + 1 >= n);
         let screenshot = self.job.screenshot.is_some() && (self.screenshot_requested || last_frame);
-        let Some(presented) = self.presenter.present(&mut self.chain, self.view, panel.as_ref(), screenshot)? else {
+        let Some(presented) =
+            self.presenter.present(&mut self.chain, self.view, panel.as_ref(), screenshot)?
+        else {
             return Ok(false);
         };
         report.frames_presented += 1;
@@ -510,9 +517,10 @@ impl<'a> Viewer<'a> {
     /// The save key: the output folder of `vkao render` for the frame just shown.
     fn save(&mut self, report: &mut ViewReport) -> Result<()> {
         let Some((stats, camera)) = &self.last else { return Ok(()) };
-        let animation = self.job.animation.as_ref().map(|a| {
-            serde_json::json!({ "deformation": a.name, "time": self.animation_time, "frames": 1 })
-        });
+        let animation =
+            self.job.animation.as_ref().map(
+                |a| serde_json::json!({ "deformation": a.name, "time": self.animation_time, "frames": 1 }),
+            );
         let output = FrameOutput {
             scene: &self.job.scene,
             occluders: &self.job.occluders,
@@ -530,7 +538,8 @@ impl<'a> Viewer<'a> {
     fn panel(&self, report: &ViewReport) -> crate::passes::Panel {
         let extent = self.chain.extent();
         let source = self.job.scene.source.to_string();
-        let animation = self.job.animation.as_ref().map(|a| (a.name.as_str(), self.animation_time, self.playing));
+        let animation =
+            self.job.animation.as_ref().map(|a| (a.name.as_str(), self.animation_time, self.playing));
         let out_dir = self.job.out_dir.display().to_string();
         build_panel(&PanelInputs {
             device_name: &self.device.info.name,
@@ -553,7 +562,13 @@ impl<'a> Viewer<'a> {
 }
 
 /// A renderer at `width`×`height` with the scene's occluders, and its display pass.
-fn build_chain(device: &std::sync::Arc<Device>, job: &ViewJob, width: u32, height: u32, params: &AoParams) -> Result<FrameChain> {
+fn build_chain(
+    device: &std::sync::Arc<Device>,
+    job: &ViewJob,
+    width: u32,
+    height: u32,
+    params: &AoParams,
+) -> Result<FrameChain> {
     let mut renderer = Renderer::new(device, &job.scene, width, height, params)?;
     renderer.set_occluders(&job.occluders.spheres, &job.occluders.facing)?;
     FrameChain::new(renderer)

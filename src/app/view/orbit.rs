@@ -29,7 +29,14 @@ pub struct OrbitCamera {
 
 impl OrbitCamera {
     pub fn new(home: &Camera, bounds: Aabb) -> Self {
-        OrbitCamera { home: home.clone(), bounds, eye: home.eye, target: home.target, up: home.up.normalize(), moved: false }
+        OrbitCamera {
+            home: home.clone(),
+            bounds,
+            eye: home.eye,
+            target: home.target,
+            up: home.up.normalize(),
+            moved: false,
+        }
     }
 
     /// Back to the starting camera.
@@ -61,7 +68,8 @@ impl OrbitCamera {
         let offset = self.eye - self.target;
         let yawed = Quat::from_axis_angle(self.up, -dx * ORBIT_PER_PIXEL) * offset;
         let angle_to_up = yawed.normalize().dot(self.up).clamp(-1.0, 1.0).acos();
-        let new_angle = (angle_to_up + dy * ORBIT_PER_PIXEL).clamp(POLE_MARGIN, std::f32::consts::PI - POLE_MARGIN);
+        let new_angle =
+            (angle_to_up + dy * ORBIT_PER_PIXEL).clamp(POLE_MARGIN, std::f32::consts::PI - POLE_MARGIN);
         // A right-handed turn about offset × up brings the offset towards up.
         let axis = yawed.cross(self.up).normalize();
         self.eye = self.target + Quat::from_axis_angle(axis, angle_to_up - new_angle) * yawed;
@@ -72,7 +80,8 @@ impl OrbitCamera {
     pub fn pan(&mut self, dx: f32, dy: f32, height: u32) {
         let distance = (self.eye - self.target).length();
         // World units per pixel at the target's distance.
-        let per_pixel = 2.0 * distance * (self.home.fov_y_deg.to_radians() * 0.5).tan() / height.max(1) as f32;
+        let per_pixel =
+            2.0 * distance * (self.home.fov_y_deg.to_radians() * 0.5).tan() / height.max(1) as f32;
         let camera_up = self.right().cross(self.forward());
         let shift = (-dx * self.right() + dy * camera_up) * per_pixel;
         self.eye += shift;
@@ -85,7 +94,8 @@ impl OrbitCamera {
         let offset = self.eye - self.target;
         let min_distance = 1e-3 * self.bounds.diagonal().max(1e-6);
         let scaled = offset * ZOOM_PER_STEP.powf(steps);
-        self.eye = self.target + if scaled.length() < min_distance { offset.normalize() * min_distance } else { scaled };
+        self.eye = self.target
+            + if scaled.length() < min_distance { offset.normalize() * min_distance } else { scaled };
         self.moved = true;
     }
 
@@ -120,7 +130,8 @@ mod tests {
 
     fn start() -> OrbitCamera {
         let bounds = Aabb { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) };
-        let home = Camera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::ZERO, Vec3::Y, 45.0, 0.5, 10.0, 64, 48).unwrap();
+        let home =
+            Camera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::ZERO, Vec3::Y, 45.0, 0.5, 10.0, 64, 48).unwrap();
         OrbitCamera::new(&home, bounds)
     }
 

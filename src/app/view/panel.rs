@@ -75,7 +75,13 @@ fn control_of(action: Action) -> Control {
 pub fn build_panel(inputs: &PanelInputs<'_>) -> Panel {
     let p = inputs.params;
     let mut lines: Vec<(Control, String)> = vec![
-        (Control::None, format!("vkao view  {}x{}  {}  ({})", inputs.width, inputs.height, inputs.device_name, inputs.present_mode)),
+        (
+            Control::None,
+            format!(
+                "vkao view  {}x{}  {}  ({})",
+                inputs.width, inputs.height, inputs.device_name, inputs.present_mode
+            ),
+        ),
         (
             Control::None,
             format!(
@@ -144,7 +150,8 @@ mod tests {
 
     #[test]
     fn panel_lists_passes_values_and_highlights_the_last_control() {
-        let (scene, occluders) = load_scene_with_occluders("sphere-on-plane", &OccluderArgs::default()).unwrap();
+        let (scene, occluders) =
+            load_scene_with_occluders("sphere-on-plane", &OccluderArgs::default()).unwrap();
         let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
         let mut timings = RollingTimings::default();
         let passes = [

@@ -144,7 +144,8 @@ impl Presenter {
         // the picture is stretched to the window with a linear filter.
         let source = view_image.extent;
         let filter = if source == extent { vk::Filter::NEAREST } else { vk::Filter::LINEAR };
-        let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+        let layers =
+            vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
         let corner = |e: vk::Extent2D| vk::Offset3D { x: e.width as i32, y: e.height as i32, z: 1 };
         let region = vk::ImageBlit::default()
             .src_subresource(layers)
@@ -166,13 +167,21 @@ impl Presenter {
         let mut after = vec![image_barrier(view_image, Use::BLIT_SRC, Use::FRAGMENT_SAMPLED)];
         if screenshot {
             transition(device, cmd, &[raw_image_barrier(image, color, Use::BLIT_DST, Use::TRANSFER_SRC)]);
-            let copy = vk::BufferImageCopy::default()
-                .image_subresource(layers)
-                .image_extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 });
+            let copy = vk::BufferImageCopy::default().image_subresource(layers).image_extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            });
             let buffer = self.screenshot.as_ref().expect("allocated above").raw;
             // SAFETY: the image is in TRANSFER_SRC_OPTIMAL; the buffer holds the whole image.
             unsafe {
-                device.raw.cmd_copy_image_to_buffer(cmd, image, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer, &[copy])
+                device.raw.cmd_copy_image_to_buffer(
+                    cmd,
+                    image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer,
+                    &[copy],
+                )
             };
             after.push(raw_image_barrier(image, color, Use::TRANSFER_SRC, Use::PRESENT));
         } else {
@@ -186,9 +195,13 @@ impl Presenter {
         )?;
         let display = self.timer.read()?;
         let pixels = screenshot.then(|| {
-            let bytes = &self.screenshot.as_ref().expect("allocated above").mapped()[..screenshot_bytes as usize];
+            let bytes =
+                &self.screenshot.as_ref().expect("allocated above").mapped()[..screenshot_bytes as usize];
             let bgra = swapchain.format == vk::Format::B8G8R8A8_UNORM;
-            bytes.chunks_exact(4).flat_map(|p| if bgra { [p[2], p[1], p[0]] } else { [p[0], p[1], p[2]] }).collect()
+            bytes
+                .chunks_exact(4)
+                .flat_map(|p| if bgra { [p[2], p[1], p[0]] } else { [p[0], p[1], p[2]] })
+                .collect()
         });
         if swapchain.present(index)? || suboptimal {
             self.stale = true;

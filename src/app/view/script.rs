@@ -23,7 +23,12 @@ pub struct ScriptStep {
 
 /// Parses `FRAME:ACTION` with ACTION one of `key=NAME`, `resize=WxH`, `minimize`, `restore`.
 pub fn parse_step(text: &str) -> Result<ScriptStep> {
-    let bad = |why: &str| Error::invalid("--at", format!("{text:?}: {why} (expected FRAME:key=NAME|resize=WxH|minimize|restore)"));
+    let bad = |why: &str| {
+        Error::invalid(
+            "--at",
+            format!("{text:?}: {why} (expected FRAME:key=NAME|resize=WxH|minimize|restore)"),
+        )
+    };
     let (frame, action) = text.split_once(':').ok_or_else(|| bad("no ':'"))?;
     let after_frames = frame.trim().parse::<u64>().map_err(|_| bad("FRAME is not a frame count"))?;
     let action = match action.trim() {
@@ -51,7 +56,10 @@ mod tests {
 
     #[test]
     fn steps_parse_and_bad_ones_are_errors() {
-        assert_eq!(parse_step("3:key=2").unwrap(), ScriptStep { after_frames: 3, action: ScriptAction::Key("2".into()) });
+        assert_eq!(
+            parse_step("3:key=2").unwrap(),
+            ScriptStep { after_frames: 3, action: ScriptAction::Key("2".into()) }
+        );
         assert_eq!(parse_step("10:resize=320x200").unwrap().action, ScriptAction::Resize(320, 200));
         assert_eq!(parse_step("0:minimize").unwrap().action, ScriptAction::Minimize);
         assert_eq!(parse_step("7:restore").unwrap().action, ScriptAction::Restore);
