@@ -6,12 +6,13 @@
 #include "frame.glsl"
 #include "nd_encoding.glsl"
 #include "distant_constants.glsl"
+#include "distant_receiver.glsl"
 #include "distant_occlusion.glsl"
 
 layout(location = 0) out float out_occlusion;
 
 void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    ivec2 pixel = distant_receiver_pixel();
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
     float depth = nd_depth(receiver);
     if (depth <= 0.0) {

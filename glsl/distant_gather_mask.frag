@@ -2,12 +2,13 @@
 // Distant-occluder gather baseline, union of occluders: every receiver ORs the masks of all
 // spheres in registers; the same functions as the scatter version, so both give the same bits.
 #include "distant_constants.glsl"
+#include "distant_receiver.glsl"
 #include "distant_mask.glsl"
 
 layout(location = 0) out uvec4 out_mask;
 
 void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    ivec2 pixel = distant_receiver_pixel();
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
     if (nd_depth(receiver) <= 0.0) {
         out_mask = uvec4(0u);

@@ -3,6 +3,7 @@
 // receiver under its billboard; the pipeline's logic op ORs the spheres' masks together
 // (paper §8.2), so occluders hidden behind others add nothing.
 #include "distant_constants.glsl"
+#include "distant_receiver.glsl"
 #include "distant_mask.glsl"
 
 layout(location = 0) flat in vec4 v_world_sphere;
@@ -10,7 +11,7 @@ layout(location = 1) flat in vec3 v_world_facing;
 layout(location = 0) out uvec4 out_mask;
 
 void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    ivec2 pixel = distant_receiver_pixel();
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
     if (nd_depth(receiver) <= 0.0) discard;
     vec3 p = distant_mask_receiver(pixel, receiver);

@@ -10,7 +10,7 @@ use crate::app::{self, CameraArgs};
 use crate::gpu::DeviceOptions;
 use crate::params::{
     parse_on_off, AoOverrides, AoParams, AoTerms, CombineMode, DistantAccumulation, DistantMode,
-    GtaoThickness, LocalMethod, OccluderLayers, PatternMode, SampleSpheres,
+    DistantResolution, GtaoThickness, LocalMethod, OccluderLayers, PatternMode, SampleSpheres,
 };
 use crate::scene::{load_scene_with_occluders, OccluderArgs, Occluders, SurfelObjects};
 
@@ -344,6 +344,10 @@ pub struct AoOptions {
     /// Each distant sphere's occlusion falls to zero at d_far (paper §8): on or off.
     #[arg(long, value_parser = parse_on_off)]
     pub falloff: Option<bool>,
+    /// Distant pass resolution: full, half or quarter (one receiver per 2×2 / 4×4 block,
+    /// then an edge-aware upsample).
+    #[arg(long, value_enum)]
+    pub distant_resolution: Option<DistantResolution>,
     /// AO terms to compute, comma-separated: local, distant (default both); the combine always runs.
     #[arg(long, value_delimiter = ',')]
     pub passes: Option<Vec<AoTerm>>,
@@ -380,6 +384,7 @@ impl AoOptions {
             distant_near: self.distant_near,
             distant_near_band: self.distant_near_band,
             falloff: self.falloff,
+            distant_resolution: self.distant_resolution,
             terms: self.passes.as_ref().map(|terms| AoTerms {
                 local: terms.contains(&AoTerm::Local),
                 distant: terms.contains(&AoTerm::Distant),

@@ -32,6 +32,9 @@ pub enum PassId {
     DistantResolve,
     /// Edge-aware denoise of the bitmask's occlusion (same filter as `denoise`).
     DistantDenoise,
+    /// The reduced-resolution distant term back to full resolution, edge-aware
+    /// (`--distant-resolution half|quarter`).
+    DistantUpsample,
     /// Combine and deferred shading (paper §6).
     Combine,
     /// The viewer's picture and panel (`vkao view` only): one target → the view image, then
@@ -43,7 +46,7 @@ pub enum PassId {
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 14] = [
+    pub const ALL: [PassId; 15] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
@@ -54,6 +57,7 @@ impl PassId {
         PassId::Denoise,
         PassId::Distant,
         PassId::DistantResolve,
+        PassId::DistantUpsample,
         PassId::DistantDenoise,
         PassId::Combine,
         PassId::Display,
@@ -74,6 +78,7 @@ impl PassId {
             PassId::Distant => "distant",
             PassId::DistantResolve => "distant_resolve",
             PassId::DistantDenoise => "distant_denoise",
+            PassId::DistantUpsample => "distant_upsample",
             PassId::Combine => "combine",
             PassId::Display => "display",
             PassId::CopyProbe => "copy_probe",
@@ -94,6 +99,7 @@ impl PassId {
             | PassId::Distant
             | PassId::DistantResolve
             | PassId::DistantDenoise
+            | PassId::DistantUpsample
             | PassId::Combine
             | PassId::Display => false,
         }
@@ -135,6 +141,7 @@ mod tests {
                 "denoise",
                 "distant",
                 "distant_resolve",
+                "distant_upsample",
                 "distant_denoise",
                 "combine",
                 "display",

@@ -11,6 +11,7 @@
 //! distant         nd_layers, spheres, surfels ─► ao_distant (sum or product), or
 //!                 ─► ao_distant_mask (the union, logic OR)          paper §5, §8.2
 //! distant_resolve ao_distant_mask ─► ao_distant(_raw)  (the union only)
+//! distant_upsample reduced-resolution term ─► full resolution  (`--distant-resolution half|quarter`)
 //! distant_denoise ao_distant_raw ─► ao_distant          (the union, denoise on)
 //! combine         ao_local, ao_distant, albedo, normals ─► ao_combined, final_color   paper §6
 //! ```
@@ -320,6 +321,11 @@ impl Renderer {
         }
 
         // With the pass off, the accumulator is still cleared, so ao_distant reads as open.
+        // At reduced resolution the pass fills the top-left 1/s of its target and an upsample
+        // brings the term back to full resolution.
+        let downsample =
+            if self.params.distant == DistantMode::Off { 1 } else { self.params.distant_resolution.factor() };
+        let reduced = downsample > 1;
         let distant_inputs = DistantInputs {
             targets: &self.targets,
             frame_set: self.frame.bindings.set,
@@ -330,6 +336,7 @@ impl Renderer {
             falloff: self.params.falloff,
             accumulation: self.params.distant_accumulation,
             extend_mask: self.params.local_joins_union(),
+            downsample,
         };
         if self.params.distant == DistantMode::Off {
             self.distant.record(cmd, &distant_inputs);
@@ -338,19 +345,32 @@ impl Renderer {
             self.distant.record(cmd, &distant_inputs);
             self.timer.end_pass(cmd);
         }
+        let frame_set = self.frame.bindings.set;
         if self.params.writes_distant_mask() {
-            // The union of occluders: mask → occlusion, then (denoise on) the same edge-aware
-            // filter as the local term.
+            // The union of occluders: mask → occlusion, (reduced resolution) upsampled, then
+            // (denoise on) the same edge-aware filter as the local term. Each step writes the
+            // image the next reads, ending in ao_distant.
+            let denoise = self.params.denoise;
             let resolved =
-                if self.params.denoise { &self.targets.ao_distant_raw } else { &self.targets.ao_distant };
+                if reduced == denoise { &self.targets.ao_distant } else { &self.targets.ao_distant_raw };
             self.timer.begin_pass(cmd, PassId::DistantResolve)?;
-            self.distant.record_resolve(cmd, self.frame.bindings.set, resolved);
+            self.distant.record_resolve(cmd, frame_set, resolved, downsample);
             self.timer.end_pass(cmd);
-            if self.params.denoise {
-                self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
-                self.denoise.record_distant(cmd, &self.targets, self.frame.bindings.set);
+            if reduced {
+                self.timer.begin_pass(cmd, PassId::DistantUpsample)?;
+                self.distant.record_upsample(cmd, frame_set, &self.targets, !denoise, downsample);
                 self.timer.end_pass(cmd);
             }
+            if denoise {
+                self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
+                self.denoise.record_distant(cmd, &self.targets, frame_set);
+                self.timer.end_pass(cmd);
+            }
+        } else if reduced {
+            // The sum, accumulated in ao_distant_raw at reduced resolution.
+            self.timer.begin_pass(cmd, PassId::DistantUpsample)?;
+            self.distant.record_upsample(cmd, frame_set, &self.targets, true, downsample);
+            self.timer.end_pass(cmd);
         }
 
         self.timer.begin_pass(cmd, PassId::Combine)?;

@@ -98,6 +98,10 @@ shader_constants! {
     /// Set 1 of the distant pass's resolve (bitmask → occlusion).
     BINDING_DISTANT_RESOLVE_MASK = 0;
 
+    /// Set 1 of the distant term's upsample (`--distant-resolution half|quarter`).
+    BINDING_DISTANT_UPSAMPLE_ND_LAYERS = 0;
+    BINDING_DISTANT_UPSAMPLE_SOURCE = 1;
+
     /// Set 1 of the combine pass.
     BINDING_COMBINE_ND_LAYERS = 0;
     BINDING_COMBINE_AO_LOCAL = 1;

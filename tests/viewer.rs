@@ -20,7 +20,12 @@ struct Xvfb {
 
 impl Drop for Xvfb {
     fn drop(&mut self) {
-        let _ = self.child.kill();
+        // SIGTERM, so the server removes its socket and lock file (SIGKILL would leave both).
+        // SAFETY: kill(2) on the pid of a child this value owns and has not yet waited for.
+        let terminated = unsafe { libc::kill(self.child.id() as libc::pid_t, libc::SIGTERM) } == 0;
+        if !terminated {
+            let _ = self.child.kill();
+        }
         let _ = self.child.wait();
     }
 }
@@ -38,9 +43,14 @@ fn xvfb() -> Option<Xvfb> {
         eprintln!("skipped: {why}");
         None
     };
-    // Each test process picks from its own range, so parallel tests do not collide.
-    let start = 100 + (std::process::id() % 400) * 8;
-    for number in start..start + 64 {
+    // Tests of this process start their servers one at a time, each on the next number of
+    // the process's own range, so two tests never race for one display.
+    static NEXT: std::sync::Mutex<u32> = std::sync::Mutex::new(0);
+    let mut next = NEXT.lock().unwrap_or_else(|p| p.into_inner());
+    let start = 100 + (std::process::id() % 400) * 16;
+    while *next < 64 {
+        let number = start + *next;
+        *next += 1;
         let socket = PathBuf::from(format!("/tmp/.X11-unix/X{number}"));
         if socket.exists() || Path::new(&format!("/tmp/.X{number}-lock")).exists() {
             continue;
@@ -58,11 +68,12 @@ fn xvfb() -> Option<Xvfb> {
         };
         let deadline = Instant::now() + Duration::from_secs(20);
         while Instant::now() < deadline {
+            // Ours only while it runs: another program may have taken the number meanwhile.
+            if let Ok(Some(_)) = child.try_wait() {
+                break;
+            }
             if socket.exists() {
                 return Some(Xvfb { child, display: format!(":{number}") });
-            }
-            if let Ok(Some(_)) = child.try_wait() {
-                break; // lost a race for this number: try the next
             }
             std::thread::sleep(Duration::from_millis(50));
         }

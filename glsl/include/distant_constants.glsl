@@ -12,6 +12,8 @@ layout(push_constant) uniform DistantConstants {
     uint accumulate;         // VKAO_DISTANT_ACCUMULATE_OCCLUSION or _OPTICAL_DEPTH (-log(1 - o))
     float near_band;         // width of the hand-over below near_distance (0: hard split)
     uint falloff;            // 1: occlusion scaled by 1 - d²/d_far² (reaches 0 at d_far)
+    uint downsample;         // 1, or 2 / 4: one receiver per 2×2 / 4×4 block (see distant_receiver.glsl)
+    uint pad;
 } params;
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_ND_LAYERS) uniform usampler2D nd_layers;  // .xy: front layer

@@ -55,6 +55,12 @@ impl FrameShape<'_> {
         self.front_depth.pixels.len() as u64
     }
 
+    /// Receivers of the distant pass: one per pixel, or per block at reduced resolution.
+    fn distant_pixels(&self) -> u64 {
+        let s = self.params.distant_resolution.factor();
+        u64::from(self.camera.width.div_ceil(s)) * u64::from(self.camera.height.div_ceil(s))
+    }
+
     fn distant_accumulator_bytes(&self) -> u64 {
         match self.params.distant_accumulation {
             DistantAccumulation::Bitmask => MASK_TEXEL,
@@ -97,6 +103,7 @@ impl FrameShape<'_> {
             | PassId::Denoise
             | PassId::Distant
             | PassId::DistantResolve
+            | PassId::DistantUpsample
             | PassId::DistantDenoise
             | PassId::Combine
             | PassId::Display
@@ -155,9 +162,14 @@ impl FrameShape<'_> {
             // (a logic-op fragment reads and writes it like a blended one).
             PassId::Distant => {
                 let accumulator = self.distant_accumulator_bytes();
+                // At reduced resolution one receiver stands for a block of pixels.
+                let pixels = self.distant_pixels();
                 match self.params.distant {
                     DistantMode::Gather => Traffic {
-                        bytes_read: pixels * ND_TEXEL + self.covered() * self.spheres * SPHERE,
+                        bytes_read: pixels * ND_TEXEL
+                            + self.covered() / u64::from(self.params.distant_resolution.factor().pow(2))
+                                * self.spheres
+                                * SPHERE,
                         bytes_written: pixels * accumulator,
                     },
                     DistantMode::Scatter | DistantMode::Off => Traffic {
@@ -167,8 +179,15 @@ impl FrameShape<'_> {
                 }
             }
             PassId::DistantResolve => {
+                let pixels = self.distant_pixels();
                 Traffic { bytes_read: pixels * MASK_TEXEL, bytes_written: pixels * AO_DISTANT }
             }
+            // Per pixel its ND texel; per covered pixel 4×4 low-resolution taps, each an ND
+            // texel (the tap's receiver) and a value.
+            PassId::DistantUpsample => Traffic {
+                bytes_read: pixels * ND_TEXEL + self.covered() * 16 * (ND_TEXEL + AO_DISTANT),
+                bytes_written: pixels * AO_DISTANT,
+            },
             // The denoise filter's two directions, on the R32 occlusion.
             PassId::DistantDenoise => {
                 let taps = 2 * DENOISE_RADIUS as u64;

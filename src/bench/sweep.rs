@@ -22,10 +22,11 @@ pub enum SweepKey {
     NdMips,
     Falloff,
     DistantAccumulation,
+    DistantResolution,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 12] = [
+    pub const ALL: [SweepKey; 13] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -38,6 +39,7 @@ impl SweepKey {
         SweepKey::NdMips,
         SweepKey::Falloff,
         SweepKey::DistantAccumulation,
+        SweepKey::DistantResolution,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -55,6 +57,7 @@ impl SweepKey {
             SweepKey::NdMips => "nd_mips",
             SweepKey::Falloff => "falloff",
             SweepKey::DistantAccumulation => "distant_accumulation",
+            SweepKey::DistantResolution => "distant_resolution",
         }
     }
 }
@@ -145,6 +148,9 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::Falloff => params(AoOverrides { falloff: Some(on_off(key, value)?), ..none() }),
         SweepKey::DistantAccumulation => {
             params(AoOverrides { distant_accumulation: Some(mode(key, value)?), ..none() })
+        }
+        SweepKey::DistantResolution => {
+            params(AoOverrides { distant_resolution: Some(mode(key, value)?), ..none() })
         }
     }
 }

@@ -178,14 +178,27 @@ impl Drop for GraphicsPipeline {
 
 /// Sets a full-target viewport and scissor (both are dynamic state in every pipeline).
 pub fn set_full_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
+    set_scaled_viewport(device, cmd, extent, 1);
+}
+
+/// The viewport of a pass at 1/`factor` of `full`'s resolution, in the top-left corner of its
+/// target: the full frame's clip space maps onto `full / factor` pixels (fractional where the
+/// size does not divide), and the scissor covers the pixels it touches. For an even factor it
+/// is shifted by −1/(2·factor) pixel, so that reduced pixel i's centre is exactly the centre
+/// of full-resolution pixel i·factor + factor/2, the receiver it stands for
+/// (`glsl/include/distant_receiver.glsl`): what the rasteriser covers is what is evaluated.
+pub fn set_scaled_viewport(device: &Device, cmd: vk::CommandBuffer, full: vk::Extent2D, factor: u32) {
+    let factor = factor.max(1);
+    let shift = if factor > 1 { -0.5 / factor as f32 } else { 0.0 };
     let viewport = vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent.width as f32,
-        height: extent.height as f32,
+        x: shift,
+        y: shift,
+        width: full.width as f32 / factor as f32,
+        height: full.height as f32 / factor as f32,
         min_depth: 0.0,
         max_depth: 1.0,
     };
+    let extent = vk::Extent2D { width: full.width.div_ceil(factor), height: full.height.div_ceil(factor) };
     let scissor = vk::Rect2D { offset: vk::Offset2D::default(), extent };
     // SAFETY: cmd is recording.
     unsafe {

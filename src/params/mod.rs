@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 mod modes;
 mod overrides;
 pub use modes::{
-    CombineMode, DistantAccumulation, DistantMode, GtaoThickness, LocalMethod, OccluderLayers, PatternMode,
-    SampleSpheres,
+    CombineMode, DistantAccumulation, DistantMode, DistantResolution, GtaoThickness, LocalMethod,
+    OccluderLayers, PatternMode, SampleSpheres,
 };
 pub use overrides::{AoOverrides, AoTerms, DEFAULT_NEAR_BAND_FRACTION};
 
@@ -71,6 +71,8 @@ pub struct AoParams {
     pub distant_near_band: f32,
     /// Each distant sphere's occlusion reaches zero continuously at d_far (paper §8).
     pub falloff: bool,
+    /// One distant receiver per pixel, or per 2×2 / 4×4 block (then upsampled).
+    pub distant_resolution: DistantResolution,
     /// Whether the image-space (local) pass runs; off, ao_local reads as fully open.
     pub local: bool,
 }
@@ -126,6 +128,7 @@ impl AoParams {
             // §8 falloff, chosen on the suite: combined MAE 0.1817 → 0.1749 on the tuning
             // cases, 0.1387 → 0.1324 held out.
             falloff: true,
+            distant_resolution: DistantResolution::Full,
             local: true,
         }
     }
@@ -180,6 +183,13 @@ impl AoParams {
             return Err(Error::invalid(
                 "--epsilon",
                 format!("{}: must be in [1e-6, 1) (d_far = r/sqrt(epsilon))", self.epsilon),
+            ));
+        }
+        if self.combine == CombineMode::Union && self.distant_resolution != DistantResolution::Full {
+            return Err(Error::invalid(
+                "--distant-resolution",
+                "--combine union ORs the image-space samples into the full-resolution mask: it needs \
+                 --distant-resolution full",
             ));
         }
         if self.combine == CombineMode::Union

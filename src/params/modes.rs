@@ -33,6 +33,28 @@ pub enum DistantMode {
 }
 
 /// How the distant pass sums its spheres (the accumulator's meaning).
+/// Resolution of the distant pass (`--distant-resolution`): the distant term varies slowly
+/// over a surface, so it can be evaluated at one receiver per 2×2 or 4×4 block of pixels and
+/// brought back to full resolution by an edge-aware upsample (pass `distant_upsample`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DistantResolution {
+    Full,
+    Half,
+    Quarter,
+}
+
+impl DistantResolution {
+    /// Pixels per side of the block one distant receiver stands for.
+    pub const fn factor(self) -> u32 {
+        match self {
+            DistantResolution::Full => 1,
+            DistantResolution::Half => 2,
+            DistantResolution::Quarter => 4,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum DistantAccumulation {

@@ -3,8 +3,8 @@
 //! rules, validation), for the CLI, sweeps, tests and the library alike.
 
 use super::{
-    AoParams, CombineMode, DistantAccumulation, DistantMode, GtaoThickness, LocalMethod, OccluderLayers,
-    PatternMode, SampleSpheres,
+    AoParams, CombineMode, DistantAccumulation, DistantMode, DistantResolution, GtaoThickness, LocalMethod,
+    OccluderLayers, PatternMode, SampleSpheres,
 };
 use crate::error::Result;
 
@@ -63,6 +63,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub falloff: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub distant_resolution: Option<DistantResolution>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub terms: Option<AoTerms>,
 }
 
@@ -90,6 +92,7 @@ impl AoOverrides {
             distant_near: top.distant_near.or(self.distant_near),
             distant_near_band: top.distant_near_band.or(self.distant_near_band),
             falloff: top.falloff.or(self.falloff),
+            distant_resolution: top.distant_resolution.or(self.distant_resolution),
             terms: top.terms.or(self.terms),
         }
     }
@@ -144,6 +147,7 @@ impl AoParams {
                 .distant_near_band
                 .unwrap_or(DEFAULT_NEAR_BAND_FRACTION * distant_near),
             falloff: overrides.falloff.unwrap_or(defaults.falloff),
+            distant_resolution: overrides.distant_resolution.unwrap_or(defaults.distant_resolution),
             local: terms.local,
         };
         params.validate()?;

@@ -19,19 +19,21 @@ use bytemuck::{Pod, Zeroable};
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
-use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
+use super::denoise::DENOISE_PLANE_TOLERANCE;
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, record_fullscreen_area, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{
     write_sampled_image, write_storage_buffer, DescriptorBindings, DescriptorSetLayout, Sampler,
 };
-use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{set_scaled_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Buffer, Device, Image};
 use crate::params::{DistantAccumulation, DistantMode};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FORMAT, DEPTH_FORMAT};
 use crate::scene::Sphere;
 use crate::shader_interface::{
     BINDING_DISTANT_FACING, BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_RESOLVE_MASK, BINDING_DISTANT_SPHERES,
+    BINDING_DISTANT_UPSAMPLE_ND_LAYERS, BINDING_DISTANT_UPSAMPLE_SOURCE,
 };
 
 /// Mirrors `glsl/include/distant_constants.glsl`.
@@ -44,6 +46,18 @@ pub struct DistantConstants {
     pub accumulate: u32,
     pub near_band: f32,
     pub falloff: u32,
+    /// 1, or 2 / 4 at reduced resolution (`glsl/include/distant_receiver.glsl`).
+    pub downsample: u32,
+    pub pad: u32,
+}
+
+/// Mirrors the push constants of `glsl/distant_upsample.frag`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct UpsampleConstants {
+    downsample: i32,
+    plane_tolerance: f32,
+    blocks: [i32; 2],
 }
 
 pub struct DistantInputs<'a> {
@@ -60,6 +74,10 @@ pub struct DistantInputs<'a> {
     /// `--combine union`: the image-space pass already wrote its samples into the mask, so
     /// the distant spheres are ORed into it instead of into a cleared one.
     pub extend_mask: bool,
+    /// `--distant-resolution`: 1, or one receiver per 2×2 / 4×4 block. Reduced, the pass
+    /// rasterises into the top-left of its target (the sum goes to `ao_distant_raw`), and
+    /// [`DistantPass::record_upsample`] brings it back.
+    pub downsample: u32,
 }
 
 pub struct DistantPass {
@@ -74,6 +92,13 @@ pub struct DistantPass {
     gather_mask_or: Option<GraphicsPipeline>,
     resolve: GraphicsPipeline,
     resolve_bindings: DescriptorBindings,
+    /// Reduced resolution: the billboards without the depth test (the front layer's depth is
+    /// full resolution), and the upsample with one set per source (`ao_distant`, `_raw`).
+    scatter_reduced: GraphicsPipeline,
+    scatter_mask_reduced: Option<GraphicsPipeline>,
+    upsample: GraphicsPipeline,
+    upsample_from_distant: DescriptorBindings,
+    upsample_from_raw: DescriptorBindings,
     bindings: DescriptorBindings,
     _sampler: Sampler,
     /// World-space spheres; host-visible so deforming models can move them every frame
@@ -218,6 +243,77 @@ impl DistantPass {
                 )
             })
             .transpose()?;
+        let scatter_reduced = GraphicsPipeline::new(
+            device,
+            &desc(
+                "distant scatter (reduced resolution)",
+                &shaders::DISTANT_SCATTER_VERT,
+                &shaders::DISTANT_SCATTER_FRAG,
+                vk::PrimitiveTopology::TRIANGLE_STRIP,
+                &AO_DISTANT_FORMAT,
+                Blend::Additive,
+                None,
+            ),
+        )?;
+        let scatter_mask_reduced = device
+            .info
+            .logic_op
+            .then(|| {
+                GraphicsPipeline::new(
+                    device,
+                    &desc(
+                        "distant scatter (bitmask, reduced resolution)",
+                        &shaders::DISTANT_SCATTER_MASK_VERT,
+                        &shaders::DISTANT_SCATTER_MASK_FRAG,
+                        vk::PrimitiveTopology::TRIANGLE_STRIP,
+                        &AO_DISTANT_MASK_FORMAT,
+                        Blend::LogicOr,
+                        None,
+                    ),
+                )
+            })
+            .transpose()?;
+        let upsample_set = |name: &str, source: &Image| -> Result<DescriptorBindings> {
+            let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+            let fragment = vk::ShaderStageFlags::FRAGMENT;
+            let bindings = DescriptorBindings::new(
+                device,
+                name,
+                &[
+                    (BINDING_DISTANT_UPSAMPLE_ND_LAYERS, sampled, fragment),
+                    (BINDING_DISTANT_UPSAMPLE_SOURCE, sampled, fragment),
+                ],
+            )?;
+            // SAFETY: the set was just allocated; no command buffer has bound it yet.
+            unsafe {
+                write_sampled_image(
+                    device,
+                    bindings.set,
+                    BINDING_DISTANT_UPSAMPLE_ND_LAYERS,
+                    targets.nd_layers.view,
+                    &sampler,
+                );
+                write_sampled_image(
+                    device,
+                    bindings.set,
+                    BINDING_DISTANT_UPSAMPLE_SOURCE,
+                    source.view,
+                    &sampler,
+                );
+            }
+            Ok(bindings)
+        };
+        let upsample_from_distant = upsample_set("distant upsample (from ao_distant)", &targets.ao_distant)?;
+        let upsample_from_raw =
+            upsample_set("distant upsample (from ao_distant_raw)", &targets.ao_distant_raw)?;
+        let upsample = fullscreen_pipeline(
+            device,
+            "distant upsample",
+            &shaders::DISTANT_UPSAMPLE_FRAG,
+            &[frame_layout.raw, upsample_from_raw.layout.raw],
+            std::mem::size_of::<UpsampleConstants>() as u32,
+            &[AO_DISTANT_FORMAT],
+        )?;
         let gather_mask_with = |name, blend| {
             GraphicsPipeline::new(
                 device,
@@ -259,6 +355,11 @@ impl DistantPass {
             gather_mask_or,
             resolve,
             resolve_bindings,
+            scatter_reduced,
+            scatter_mask_reduced,
+            upsample,
+            upsample_from_distant,
+            upsample_from_raw,
             bindings,
             _sampler: sampler,
             spheres,
@@ -327,22 +428,34 @@ impl DistantPass {
             accumulate: inputs.accumulation.shader_value(),
             near_band: inputs.near_band,
             falloff: inputs.falloff as u32,
+            downsample: inputs.downsample.max(1),
+            pad: 0,
         };
+        let reduced = constants.downsample > 1;
         let sets = [inputs.frame_set, self.bindings.set];
         let targets = inputs.targets;
         let bitmask = inputs.accumulation == DistantAccumulation::Bitmask;
         let zero_float = vk::ClearColorValue { float32: [0.0; 4] };
         let zero_uint = vk::ClearColorValue { uint32: [0; 4] };
         let zero = if bitmask { zero_uint } else { zero_float };
-        let accumulator = if bitmask { &targets.ao_distant_mask } else { &targets.ao_distant };
+        let accumulator = match (bitmask, reduced) {
+            (true, _) => &targets.ao_distant_mask,
+            (false, false) => &targets.ao_distant,
+            (false, true) => &targets.ao_distant_raw,
+        };
+        let (scatter, scatter_mask) = if reduced {
+            (&self.scatter_reduced, self.scatter_mask_reduced.as_ref())
+        } else {
+            (&self.scatter, self.scatter_mask.as_ref())
+        };
         // Where the mask already holds the image-space samples, it is kept and ORed into.
         let start = if inputs.extend_mask { Start::Keep } else { Start::Clear(zero) };
         let (draw, target, start) = match (inputs.mode, bitmask) {
             // Off: the sum is cleared, so ao_distant reads as open.
             (DistantMode::Off, _) => (Draw::Nothing, &targets.ao_distant, Start::Clear(zero_float)),
-            (DistantMode::Scatter, false) => (Draw::Billboards(&self.scatter), accumulator, start),
+            (DistantMode::Scatter, false) => (Draw::Billboards(scatter), accumulator, start),
             (DistantMode::Scatter, true) => {
-                (self.scatter_mask.as_ref().map_or(Draw::Nothing, Draw::Billboards), accumulator, start)
+                (scatter_mask.map_or(Draw::Nothing, Draw::Billboards), accumulator, start)
             }
             (DistantMode::Gather, false) => (Draw::Fullscreen(&self.gather), accumulator, start),
             (DistantMode::Gather, true) => {
@@ -351,17 +464,62 @@ impl DistantPass {
                 (pipeline.map_or(Draw::Nothing, Draw::Fullscreen), accumulator, start)
             }
         };
-        self.record_raster(cmd, &sets, &constants, draw, target, start, &targets.depth_front);
+        // Reduced resolution tests no depth (the front layer's depth is full resolution).
+        let depth = (!reduced).then_some(&targets.depth_front);
+        self.record_raster(cmd, &sets, &constants, draw, target, start, depth);
     }
 
-    /// The union of occluders: `ao_distant_mask` → occlusion (popcount / K) into `output`.
-    pub fn record_resolve(&self, cmd: vk::CommandBuffer, frame_set: vk::DescriptorSet, output: &Image) {
-        record_fullscreen(
+    /// The union of occluders: `ao_distant_mask` → occlusion (popcount / K) into `output`
+    /// (its top-left 1/`downsample` at reduced resolution).
+    pub fn record_resolve(
+        &self,
+        cmd: vk::CommandBuffer,
+        frame_set: vk::DescriptorSet,
+        output: &Image,
+        downsample: u32,
+    ) {
+        let full = output.extent;
+        let area =
+            vk::Extent2D { width: full.width.div_ceil(downsample), height: full.height.div_ceil(downsample) };
+        record_fullscreen_area(
             &self.device,
             cmd,
             &self.resolve,
             &[frame_set, self.resolve_bindings.set],
             &[],
+            FullscreenTarget { images: &[output], clear: None },
+            area,
+        );
+    }
+
+    /// Reduced resolution: the distant term in the top-left 1/`downsample` of `source`
+    /// (`ao_distant` or `ao_distant_raw`) → full resolution in `output` (the other one),
+    /// edge-aware (`glsl/distant_upsample.frag`).
+    pub fn record_upsample(
+        &self,
+        cmd: vk::CommandBuffer,
+        frame_set: vk::DescriptorSet,
+        targets: &FrameTargets,
+        source_is_raw: bool,
+        downsample: u32,
+    ) {
+        let (set, output) = if source_is_raw {
+            (self.upsample_from_raw.set, &targets.ao_distant)
+        } else {
+            (self.upsample_from_distant.set, &targets.ao_distant_raw)
+        };
+        let full = targets.extent;
+        let constants = UpsampleConstants {
+            downsample: downsample as i32,
+            plane_tolerance: DENOISE_PLANE_TOLERANCE,
+            blocks: [full.width.div_ceil(downsample) as i32, full.height.div_ceil(downsample) as i32],
+        };
+        record_fullscreen(
+            &self.device,
+            cmd,
+            &self.upsample,
+            &[frame_set, set],
+            bytemuck::bytes_of(&constants),
             FullscreenTarget { images: &[output], clear: None },
         );
     }
@@ -377,7 +535,7 @@ impl DistantPass {
         draw: Draw<'_>,
         target: &Image,
         start: Start,
-        front_depth: &Image,
+        front_depth: Option<&Image>,
     ) {
         let device = &*self.device;
         let (from, load_op, clear) = match start {
@@ -386,16 +544,17 @@ impl DistantPass {
                 (Use::FRAGMENT_SAMPLED, vk::AttachmentLoadOp::LOAD, vk::ClearColorValue::default())
             }
         };
-        transition(
-            device,
-            cmd,
-            &[
-                image_barrier(target, from, Use::COLOR_ATTACHMENT),
-                image_barrier(front_depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ),
-            ],
-        );
+        let downsample = constants.downsample.max(1);
+        let full = target.extent;
+        let area =
+            vk::Extent2D { width: full.width.div_ceil(downsample), height: full.height.div_ceil(downsample) };
+        let mut barriers = vec![image_barrier(target, from, Use::COLOR_ATTACHMENT)];
+        if let Some(depth) = front_depth {
+            barriers.push(image_barrier(depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ));
+        }
+        transition(device, cmd, &barriers);
         let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(front_depth.view)
+            .image_view(front_depth.map_or(vk::ImageView::null(), |d| d.view))
             .image_layout(vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::LOAD)
             .store_op(vk::AttachmentStoreOp::NONE);
@@ -406,13 +565,14 @@ impl DistantPass {
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue { color: clear })];
         let rendering = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: area })
             .layer_count(1)
             .color_attachments(&attachments);
         // Billboards test against the front layer's depth; a full-screen gather needs none
         // (its pipeline has no depth state).
         let rendering = match draw {
-            Draw::Billboards(_) => rendering.depth_attachment(&depth_attachment),
+            Draw::Billboards(_) if front_depth.is_some() => rendering.depth_attachment(&depth_attachment),
+            Draw::Billboards(_) => rendering,
             Draw::Fullscreen(_) | Draw::Nothing => rendering,
         };
         let (pipeline, vertices, instances) = match draw {
@@ -425,7 +585,7 @@ impl DistantPass {
             device.raw.cmd_begin_rendering(cmd, &rendering);
             if let Some(pipeline) = pipeline.filter(|_| instances > 0) {
                 device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-                set_full_viewport(device, cmd, target.extent);
+                set_scaled_viewport(device, cmd, full, downsample);
                 device.raw.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
@@ -489,7 +649,10 @@ mod tests {
         assert_eq!(std::mem::offset_of!(DistantConstants, accumulate), 12);
         assert_eq!(std::mem::offset_of!(DistantConstants, near_band), 16);
         assert_eq!(std::mem::offset_of!(DistantConstants, falloff), 20);
-        assert_eq!(std::mem::size_of::<DistantConstants>(), 24);
+        assert_eq!(std::mem::offset_of!(DistantConstants, downsample), 24);
+        assert_eq!(std::mem::size_of::<DistantConstants>(), 32);
+        assert_eq!(std::mem::offset_of!(UpsampleConstants, blocks), 8);
+        assert_eq!(std::mem::size_of::<UpsampleConstants>(), 16);
         // std430 vec4: centre xyz, radius w.
         assert_eq!(std::mem::size_of::<Sphere>(), 16);
         assert_eq!(std::mem::offset_of!(Sphere, radius), 12);

@@ -26,8 +26,22 @@ pub fn record_fullscreen(
     push_constants: &[u8],
     target: FullscreenTarget<'_>,
 ) {
+    let extent = target.images[0].extent;
+    record_fullscreen_area(device, cmd, pipeline, sets, push_constants, target, extent);
+}
+
+/// The same over the top-left `extent` of the targets only (a reduced-resolution pass; the
+/// rest keeps undefined contents, so nothing may read it).
+pub fn record_fullscreen_area(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &GraphicsPipeline,
+    sets: &[vk::DescriptorSet],
+    push_constants: &[u8],
+    target: FullscreenTarget<'_>,
+    extent: vk::Extent2D,
+) {
     let images = target.images;
-    let extent = images[0].extent;
     let to_attachment: Vec<_> =
         images.iter().map(|i| image_barrier(i, Use::DISCARD, Use::COLOR_ATTACHMENT)).collect();
     transition(device, cmd, &to_attachment);
