@@ -383,10 +383,15 @@ fn distant_near_follows_the_chosen_r_far() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    render_ok(&out, &["--scene", "sphere-on-plane", "--r-far", "0.25"]);
+    // The product keeps the near split at r_far; the union (default) has none.
+    render_ok(&out, &["--scene", "sphere-on-plane", "--r-far", "0.25", "--distant-accumulation", "multiply"]);
     let params = &frame_json(&out)["params"];
     assert_eq!(params["r_far"].as_f64(), Some(0.25));
     assert_eq!(params["distant_near"].as_f64(), Some(0.25));
+    render_ok(&out, &["--scene", "sphere-on-plane", "--r-far", "0.25"]);
+    let params = &frame_json(&out)["params"];
+    assert_eq!(params["distant_near"].as_f64(), Some(0.0));
+    assert_eq!(params["distant_resolution"], "quarter", "stand-in occluders: quarter resolution");
 }
 
 #[test]
@@ -403,7 +408,18 @@ fn passes_selects_the_ao_terms() {
         .iter()
         .map(|p| p["name"].as_str().unwrap().to_string())
         .collect();
-    assert_eq!(names, ["nd_front", "nd_back", "distant", "distant_resolve", "distant_denoise", "combine"]);
+    assert_eq!(
+        names,
+        [
+            "nd_front",
+            "nd_back",
+            "distant",
+            "distant_resolve",
+            "distant_upsample",
+            "distant_denoise",
+            "combine"
+        ]
+    );
     assert!(read_exr(&out.join("ao_local.exr")).unwrap().pixels.iter().all(|a| *a == 1.0));
     let out = dir.path().join("local_only");
     render_ok(&out, &["--scene", "sphere-on-plane", "--passes", "local"]);
@@ -531,10 +547,12 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     );
     let records: Vec<csv::StringRecord> =
         reader.records().collect::<Result<_, _>>().expect("well-formed csv");
-    assert_eq!(records.len(), 2 * 9, "one row per pass and run");
+    // The frame's passes and the fetch probe, per run.
+    let per_run = common::DEFAULT_FRAME_PASSES.len() + 1;
+    assert_eq!(records.len(), 2 * per_run, "one row per pass and run");
     let column = |name: &str| header.iter().position(|h| h == name).unwrap();
     for (row, record) in records.iter().enumerate() {
-        let (run, pass) = (&runs[row / 9], &runs[row / 9]["passes"][row % 9]);
+        let (run, pass) = (&runs[row / per_run], &runs[row / per_run]["passes"][row % per_run]);
         assert_eq!(&record[column("device")], report["device"]["name"].as_str().unwrap());
         assert_eq!(&record[column("scene")], run["config"]["scene"].as_str().unwrap());
         assert_eq!(&record[column("sweep")], run["config"]["sweep"].as_str().unwrap());
@@ -545,7 +563,7 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     }
     let svg = std::fs::read_to_string(dir.path().join("sweep_max_samples.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    assert_eq!(svg.matches("<polyline").count(), 9, "one line per pass");
+    assert_eq!(svg.matches("<polyline").count(), per_run, "one line per pass");
     // A bad sweep is one error line.
     let bad = vkao(&["bench", "--scene", "sphere", "--sweep", "colour=red"]);
     assert_one_line_error(&bad, "unknown sweep key");

@@ -286,6 +286,7 @@ fn distant_term_has_no_seams_at_the_near_split_or_d_far() {
     // neighbours after the denoise pass, which would hide a seam of that size).
     let base = AoParams {
         distant_near: 1.0,
+        distant_near_band: vkao::params::DEFAULT_NEAR_BAND_FRACTION,
         distant_accumulation: vkao::params::DistantAccumulation::Multiply,
         ..AoParams::defaults_for(&scene)
     };

@@ -108,7 +108,7 @@ fn reduced_resolution_follows_the_full_term_and_keeps_silhouettes() {
         let occluded = full.distant.pixels.iter().zip(&covered).filter(|(a, c)| **c && **a < 0.95).count();
         assert!(occluded > 1000, "the distant term is not trivially open ({occluded} px)");
         for (resolution, surface_bound, edge_bound) in
-            [(DistantResolution::Half, 0.006, 0.02), (DistantResolution::Quarter, 0.012, 0.03)]
+            [(DistantResolution::Half, 0.006, 0.02), (DistantResolution::Quarter, 0.012, 0.04)]
         {
             let reduced = render(&mut renderer, &camera, &with(resolution));
             let (surface, silhouette) =

@@ -96,7 +96,9 @@ fn every_pass_is_timed_in_order() {
     let device = common::validated_device();
     let scene = builtin_scene("sphere-on-plane").unwrap();
     let camera = Camera::framing(&scene.bounds(), 64, 48, 45.0).unwrap();
-    let mut renderer = Renderer::new(&device, &scene, 64, 48, &AoParams::defaults_for(&scene)).unwrap();
+    // The defaults as resolved for stand-in occluders (the distant pass at quarter resolution).
+    let params = AoParams::resolve(&Default::default(), &scene, &Default::default()).unwrap();
+    let mut renderer = Renderer::new(&device, &scene, 64, 48, &params).unwrap();
     renderer.set_spheres(&[vkao::scene::Sphere::new(glam::Vec3::new(1.5, 0.5, 0.0), 0.5)]).unwrap();
     for _ in 0..2 {
         let stats = renderer.render(&camera).unwrap();

@@ -94,10 +94,10 @@ fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
     let camera =
         Camera::look_at(Vec3::new(0.0, 3.0, 5.0), Vec3::new(0.0, 0.6, 0.0), Vec3::Y, 45.0, 0.1, 30.0, w, h)
             .unwrap();
-    let params = AoParams::defaults_for(&scene);
+    let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
     let device = common::validated_device();
     let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
-    renderer.set_spheres(&occluders.spheres).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
     renderer.render(&camera).unwrap();
     let gpu = renderer.read_ao_combined().unwrap();
     let gpu_mask: Vec<bool> =
@@ -112,7 +112,7 @@ fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
         "combined vs uncapped reference: MAE {:.4}, RMSE {:.4}, SSIM {:.3}",
         metrics.mae, metrics.rmse, metrics.ssim
     );
-    // Measured with the defaults: MAE 0.098, SSIM 0.74 (the contact region under the sphere
-    // is where the method errs most). Deterministic; the bound leaves 20% headroom.
-    assert!(metrics.mae < 0.12, "MAE {}", metrics.mae);
+    // Measured with the defaults: MAE 0.034, SSIM 0.93 (0.098 / 0.74 before surfels and
+    // without the near split). Deterministic; the bound leaves about 40% headroom.
+    assert!(metrics.mae < 0.05, "MAE {}", metrics.mae);
 }

@@ -123,11 +123,13 @@ impl AoParams {
             // (multiply) → 0.140, SSIM 0.744 → 0.781; on proteins, with no near split (their
             // atoms are exact occluders), MAE 0.17 → 0.04 and bias −0.16 → −0.01.
             distant_accumulation: DistantAccumulation::Bitmask,
-            distant_near: r_far,
-            distant_near_band: DEFAULT_NEAR_BAND_FRACTION * r_far,
+            // No near split under the union (see `AoParams::resolve`).
+            distant_near: 0.0,
+            distant_near_band: 0.0,
             // §8 falloff, chosen on the suite: combined MAE 0.1817 → 0.1749 on the tuning
             // cases, 0.1387 → 0.1324 held out.
             falloff: true,
+            // Full here; `AoParams::resolve` lowers it to quarter for stand-in occluders.
             distant_resolution: DistantResolution::Full,
             local: true,
         }
@@ -221,8 +223,8 @@ mod tests {
         // Literal values, not the constants: a changed default must fail here. The unit
         // sphere's bounding-box diagonal is 2·√3, and r_far is 4% of it.
         assert!((p.r_far - 0.138_564).abs() < 1e-5, "r_far {}", p.r_far);
-        assert_eq!(p.distant_near, p.r_far);
-        assert!((p.distant_near_band - 0.5 * p.r_far).abs() < 1e-7);
+        assert_eq!((p.distant_near, p.distant_near_band), (0.0, 0.0), "no near split under the union");
+        assert_eq!(p.distant_resolution, DistantResolution::Full);
         assert!(p.falloff);
         assert_eq!((p.max_samples, p.pattern_seed, p.pushback, p.sphere_scale), (36, 1, 0.0, 1.0));
         assert_eq!(

@@ -103,12 +103,13 @@ impl AoParams {
     /// ([`AoParams::defaults_for`]) elsewhere, then the derived rules, then validation.
     ///
     /// Derived rules (written here and nowhere else):
-    /// - the near-field split `distant_near` follows the `r_far` actually used, unless given;
-    ///   with the union of occluders (`bitmask`) and spheres that are the geometry itself (a
-    ///   molecule's atoms) there is no split (0): near atoms are exact occluders, and the union
-    ///   counts overlapping ones once, so nothing needs leaving to the local term; likewise with
-    ///   `--combine union`, where both terms' occluders merge in one bitmask;
+    /// - the near-field split `distant_near`, unless given: none (0) with the union of
+    ///   occluders (`bitmask`, the default, or `--combine union`), which counts overlapping
+    ///   occluders once; with the sum or the product it is the `r_far` actually used, so the
+    ///   distant pass leaves the near field to the local term;
     /// - the hand-over band of that split is `DEFAULT_NEAR_BAND_FRACTION` of it, unless given;
+    /// - the distant pass runs at quarter resolution unless the occluders are the geometry
+    ///   (atoms) or the union of both terms is asked for (then full), unless given;
     /// - with the distant term not requested (`terms.distant == false`), the distant pass is off.
     pub fn resolve(overrides: &AoOverrides, scene: &Scene, occluders: &Occluders) -> Result<AoParams> {
         let defaults = AoParams::defaults_for(scene);
@@ -116,11 +117,28 @@ impl AoParams {
         let terms = overrides.terms.unwrap_or(AoTerms { local: true, distant: true });
         let distant_accumulation = overrides.distant_accumulation.unwrap_or(defaults.distant_accumulation);
         let combine = overrides.combine.unwrap_or(defaults.combine);
-        // One union for both terms counts nothing twice: no near split either.
-        let exact_union = (distant_accumulation == DistantAccumulation::Bitmask
-            && occluders.are_the_geometry())
-            || combine == CombineMode::Union;
+        // The union counts overlapping occluders once, and `max` never adds the local term to
+        // it: nothing near a receiver is counted twice, so there is no near split. Chosen on
+        // the suite (README, "Evaluation suite"): with surfels, combined MAE 0.0715 → 0.0553
+        // (held out 0.0557 → 0.0463), lower on every mesh case; with spheres only
+        // (`--surfels off`) 0.1265 → 0.1209. The sum and the product keep the split.
+        let exact_union =
+            distant_accumulation == DistantAccumulation::Bitmask || combine == CombineMode::Union;
         let distant_near = overrides.distant_near.unwrap_or(if exact_union { 0.0 } else { r_far });
+        // Stand-in occluders (surfels and fitted spheres, at r_far's scale) give a distant term
+        // that varies slowly over a surface: one receiver per 4×4 block. Chosen on the suite
+        // (README, "Distant pass at reduced resolution"): on its mesh cases combined MAE
+        // 0.0665 → 0.0674 (tuning) and 0.0479 → 0.0481 (held out) for about a ninth of the
+        // distant pass's time. Atoms are the geometry and carry contact detail at their own
+        // scale (molecules' MAE rose 0.034–0.053 → 0.059–0.113), and the union ORs the
+        // full-resolution image-space samples in: both stay at full resolution.
+        let distant_resolution = overrides.distant_resolution.unwrap_or(
+            if occluders.are_the_geometry() || combine == CombineMode::Union {
+                DistantResolution::Full
+            } else {
+                DistantResolution::Quarter
+            },
+        );
         let params = AoParams {
             r_far,
             max_samples: overrides.max_samples.unwrap_or(defaults.max_samples),
@@ -147,7 +165,7 @@ impl AoParams {
                 .distant_near_band
                 .unwrap_or(DEFAULT_NEAR_BAND_FRACTION * distant_near),
             falloff: overrides.falloff.unwrap_or(defaults.falloff),
-            distant_resolution: overrides.distant_resolution.unwrap_or(defaults.distant_resolution),
+            distant_resolution,
             local: terms.local,
         };
         params.validate()?;
@@ -167,8 +185,14 @@ mod tests {
     #[test]
     fn no_overrides_resolve_to_the_scene_defaults() {
         let scene = sphere();
+        // Occluders that are not the geometry: the distant pass at quarter resolution.
         assert_eq!(
             AoParams::resolve(&AoOverrides::default(), &scene, &Occluders::default()).unwrap(),
+            AoParams { distant_resolution: DistantResolution::Quarter, ..AoParams::defaults_for(&scene) }
+        );
+        let atoms = Occluders { source: "atoms".into(), ..Default::default() };
+        assert_eq!(
+            AoParams::resolve(&AoOverrides::default(), &scene, &atoms).unwrap(),
             AoParams::defaults_for(&scene)
         );
     }
@@ -177,17 +201,22 @@ mod tests {
     fn distant_near_follows_the_r_far_used_unless_given() {
         let scene = sphere();
         let none = Occluders::default();
-        let p = AoParams::resolve(&AoOverrides { r_far: Some(0.3), ..Default::default() }, &scene, &none)
-            .unwrap();
+        let multiply = AoOverrides {
+            r_far: Some(0.3),
+            distant_accumulation: Some(DistantAccumulation::Multiply),
+            ..Default::default()
+        };
+        let p = AoParams::resolve(&multiply, &scene, &none).unwrap();
         assert_eq!((p.r_far, p.distant_near), (0.3, 0.3));
         let given = AoOverrides { r_far: Some(0.3), distant_near: Some(0.0), ..Default::default() };
         assert_eq!(AoParams::resolve(&given, &scene, &none).unwrap().distant_near, 0.0);
     }
 
-    /// Atoms are the molecule's surface: with the union there is no near split; with a sum or
-    /// product (which would count overlapping near atoms over and over) the split stays.
+    /// The union counts overlapping occluders once: no near split, for atoms and stand-ins
+    /// alike; a sum or product (which would count overlapping near ones over and over) keeps
+    /// the split.
     #[test]
-    fn a_molecules_union_has_no_near_split() {
+    fn the_union_has_no_near_split() {
         let scene = sphere();
         let atoms = Occluders { source: "atoms".into(), ..Default::default() };
         let fitted = Occluders { source: "lloyd".into(), ..Default::default() };
@@ -203,8 +232,9 @@ mod tests {
             (p.distant_near, p.distant_near_band)
         };
         assert_eq!(near(&bitmask, &atoms), (0.0, 0.0));
-        assert_eq!(near(&bitmask, &fitted), (0.3, 0.15));
+        assert_eq!(near(&bitmask, &fitted), (0.0, 0.0));
         assert_eq!(near(&multiply, &atoms), (0.3, 0.15));
+        assert_eq!(near(&multiply, &fitted), (0.3, 0.15));
         let given = AoOverrides { distant_near: Some(0.2), ..bitmask.clone() };
         assert_eq!(near(&given, &atoms).0, 0.2);
     }

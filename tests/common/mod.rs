@@ -78,5 +78,14 @@ pub fn assert_pinned(what: &str, values: &[f32], pinned: &[f32], max_mae: f32) {
 }
 
 /// The passes of a default frame, in order (frame.json's `passes`, the timer's scopes).
-pub const DEFAULT_FRAME_PASSES: [&str; 8] =
-    ["nd_front", "nd_back", "gtao", "denoise", "distant", "distant_resolve", "distant_denoise", "combine"];
+pub const DEFAULT_FRAME_PASSES: [&str; 9] = [
+    "nd_front",
+    "nd_back",
+    "gtao",
+    "denoise",
+    "distant",
+    "distant_resolve",
+    "distant_upsample",
+    "distant_denoise",
+    "combine",
+];

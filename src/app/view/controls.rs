@@ -2,7 +2,9 @@
 //! Keys and scripted actions (`--at FRAME:key=NAME`) go through the same table, so a test
 //! drives exactly what a user presses.
 
-use crate::params::{AoOverrides, AoParams, CombineMode, DistantAccumulation, DistantMode, LocalMethod};
+use crate::params::{
+    AoOverrides, AoParams, CombineMode, DistantAccumulation, DistantMode, DistantResolution, LocalMethod,
+};
 use crate::passes::ViewBuffer;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,6 +14,7 @@ pub enum Action {
     CycleDistant,
     CycleAccumulation,
     CycleCombine,
+    CycleDistantResolution,
     ToggleDenoise,
     /// Multiplies r_far.
     ScaleRFar(f32),
@@ -46,6 +49,7 @@ pub fn action_for_key(name: &str) -> Option<Action> {
         "g" | "G" => Some(Action::CycleDistant),
         "b" | "B" => Some(Action::CycleAccumulation),
         "c" | "C" => Some(Action::CycleCombine),
+        "v" | "V" => Some(Action::CycleDistantResolution),
         "n" | "N" => Some(Action::ToggleDenoise),
         "r" | "R" => Some(Action::ScaleRFar(R_FAR_STEP)),
         "f" | "F" => Some(Action::ScaleRFar(1.0 / R_FAR_STEP)),
@@ -104,6 +108,10 @@ pub fn changed_overrides(action: Action, overrides: &AoOverrides, current: &AoPa
             let cycle = [CombineMode::Max, CombineMode::Add, CombineMode::Multiply, CombineMode::Union];
             next_overrides.combine = Some(next(&cycle, current.combine));
         }
+        Action::CycleDistantResolution => {
+            let cycle = [DistantResolution::Full, DistantResolution::Half, DistantResolution::Quarter];
+            next_overrides.distant_resolution = Some(next(&cycle, current.distant_resolution));
+        }
         Action::ToggleDenoise => next_overrides.denoise = Some(!current.denoise),
         Action::ScaleRFar(factor) => next_overrides.r_far = Some(current.r_far * factor),
         Action::MoreSamples(more) => {
@@ -146,8 +154,13 @@ mod tests {
         };
         let wider = apply(Action::ScaleRFar(R_FAR_STEP));
         assert!((wider.r_far / params.r_far - R_FAR_STEP).abs() < 1e-6);
-        // The near split follows r_far, as it does on the command line.
-        assert_eq!(wider.distant_near, wider.r_far);
+        // Derived values follow, as on the command line: with the product the near split is r_far.
+        let multiply =
+            AoOverrides { distant_accumulation: Some(DistantAccumulation::Multiply), ..overrides.clone() };
+        let params_multiply = AoParams::resolve(&multiply, &scene, &occluders).unwrap();
+        let changed = changed_overrides(Action::ScaleRFar(R_FAR_STEP), &multiply, &params_multiply).unwrap();
+        let wider_multiply = AoParams::resolve(&changed, &scene, &occluders).unwrap();
+        assert_eq!(wider_multiply.distant_near, wider_multiply.r_far);
         assert_eq!(apply(Action::MoreSamples(true)).max_samples, params.max_samples * 2);
         assert_eq!(apply(Action::MoreSamples(false)).max_samples, params.max_samples / 2);
         assert_eq!(apply(Action::ToggleDenoise).denoise, !params.denoise);
@@ -155,6 +168,7 @@ mod tests {
         assert_ne!(apply(Action::CycleDistant).distant, params.distant);
         assert_ne!(apply(Action::CycleAccumulation).distant_accumulation, params.distant_accumulation);
         assert_ne!(apply(Action::CycleCombine).combine, params.combine);
+        assert_ne!(apply(Action::CycleDistantResolution).distant_resolution, params.distant_resolution);
         assert!((apply(Action::ScaleEpsilon(2.0)).epsilon / params.epsilon - 2.0).abs() < 1e-6);
         assert_eq!(changed_overrides(Action::Save, &overrides, &params), None);
     }
