@@ -103,6 +103,9 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 out_dir: args.out,
             };
             let report = app::view::view(&job)?;
+            for (pass, ms) in &report.pass_medians {
+                println!("{:<17} {:>10.3} ms  (median of the last frames)", pass.name(), ms);
+            }
             println!(
                 "view: {} frames presented on {} ({}); swapchain created {}x, renderer resized {}x",
                 report.frames_presented,

@@ -114,6 +114,8 @@ pub struct ViewReport {
     pub animation_times: Option<(f32, f32)>,
     pub screenshots: Vec<PathBuf>,
     pub saved: Vec<PathBuf>,
+    /// Per pass, the median GPU time over the last frames (as the panel shows them).
+    pub pass_medians: Vec<(crate::pass_id::PassId, f64)>,
     pub validation_errors: u32,
     pub validation_warnings: u32,
 }
@@ -496,6 +498,7 @@ impl<'a> Viewer<'a> {
         let mut passes = stats.passes.clone();
         passes.extend(presented.display);
         self.timings.push_frame(&passes, frame_start.elapsed().as_secs_f64() * 1e3);
+        report.pass_medians = self.timings.pass_medians();
         self.last = Some((stats, camera));
 
         if let (Some(pixels), Some(path)) = (presented.screenshot, &self.job.screenshot) {
