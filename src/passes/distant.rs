@@ -213,66 +213,46 @@ impl DistantPass {
         // rejected by the early depth test, before any fragment shading.
         let billboard_depth =
             DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::GREATER_OR_EQUAL, write: false };
-        let scatter = GraphicsPipeline::new(
-            device,
-            &desc(
-                "distant scatter",
-                &shaders::DISTANT_SCATTER_VERT,
-                &shaders::DISTANT_SCATTER_FRAG,
-                vk::PrimitiveTopology::TRIANGLE_STRIP,
-                &AO_DISTANT_FORMAT,
-                Blend::Additive,
-                Some(billboard_depth),
-            ),
-        )?;
-        let scatter_mask = device
-            .info
-            .logic_op
-            .then(|| {
-                GraphicsPipeline::new(
-                    device,
-                    &desc(
-                        "distant scatter (bitmask)",
-                        &shaders::DISTANT_SCATTER_MASK_VERT,
-                        &shaders::DISTANT_SCATTER_MASK_FRAG,
-                        vk::PrimitiveTopology::TRIANGLE_STRIP,
-                        &AO_DISTANT_MASK_FORMAT,
-                        Blend::LogicOr,
-                        Some(billboard_depth),
-                    ),
-                )
-            })
-            .transpose()?;
-        let scatter_reduced = GraphicsPipeline::new(
-            device,
-            &desc(
-                "distant scatter (reduced resolution)",
-                &shaders::DISTANT_SCATTER_VERT,
-                &shaders::DISTANT_SCATTER_FRAG,
-                vk::PrimitiveTopology::TRIANGLE_STRIP,
-                &AO_DISTANT_FORMAT,
-                Blend::Additive,
-                None,
-            ),
-        )?;
-        let scatter_mask_reduced = device
-            .info
-            .logic_op
-            .then(|| {
-                GraphicsPipeline::new(
-                    device,
-                    &desc(
-                        "distant scatter (bitmask, reduced resolution)",
-                        &shaders::DISTANT_SCATTER_MASK_VERT,
-                        &shaders::DISTANT_SCATTER_MASK_FRAG,
-                        vk::PrimitiveTopology::TRIANGLE_STRIP,
-                        &AO_DISTANT_MASK_FORMAT,
-                        Blend::LogicOr,
-                        None,
-                    ),
-                )
-            })
-            .transpose()?;
+        // Each scatter pipeline twice: with the depth test (full resolution) and without it
+        // (reduced resolution, where the front layer's depth does not match the target).
+        let sum_scatter = |name, depth| {
+            GraphicsPipeline::new(
+                device,
+                &desc(
+                    name,
+                    &shaders::DISTANT_SCATTER_VERT,
+                    &shaders::DISTANT_SCATTER_FRAG,
+                    vk::PrimitiveTopology::TRIANGLE_STRIP,
+                    &AO_DISTANT_FORMAT,
+                    Blend::Additive,
+                    depth,
+                ),
+            )
+        };
+        let mask_scatter = |name, depth| {
+            device
+                .info
+                .logic_op
+                .then(|| {
+                    GraphicsPipeline::new(
+                        device,
+                        &desc(
+                            name,
+                            &shaders::DISTANT_SCATTER_MASK_VERT,
+                            &shaders::DISTANT_SCATTER_MASK_FRAG,
+                            vk::PrimitiveTopology::TRIANGLE_STRIP,
+                            &AO_DISTANT_MASK_FORMAT,
+                            Blend::LogicOr,
+                            depth,
+                        ),
+                    )
+                })
+                .transpose()
+        };
+        let scatter = sum_scatter("distant scatter", Some(billboard_depth))?;
+        let scatter_mask = mask_scatter("distant scatter (bitmask)", Some(billboard_depth))?;
+        let scatter_reduced = sum_scatter("distant scatter (reduced resolution)", None)?;
+        let scatter_mask_reduced = mask_scatter("distant scatter (bitmask, reduced resolution)", None)?;
         let upsample_set = |name: &str, source: &Image| -> Result<DescriptorBindings> {
             let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
             let fragment = vk::ShaderStageFlags::FRAGMENT;
