@@ -13,8 +13,11 @@ vec3 distant_mask_receiver(ivec2 pixel, uvec2 texel) {
     return (frame.inv_view * vec4(frame_pixel_ray(pixel) * nd_depth(texel), 1.0)).xyz;
 }
 
+// The jitter follows the fragment (a block at reduced resolution), not the receiver pixel:
+// the lattice stays well spread over the fragments actually evaluated, rather than sampled
+// at every s-th pixel (which left block-sized blotches after the upsample).
 MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
-    return mask_frame(normalize(mat3(frame.inv_view) * nd_normal(texel)), pixel);
+    return mask_frame(normalize(mat3(frame.inv_view) * nd_normal(texel)), ivec2(gl_FragCoord.xy));
 }
 
 // The bits one sphere (or surfel, unit normal m ≠ 0) blocks. The split's and the falloff's weight w shrinks the cone to
