@@ -155,7 +155,8 @@ fn keys_switch_the_buffer_and_the_parameters_and_save_reloads() {
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("ao.png");
     let saved = dir.path().join("saved");
-    // Frame 0 shows final; key 2 → ao; g: scatter → gather; p saves the frame shown.
+    // Frame 0 shows final; key 2 → ao; g: scatter → gather; w flies one frame forward; p
+    // saves the frame shown.
     let output = view(
         &x,
         &[
@@ -166,6 +167,8 @@ fn keys_switch_the_buffer_and_the_parameters_and_save_reloads() {
             "1:key=2",
             "--at",
             "2:key=g",
+            "--at",
+            "2:key=w",
             "--at",
             "3:key=p",
             "--out",
@@ -179,6 +182,14 @@ fn keys_switch_the_buffer_and_the_parameters_and_save_reloads() {
     let frame: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(saved.join("frame.json")).unwrap()).unwrap();
     assert_eq!(frame["params"]["distant"], "gather", "{}", frame["params"]);
+    let default_eye = {
+        let out = dir.path().join("default");
+        let rendered = vkao(&["render", "--size", SIZE, "--out", out.to_str().unwrap()]);
+        assert!(rendered.status.success(), "{}", String::from_utf8_lossy(&rendered.stderr));
+        let text = std::fs::read_to_string(out.join("frame.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()["camera"]["eye"].clone()
+    };
+    assert_ne!(frame["camera"]["eye"], default_eye, "the fly key moved the camera");
 
     // The screenshot is the ao buffer of the saved frame.
     let error = mae(&shot, &saved.join("ao.png"));

@@ -128,8 +128,17 @@ pub fn view(job: &ViewJob) -> Result<ViewReport> {
                 .into(),
         ));
     }
-    let event_loop =
-        EventLoop::new().map_err(|e| Error::Window(format!("cannot connect to the window system: {e}")))?;
+    let event_loop = EventLoop::new().map_err(|e| {
+        // winit's message starts with its source location; the reason is what follows.
+        let text = e.to_string();
+        let reason = text.rsplit_once(": ").map_or(text.as_str(), |(_, reason)| reason);
+        let var = |name| std::env::var(name).unwrap_or_default();
+        Error::Window(format!(
+            "cannot connect to the window system (DISPLAY={:?}, WAYLAND_DISPLAY={:?}): {reason}",
+            var("DISPLAY"),
+            var("WAYLAND_DISPLAY")
+        ))
+    })?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App { job, viewer: None, error: None, report: ViewReport::default() };
     event_loop.run_app(&mut app).map_err(|e| Error::Window(format!("window event loop: {e}")))?;
@@ -183,9 +192,7 @@ impl ApplicationHandler for App<'_> {
             WindowEvent::KeyboardInput { event, .. } => {
                 let name = key_name(&event.logical_key);
                 match (event.state, name) {
-                    (ElementState::Pressed, Some(name)) if !event.repeat => {
-                        viewer.key(&name, &mut self.report)
-                    }
+                    (ElementState::Pressed, Some(name)) if !event.repeat => Ok(viewer.key(&name)),
                     (ElementState::Released, Some(name)) => {
                         viewer.fly_keys.remove(&name.to_lowercase());
                         Ok(false)
@@ -261,6 +268,8 @@ struct Viewer<'a> {
     playing: bool,
     apply_animation: bool,
     fly_keys: BTreeSet<String>,
+    /// Fly keys pressed by the script: one frame's movement.
+    scripted_fly: Vec3,
     buttons: (bool, bool),
     cursor: Option<PhysicalPosition<f64>>,
     last_frame: Instant,
@@ -321,6 +330,7 @@ impl<'a> Viewer<'a> {
             playing: job.animation.is_some(),
             apply_animation: job.animation.is_some(),
             fly_keys: BTreeSet::new(),
+            scripted_fly: Vec3::ZERO,
             buttons: (false, false),
             cursor: None,
             last_frame: now,
@@ -369,13 +379,13 @@ impl<'a> Viewer<'a> {
         self.cursor = Some(position);
     }
 
-    /// A key press (or a scripted one). Returns whether the viewer should close.
-    fn key(&mut self, name: &str, report: &mut ViewReport) -> Result<bool> {
+    /// A key press (a held one for the fly keys). Returns whether the viewer should close.
+    fn key(&mut self, name: &str) -> bool {
         if fly_direction(name).is_some() {
             self.fly_keys.insert(name.to_lowercase());
-            return Ok(false);
+            return false;
         }
-        let Some(action) = action_for_key(name) else { return Ok(false) };
+        let Some(action) = action_for_key(name) else { return false };
         self.last_action = Some(action);
         if let Some(overrides) = changed_overrides(action, &self.overrides, &self.params) {
             // Resolved like the command line; a combination it rejects is reported, not applied.
@@ -389,7 +399,7 @@ impl<'a> Viewer<'a> {
                 }
                 Err(error) => self.status = format!("not applied: {error}"),
             }
-            return Ok(false);
+            return false;
         }
         match action {
             Action::Show(view) => self.view = view,
@@ -402,22 +412,24 @@ impl<'a> Viewer<'a> {
             Action::Quit => self.quit = true,
             _ => {}
         }
-        let _ = report;
-        Ok(self.quit)
+        self.quit
     }
 
     /// Runs the script's steps that are due (all in order while the window shows nothing).
-    fn run_script(&mut self, frames: u64, idle: bool, report: &mut ViewReport) -> Result<()> {
+    fn run_script(&mut self, frames: u64, idle: bool) {
         while let Some(step) = self.job.script.get(self.script_position) {
             if step.after_frames > frames && !idle {
                 break;
             }
             self.script_position += 1;
             match &step.action {
-                ScriptAction::Key(name) => {
-                    self.key(name, report)?;
-                    // A scripted key is a press and release: fly keys move for one frame.
-                }
+                // A scripted key is a press and a release: a fly key moves for one frame.
+                ScriptAction::Key(name) => match fly_direction(name) {
+                    Some(direction) => self.scripted_fly += Vec3::from(direction),
+                    None => {
+                        self.key(name);
+                    }
+                },
                 ScriptAction::Resize(w, h) => {
                     let _ = self.window.request_inner_size(PhysicalSize::new(*w, *h));
                 }
@@ -431,14 +443,13 @@ impl<'a> Viewer<'a> {
                 break;
             }
         }
-        Ok(())
     }
 
     /// One frame. Returns whether the viewer is done.
     fn redraw(&mut self, report: &mut ViewReport) -> Result<bool> {
         let size = self.window.inner_size();
         let idle = size.width == 0 || size.height == 0 || self.window.is_minimized() == Some(true);
-        self.run_script(report.frames_presented, idle, report)?;
+        self.run_script(report.frames_presented, idle);
         if self.quit {
             return Ok(true);
         }
@@ -451,7 +462,7 @@ impl<'a> Viewer<'a> {
         let frame_start = Instant::now();
         let seconds = frame_start.duration_since(self.last_frame).as_secs_f32();
         self.last_frame = frame_start;
-        let mut fly = Vec3::ZERO;
+        let mut fly = std::mem::take(&mut self.scripted_fly);
         for key in &self.fly_keys {
             fly += Vec3::from(fly_direction(key).unwrap_or_default());
         }
