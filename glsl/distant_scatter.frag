@@ -8,7 +8,7 @@
 #include "distant_occlusion.glsl"
 
 layout(location = 0) flat in vec4 v_sphere;
-layout(location = 1) flat in vec3 v_facing;
+layout(location = 1) flat in vec4 v_facing;
 layout(location = 0) out float out_occlusion;
 
 void main() {

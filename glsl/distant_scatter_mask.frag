@@ -7,7 +7,7 @@
 #include "distant_mask.glsl"
 
 layout(location = 0) flat in vec4 v_world_sphere;
-layout(location = 1) flat in vec3 v_world_facing;
+layout(location = 1) flat in vec4 v_world_facing;
 layout(location = 0) out uvec4 out_mask;
 
 void main() {
@@ -21,7 +21,7 @@ void main() {
     vec3 to_centre = v_world_sphere.xyz - p;
     if (dot(to_centre, to_centre) >= d_far * d_far) discard;
     // A surfel occludes nothing behind its patch or in its plane (see occluder_radius2).
-    if (dot(v_world_facing, to_centre) >= 0.0 && dot(v_world_facing, v_world_facing) > 0.0) discard;
+    if (dot(v_world_facing.xyz, to_centre) >= 0.0 && dot(v_world_facing.xyz, v_world_facing.xyz) > 0.0) discard;
     out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

@@ -4,12 +4,12 @@
 #include "distant_billboard.glsl"
 
 layout(location = 0) flat out vec4 v_world_sphere;  // as stored: world centre, radius
-layout(location = 1) flat out vec3 v_world_facing;  // a surfel's normal, zero for a sphere
+layout(location = 1) flat out vec4 v_world_facing;  // a surfel's normal, zero for a sphere
 
 void main() {
     vec4 sphere = spheres[gl_InstanceIndex];
     v_world_sphere = sphere;
-    v_world_facing = facing[gl_InstanceIndex].xyz;
+    v_world_facing = facing[gl_InstanceIndex];
     vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
     gl_Position = billboard_position(vec4(c, sphere.w * params.inv_sqrt_epsilon));
 }

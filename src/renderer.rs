@@ -192,9 +192,10 @@ impl Renderer {
         self.set_occluders(spheres, &[])
     }
 
-    /// Spheres and surfels: `facing[i]` is surfel i's unit normal, zero for a sphere (empty:
-    /// all spheres); see `scene::surfels`.
-    pub fn set_occluders(&mut self, spheres: &[Sphere], facing: &[glam::Vec3]) -> Result<()> {
+    /// Spheres and surfels: `facing[i]` is surfel i's unit normal (xyz) and where its reach
+    /// starts as a fraction of its d_far (w), zero for a sphere (empty: all spheres); see
+    /// `scene::surfels` and `scene::occluders::SURFEL_LEVELS`.
+    pub fn set_occluders(&mut self, spheres: &[Sphere], facing: &[glam::Vec4]) -> Result<()> {
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
         unsafe { self.distant.set_spheres(spheres, facing) }
     }

@@ -37,7 +37,7 @@ fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
         .iter()
         .zip(&occluders.spheres)
         .zip(&occluders.facing)
-        .filter(|((a, b), facing)| **facing != Vec3::ZERO && a.center != b.center)
+        .filter(|((a, b), facing)| **facing != glam::Vec4::ZERO && a.center != b.center)
         .count();
     assert!(surfels_moved > 0, "no surfel followed the deformation");
 

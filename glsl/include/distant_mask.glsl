@@ -23,7 +23,7 @@ MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
 // The bits one sphere (or surfel, unit normal m ≠ 0) blocks. The split's and the falloff's weight w shrinks the cone to
 // sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
-uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec3 m, float d_far, float near, float band,
+uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, float d_far, float near, float band,
                           uint falloff) {
     vec3 to_centre;
     float inv_d;

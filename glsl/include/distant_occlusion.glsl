@@ -26,7 +26,10 @@
 // What an occluder is at receiver p: false where it is not a distant occluder of p (beyond
 // its reach, p inside it, behind a surfel, or the local pass's); else its weight (0..1), its
 // radius² as seen from p, the vector to its centre and 1/|that|.
-bool distant_occluder(vec3 p, vec4 sphere, vec3 m, float d_far, float near, float band, uint falloff,
+//   - a surfel of a coarser level (m.w > 0: scene/occluders.rs, SURFEL_LEVELS) takes over from
+//     the finer level, whose full cells reach m.w·d_far: its weight rises as d²/(m.w·d_far)²
+//     there, the complement of the finer level's falloff, so the levels hand over smoothly.
+bool distant_occluder(vec3 p, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff,
                       out vec3 to_centre, out float inv_d, out float weight, out float radius2) {
     to_centre = sphere.xyz - p;
     float d2 = dot(to_centre, to_centre);
@@ -36,13 +39,14 @@ bool distant_occluder(vec3 p, vec4 sphere, vec3 m, float d_far, float near, floa
     inv_d = 0.0;
     if (d2 <= r * r * 1.0001) return false;
     inv_d = inversesqrt(d2);
-    float facing = dot(m, m) > 0.0 ? max(-dot(m, to_centre) * inv_d, 0.0) : 1.0;
+    float facing = dot(m.xyz, m.xyz) > 0.0 ? max(-dot(m.xyz, to_centre) * inv_d, 0.0) : 1.0;
     float reach2 = d_far * d_far;
     if (d2 >= reach2 || facing <= 0.0) return false;
-    weight = 1.0;
+    float inner = m.w * d_far;
+    weight = m.w > 0.0 ? min(d2 / (inner * inner), 1.0) : 1.0;
     if (near > 0.0) {
         float surface = sqrt(d2) - r;
-        weight = band > 0.0 ? smoothstep(near - band, near, surface) : float(surface > near);
+        weight *= band > 0.0 ? smoothstep(near - band, near, surface) : float(surface > near);
         if (weight <= 0.0) return false;
     }
     if (falloff != 0u) weight *= 1.0 - d2 / reach2;
@@ -50,7 +54,7 @@ bool distant_occluder(vec3 p, vec4 sphere, vec3 m, float d_far, float near, floa
     return true;
 }
 
-float distant_occlusion(vec3 p, vec3 n, vec4 sphere, vec3 m, float d_far, float near, float band, uint falloff) {
+float distant_occlusion(vec3 p, vec3 n, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff) {
     vec3 to_centre;
     float inv_d;
     float weight;

@@ -363,7 +363,7 @@ impl DistantPass {
     /// # Safety
     /// No submitted frame that uses this pass may still be executing (the sphere buffers and
     /// their descriptors are rewritten in place): call it between frames, after the fence.
-    pub unsafe fn set_spheres(&mut self, spheres: &[Sphere], facing: &[glam::Vec3]) -> Result<()> {
+    pub unsafe fn set_spheres(&mut self, spheres: &[Sphere], facing: &[glam::Vec4]) -> Result<()> {
         if !facing.is_empty() && facing.len() != spheres.len() {
             return Err(crate::error::Error::invalid(
                 "occluders",
@@ -381,7 +381,7 @@ impl DistantPass {
             };
         }
         let facing: Vec<[f32; 4]> =
-            (0..spheres.len()).map(|i| facing.get(i).map_or([0.0; 4], |n| [n.x, n.y, n.z, 0.0])).collect();
+            (0..spheres.len()).map(|i| facing.get(i).map_or([0.0; 4], |n| n.to_array())).collect();
         // SAFETY: as above: the GPU is not reading the sphere buffers.
         unsafe {
             self.spheres.write(0, bytemuck::cast_slice(spheres));

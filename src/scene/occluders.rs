@@ -64,6 +64,12 @@ pub const SURFEL_SPACING_OF_DIAGONAL: f32 = 0.04;
 /// surfel per cell of surface), so the distant pass's cost stays bounded.
 pub const MAX_SURFELS: usize = 65_536;
 
+/// Surfel levels per object: level L has cells of 2^L × the spacing and reaches from where
+/// the full cells of level L − 1 stop (d_far of a level-(L−1) cell) out to its own d_far, with
+/// a hand-over (`glsl/include/distant_occlusion.glsl`). One level reaches only about 9 r_far
+/// from a wall; the coarser levels carry a wall's occlusion across a room or a courtyard.
+pub const SURFEL_LEVELS: u32 = 3;
+
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Occluders {
@@ -85,7 +91,9 @@ pub struct Occluders {
     pub surfel_spacing: f32,
     /// Per sphere: the unit normal of a surfel, zero for a sphere (empty: all spheres).
     #[serde(skip)]
-    pub facing: Vec<glam::Vec3>,
+    /// (w: for a coarser surfel level, where its reach starts, as a fraction of its d_far;
+    /// see [`SURFEL_LEVELS`]).
+    pub facing: Vec<glam::Vec4>,
     /// How the spheres follow a deforming model (`--animate`).
     #[serde(skip)]
     pub motions: Vec<SphereMotion>,
@@ -219,7 +227,9 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     }
     // A flat surface gives about one surfel per spacing² of area; curved ones a few more.
     let area: f32 = scene.objects.iter().map(super::surfels::surface_area).sum();
-    let spacing = spacing.max((2.0 * area / MAX_SURFELS as f32).sqrt());
+    // The levels add a quarter, a sixteenth, ... of the finest level's count.
+    let levels_sum: f32 = (0..SURFEL_LEVELS).map(|level| 0.25f32.powi(level as i32)).sum();
+    let spacing = spacing.max((2.0 * levels_sum * area / MAX_SURFELS as f32).sqrt());
     let mut spheres = Vec::new();
     let mut facing = Vec::new();
     let mut surfel_count = 0;
@@ -239,7 +249,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             Ok(set) => {
                 record.spheres = set.spheres.len();
                 record.volume_coverage = set.quality.volume_coverage;
-                facing.resize(spheres.len() + set.spheres.len(), glam::Vec3::ZERO);
+                facing.resize(spheres.len() + set.spheres.len(), glam::Vec4::ZERO);
                 spheres.extend_from_slice(&set.spheres);
                 motions.push(SphereMotion::Bound { object, rest: set.spheres, binding: set.binding });
             }
@@ -256,13 +266,25 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             SurfelObjects::Off => false,
         };
         if wanted {
-            let surfels = super::surface_surfels(mesh, spacing);
+            let mut surfels = Vec::new();
+            let mut inner = Vec::new();
+            for level in 0..SURFEL_LEVELS {
+                let level_spacing = spacing * (1u32 << level) as f32;
+                // Level L takes over where a full cell of level L − 1 stops reaching: its
+                // reach starts at that surfel's d_far, r_{L−1}/√ε, with r = spacing/√π.
+                let finer_radius =
+                    if level == 0 { 0.0 } else { 0.5 * level_spacing / std::f32::consts::PI.sqrt() };
+                for surfel in super::surface_surfels(mesh, level_spacing) {
+                    inner.push((finer_radius / surfel.sphere.radius).min(1.0));
+                    surfels.push(surfel);
+                }
+            }
             let rest: Vec<Sphere> = surfels.iter().map(|s| s.sphere).collect();
             record.spheres += surfels.len();
             record.surfels = surfels.len();
             surfel_count += surfels.len();
             spheres.extend_from_slice(&rest);
-            facing.extend(surfels.iter().map(|s| s.facing));
+            facing.extend(surfels.iter().zip(&inner).map(|(s, w)| s.facing.extend(*w)));
             motions.push(SphereMotion::Field { object, rest });
         }
         objects.push(record);
@@ -301,5 +323,35 @@ mod tests {
         let off = OccluderArgs { surfels: SurfelObjects::Off, ..Default::default() };
         let spheres_only = load_scene_with_occluders("sphere-on-plane", &off).unwrap().1;
         assert_eq!((spheres_only.surfels, spheres_only.facing.len()), (0, 0));
+    }
+
+    #[test]
+    fn coarser_surfel_levels_reach_on_from_where_the_finer_ones_stop() {
+        let (_, occluders) = load_scene_with_occluders("room", &OccluderArgs::default()).unwrap();
+        let surfels: Vec<(&Sphere, &glam::Vec4)> = occluders
+            .spheres
+            .iter()
+            .zip(&occluders.facing)
+            .filter(|(_, f)| f.truncate() != glam::Vec3::ZERO)
+            .collect();
+        assert_eq!(surfels.len(), occluders.surfels);
+        let finest: Vec<_> = surfels.iter().filter(|(_, f)| f.w == 0.0).collect();
+        let coarser: Vec<_> = surfels.iter().filter(|(_, f)| f.w > 0.0).collect();
+        assert!(!finest.is_empty() && !coarser.is_empty());
+        assert!(coarser.len() < finest.len(), "coarser cells are fewer");
+        assert!(coarser.iter().all(|(_, f)| f.w <= 1.0));
+        // A full level-1 cell (radius spacing·2/√π) starts reaching at half its own d_far:
+        // where a full level-0 cell (radius spacing/√π) stops.
+        let full_level1 = 2.0 * occluders.surfel_spacing / std::f32::consts::PI.sqrt();
+        let (sphere, facing) = coarser
+            .iter()
+            .min_by(|a, b| (a.0.radius - full_level1).abs().total_cmp(&(b.0.radius - full_level1).abs()))
+            .unwrap();
+        assert!(
+            (sphere.radius - full_level1).abs() < 0.05 * full_level1,
+            "{} vs {full_level1}",
+            sphere.radius
+        );
+        assert!((facing.w * sphere.radius - 0.5 * full_level1).abs() < 1e-5);
     }
 }
