@@ -4,6 +4,7 @@
 // plus one directional light (AO modulates only the ambient term, which is what it estimates).
 #include "frame.glsl"
 #include "nd_encoding.glsl"
+#include "distant_term.glsl"
 #include "vkao_interface.glsl"
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_COMBINE_ND_LAYERS) uniform usampler2D nd_layers;
@@ -38,9 +39,7 @@ void main() {
     }
     float local_occlusion = 1.0 - texelFetch(ao_local, pixel, 0).r;
     float distant_value = texelFetch(ao_distant, pixel, 0).r;
-    float distant_occlusion = params.distant_optical_depth != 0u
-        ? 1.0 - exp(-max(distant_value, 0.0))
-        : clamp(distant_value, 0.0, 1.0);
+    float distant_occlusion = distant_term_occlusion(distant_value, params.distant_optical_depth != 0u);
     float occlusion;
     if (params.mode == VKAO_COMBINE_ADD) {
         occlusion = local_occlusion + distant_occlusion;  // paper §6: additive

@@ -5,6 +5,7 @@
 // combine pass's sRGB bytes), so a screenshot of a view compares directly with those files.
 #include "frame.glsl"
 #include "nd_encoding.glsl"
+#include "distant_term.glsl"
 #include "vkao_interface.glsl"
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISPLAY_ND_LAYERS) uniform usampler2D nd_layers;
@@ -30,10 +31,6 @@ layout(push_constant) uniform DisplayConstants {
     uint pad1;
 } params;
 
-float distant_accessibility(float value) {
-    return params.distant_optical_depth != 0u ? exp(-max(value, 0.0)) : 1.0 - clamp(value, 0.0, 1.0);
-}
-
 vec3 picture(ivec2 pixel) {
     uvec4 texel = texelFetch(nd_layers, pixel, 0);
     switch (params.view) {
@@ -41,7 +38,8 @@ vec3 picture(ivec2 pixel) {
     case VKAO_VIEW_AO: return vec3(texelFetch(ao_combined, pixel, 0).r);
     case VKAO_VIEW_AO_LOCAL: return vec3(texelFetch(ao_local, pixel, 0).r);
     case VKAO_VIEW_AO_LOCAL_RAW: return vec3(texelFetch(ao_local_raw, pixel, 0).r);
-    case VKAO_VIEW_AO_DISTANT: return vec3(distant_accessibility(texelFetch(ao_distant, pixel, 0).r));
+    case VKAO_VIEW_AO_DISTANT:
+        return vec3(1.0 - distant_term_occlusion(texelFetch(ao_distant, pixel, 0).r, params.distant_optical_depth != 0u));
     case VKAO_VIEW_NORMALS:
         return nd_depth(texel.xy) > 0.0 ? nd_normal(texel.xy) * 0.5 + 0.5 : vec3(0.0);
     default: {

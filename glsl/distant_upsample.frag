@@ -1,7 +1,7 @@
 #version 460
 // The distant term from reduced resolution back to full (`--distant-resolution half|quarter`):
 // a joint bilateral upsample. Each full-resolution pixel blends the 4×4 nearest block values,
-// each evaluated at its block's centre pixel (see distant_receiver.glsl), with
+// each evaluated at its block's centre pixel (see reduced_resolution.glsl), with
 //   - a tent over the distance to the block centre (two blocks wide on each side: the
 //     distant term varies slowly, and the bitmask's per-receiver noise is smoothed too);
 //   - the denoise pass's plane weight 1/(1 + x²), x the block receiver's distance off this
@@ -11,6 +11,7 @@
 // the most similar one is taken; background blocks never contribute.
 #include "frame.glsl"
 #include "nd_encoding.glsl"
+#include "reduced_resolution.glsl"
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_UPSAMPLE_ND_LAYERS) uniform usampler2D nd_layers;
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_UPSAMPLE_SOURCE) uniform sampler2D source;
@@ -36,7 +37,6 @@ void main() {
     vec3 n = nd_normal(receiver);
     float inv_tolerance = 1.0 / (params.plane_tolerance * depth);
     int s = params.downsample;
-    ivec2 last_pixel = ivec2(frame.viewport.xy) - 1;
     // In block units, where block b's centre pixel b·s + s/2 sits at b.
     vec2 at = (vec2(pixel) - float(s / 2)) / float(s);
     ivec2 first = ivec2(floor(at)) - 1;
@@ -48,7 +48,7 @@ void main() {
         for (int i = 0; i < 4; ++i) {
             ivec2 block = first + ivec2(i, j);
             if (any(lessThan(block, ivec2(0))) || any(greaterThanEqual(block, params.blocks))) continue;
-            ivec2 centre = min(block * s + s / 2, last_pixel);
+            ivec2 centre = block_centre_pixel(block, s);
             uvec2 tap = texelFetch(nd_layers, centre, 0).xy;
             float tap_depth = nd_depth(tap);
             if (tap_depth <= 0.0) continue;

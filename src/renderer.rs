@@ -352,8 +352,13 @@ impl Renderer {
             // (denoise on) the same edge-aware filter as the local term. Each step writes the
             // image the next reads, ending in ao_distant.
             let denoise = self.params.denoise;
-            let resolved =
-                if reduced == denoise { &self.targets.ao_distant } else { &self.targets.ao_distant_raw };
+            let (distant, raw) = (&self.targets.ao_distant, &self.targets.ao_distant_raw);
+            let resolved = match (reduced, denoise) {
+                (false, false) => distant, // the resolve is the last step
+                (false, true) => raw,      // denoise: raw → ao_distant
+                (true, false) => raw,      // upsample: raw → ao_distant
+                (true, true) => distant,   // upsample: ao_distant → raw; denoise: raw → ao_distant
+            };
             self.timer.begin_pass(cmd, PassId::DistantResolve)?;
             self.distant.record_resolve(cmd, frame_set, resolved, downsample);
             self.timer.end_pass(cmd);

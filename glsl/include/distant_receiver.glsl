@@ -6,12 +6,10 @@
 #define VKAO_DISTANT_RECEIVER_GLSL
 #include "frame.glsl"
 #include "distant_constants.glsl"
+#include "reduced_resolution.glsl"
 
 ivec2 distant_receiver_pixel() {
-    ivec2 fragment = ivec2(gl_FragCoord.xy);
-    if (params.downsample <= 1u) return fragment;
-    int s = int(params.downsample);
-    return min(fragment * s + s / 2, ivec2(frame.viewport.xy) - 1);
+    return block_centre_pixel(ivec2(gl_FragCoord.xy), int(params.downsample));
 }
 
 #endif

@@ -57,8 +57,9 @@ impl FrameShape<'_> {
 
     /// Receivers of the distant pass: one per pixel, or per block at reduced resolution.
     fn distant_pixels(&self) -> u64 {
-        let s = self.params.distant_resolution.factor();
-        u64::from(self.camera.width.div_ceil(s)) * u64::from(self.camera.height.div_ceil(s))
+        let full = ash::vk::Extent2D { width: self.camera.width, height: self.camera.height };
+        let blocks = crate::gpu::pipeline::reduced_extent(full, self.params.distant_resolution.factor());
+        u64::from(blocks.width) * u64::from(blocks.height)
     }
 
     fn distant_accumulator_bytes(&self) -> u64 {

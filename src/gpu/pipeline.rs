@@ -181,6 +181,13 @@ pub fn set_full_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Ex
     set_scaled_viewport(device, cmd, extent, 1);
 }
 
+/// The pixels a pass at 1/`factor` of `full`'s resolution covers: one per `factor`×`factor`
+/// block, partial blocks at the right and bottom edges included.
+pub fn reduced_extent(full: vk::Extent2D, factor: u32) -> vk::Extent2D {
+    let factor = factor.max(1);
+    vk::Extent2D { width: full.width.div_ceil(factor), height: full.height.div_ceil(factor) }
+}
+
 /// The viewport of a pass at 1/`factor` of `full`'s resolution, in the top-left corner of its
 /// target: the full frame's clip space maps onto `full / factor` pixels (fractional where the
 /// size does not divide), and the scissor covers the pixels it touches. For an even factor it
@@ -198,7 +205,7 @@ pub fn set_scaled_viewport(device: &Device, cmd: vk::CommandBuffer, full: vk::Ex
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    let extent = vk::Extent2D { width: full.width.div_ceil(factor), height: full.height.div_ceil(factor) };
+    let extent = reduced_extent(full, factor);
     let scissor = vk::Rect2D { offset: vk::Offset2D::default(), extent };
     // SAFETY: cmd is recording.
     unsafe {

@@ -30,7 +30,8 @@ pub struct Swapchain {
     pub render_finished: Vec<vk::Semaphore>,
 }
 
-fn present_mode_name(mode: vk::PresentModeKHR) -> &'static str {
+/// A present mode as `--present-mode` spells it.
+pub fn present_mode_name(mode: vk::PresentModeKHR) -> &'static str {
     match mode {
         vk::PresentModeKHR::FIFO => "fifo",
         vk::PresentModeKHR::MAILBOX => "mailbox",

@@ -141,6 +141,12 @@ impl AoParams {
         self.combine == CombineMode::Union && self.local
     }
 
+    /// Whether `ao_distant` holds optical depth −log(accessibility) (the product) rather than
+    /// occlusion; the passes that read it (combine, the viewer's display) convert by this.
+    pub fn distant_holds_optical_depth(&self) -> bool {
+        self.distant_accumulation == DistantAccumulation::Multiply
+    }
+
     /// Whether a frame writes the union of occluders' bitmask (and resolves it).
     pub fn writes_distant_mask(&self) -> bool {
         self.distant_accumulation == DistantAccumulation::Bitmask

@@ -19,7 +19,6 @@ use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device};
-use crate::params::DistantAccumulation;
 use crate::passes::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{
@@ -51,7 +50,7 @@ impl CombineConstants {
             light: Vec4::new(0.55, 0.53, 0.5, 0.6).to_array(),
             background: [0.02, 0.02, 0.025, 1.0],
             mode: params.combine.shader_value(),
-            distant_optical_depth: (params.distant_accumulation == DistantAccumulation::Multiply) as u32,
+            distant_optical_depth: params.distant_holds_optical_depth() as u32,
             pad: [0; 2],
         }
     }

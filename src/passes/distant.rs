@@ -26,7 +26,9 @@ use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{
     write_sampled_image, write_storage_buffer, DescriptorBindings, DescriptorSetLayout, Sampler,
 };
-use crate::gpu::pipeline::{set_scaled_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{
+    reduced_extent, set_scaled_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc,
+};
 use crate::gpu::{shaders, Buffer, Device, Image};
 use crate::params::{DistantAccumulation, DistantMode};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FORMAT, DEPTH_FORMAT};
@@ -459,8 +461,7 @@ impl DistantPass {
         downsample: u32,
     ) {
         let full = output.extent;
-        let area =
-            vk::Extent2D { width: full.width.div_ceil(downsample), height: full.height.div_ceil(downsample) };
+        let area = reduced_extent(full, downsample);
         record_fullscreen_area(
             &self.device,
             cmd,
@@ -492,7 +493,10 @@ impl DistantPass {
         let constants = UpsampleConstants {
             downsample: downsample as i32,
             plane_tolerance: DENOISE_PLANE_TOLERANCE,
-            blocks: [full.width.div_ceil(downsample) as i32, full.height.div_ceil(downsample) as i32],
+            blocks: {
+                let blocks = reduced_extent(full, downsample);
+                [blocks.width as i32, blocks.height as i32]
+            },
         };
         record_fullscreen(
             &self.device,
@@ -526,8 +530,7 @@ impl DistantPass {
         };
         let downsample = constants.downsample.max(1);
         let full = target.extent;
-        let area =
-            vk::Extent2D { width: full.width.div_ceil(downsample), height: full.height.div_ceil(downsample) };
+        let area = reduced_extent(full, downsample);
         let mut barriers = vec![image_barrier(target, from, Use::COLOR_ATTACHMENT)];
         if let Some(depth) = front_depth {
             barriers.push(image_barrier(depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ));

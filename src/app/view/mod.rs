@@ -33,7 +33,7 @@ use winit::window::{Window, WindowId};
 
 use super::render::{write_frame_outputs, FrameOutput};
 use crate::error::{Error, Result};
-use crate::gpu::swapchain::choose_present_mode;
+use crate::gpu::swapchain::{choose_present_mode, present_mode_name};
 use crate::gpu::{Device, DeviceOptions};
 use crate::output::images::write_png8_rgb;
 use crate::params::{AoOverrides, AoParams};
@@ -304,7 +304,7 @@ impl<'a> Viewer<'a> {
             eprintln!("vkao: {note}");
         }
         report.device_name = device.info.name.clone();
-        report.present_mode = format!("{present_mode:?}").to_lowercase();
+        report.present_mode = present_mode_name(present_mode).to_string();
         report.present_mode_note = note;
         let chain = build_chain(&device, job, width, height, &job.params)?;
         let presenter = Presenter::new(&device, present_mode)?;
@@ -346,6 +346,7 @@ impl<'a> Viewer<'a> {
     }
 
     fn finish(self, report: &mut ViewReport) {
+        report.pass_medians = self.timings.pass_medians();
         let device = self.device.clone();
         drop(self);
         if let Some(v) = device.validation() {
@@ -509,7 +510,6 @@ impl<'a> Viewer<'a> {
         let mut passes = stats.passes.clone();
         passes.extend(presented.display);
         self.timings.push_frame(&passes, frame_start.elapsed().as_secs_f64() * 1e3);
-        report.pass_medians = self.timings.pass_medians();
         self.last = Some((stats, camera));
 
         if let (Some(pixels), Some(path)) = (presented.screenshot, &self.job.screenshot) {

@@ -10,7 +10,6 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, raw_image_barrier, transition, Use};
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, Image, PassTiming, Swapchain};
-use crate::params::DistantAccumulation;
 use crate::pass_id::PassId;
 use crate::passes::{DisplayInputs, DisplayPass, Panel, ViewBuffer};
 use crate::renderer::Renderer;
@@ -125,7 +124,7 @@ impl Presenter {
             targets: renderer.targets(),
             frame_set: renderer.frame_bindings().1,
             view,
-            distant_optical_depth: renderer.params().distant_accumulation == DistantAccumulation::Multiply,
+            distant_optical_depth: renderer.params().distant_holds_optical_depth(),
             panel,
         };
         // SAFETY: every submission of this pass was waited on (here, below).
