@@ -39,13 +39,13 @@ void main() {
     vec3 p = frame_pixel_ray(pixel) * depth;
     vec3 n = nd_normal(receiver);
     float inv_tolerance = 1.0 / (params.plane_tolerance * depth);
-    ivec2 size = ivec2(frame.viewport.xy);
+    // Only the picture was shaded (the guard band holds no AO).
     float sum = centre_value;
     float weights = 1.0;
     for (int k = -params.radius; k <= params.radius; ++k) {
         if (k == 0) continue;
         ivec2 q = pixel + params.direction * k;
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
+        if (any(lessThan(q, frame.visible.xy)) || any(greaterThanEqual(q, frame.visible.zw))) continue;
         uvec2 tap = texelFetch(nd_layers, q, 0).xy;
         float tap_depth = nd_depth(tap);
         if (tap_depth <= 0.0) continue;

@@ -71,7 +71,8 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    vec3 color = picture(pixel);
+    // The view is the picture; the targets hold it at frame.visible (inside the guard band).
+    vec3 color = picture(pixel + frame.visible.xy);
     vec2 cover = panel(pixel);
     // A translucent backdrop behind each line keeps the text readable on any picture.
     color = mix(color, mix(color * 0.25, vec3(1.0), cover.y), cover.x);

@@ -20,7 +20,6 @@ layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_UPSAMPLE_SOURCE) unif
 layout(push_constant) uniform UpsampleConstants {
     int downsample;         // 2 or 4: pixels per block side
     float plane_tolerance;  // off-plane distance, as a fraction of depth, at weight 1/2
-    ivec2 blocks;           // the reduced image's size
 } params;
 
 layout(location = 0) out float out_value;
@@ -40,6 +39,9 @@ void main() {
     // In block units, where block b's centre pixel b·s + s/2 sits at b.
     vec2 at = (vec2(pixel) - float(s / 2)) / float(s);
     ivec2 first = ivec2(floor(at)) - 1;
+    // The blocks the distant pass evaluated: those of the picture (frame.visible).
+    ivec2 blocks_begin = frame.visible.xy / s;
+    ivec2 blocks_end = (frame.visible.zw + s - 1) / s;
     float sum = 0.0;
     float weights = 0.0;
     float best_similarity = -1.0;
@@ -47,7 +49,7 @@ void main() {
     for (int j = 0; j < 4; ++j) {
         for (int i = 0; i < 4; ++i) {
             ivec2 block = first + ivec2(i, j);
-            if (any(lessThan(block, ivec2(0))) || any(greaterThanEqual(block, params.blocks))) continue;
+            if (any(lessThan(block, blocks_begin)) || any(greaterThanEqual(block, blocks_end))) continue;
             ivec2 centre = block_centre_pixel(block, s);
             uvec2 tap = texelFetch(nd_layers, centre, 0).xy;
             float tap_depth = nd_depth(tap);

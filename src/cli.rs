@@ -348,6 +348,10 @@ pub struct AoOptions {
     /// then an edge-aware upsample).
     #[arg(long, value_enum)]
     pub distant_resolution: Option<DistantResolution>,
+    /// Frame rendered around the picture on every side, as a fraction of the image height, so
+    /// occluders just outside it still occlude (0..=1; 0: none).
+    #[arg(long)]
+    pub guard_band: Option<f32>,
     /// AO terms to compute, comma-separated: local, distant (default both); the combine always runs.
     #[arg(long, value_delimiter = ',')]
     pub passes: Option<Vec<AoTerm>>,
@@ -385,6 +389,7 @@ impl AoOptions {
             distant_near_band: self.distant_near_band,
             falloff: self.falloff,
             distant_resolution: self.distant_resolution,
+            guard_band: self.guard_band,
             terms: self.passes.as_ref().map(|terms| AoTerms {
                 local: terms.contains(&AoTerm::Local),
                 distant: terms.contains(&AoTerm::Distant),

@@ -33,7 +33,7 @@ use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{write_uniform_buffer, DescriptorBindings};
 use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
-use crate::params::{AoParams, DistantAccumulation, DistantMode, LocalMethod};
+use crate::params::{guard_band_pixels, AoParams, DistantAccumulation, DistantMode, LocalMethod};
 use crate::pass_id::PassId;
 use crate::passes::geometry::{self, SceneGeometry};
 use crate::passes::image_space::ImageSpaceConstants;
@@ -141,9 +141,21 @@ impl Renderer {
                 format!("{width}x{height}: this device allows sides of 1..={max}"),
             ));
         }
+        let border = guard_band_pixels(params.guard_band, height);
+        let (frame_width, frame_height) = (width + 2 * border, height + 2 * border);
+        if frame_width > max || frame_height > max {
+            return Err(Error::invalid(
+                "--guard-band",
+                format!(
+                    "{}: {width}x{height} with {border} pixels on each side is {frame_width}x{frame_height}, \
+                     over this device's {max}",
+                    params.guard_band
+                ),
+            ));
+        }
         let geometry = SceneGeometry::upload(device, scene)?;
         let frame = FrameBindings::new(device)?;
-        let targets = FrameTargets::new(device, vk::Extent2D { width, height })?;
+        let targets = FrameTargets::new(device, vk::Extent2D { width, height }, border)?;
         // The pyramid's levels are bound by the local passes whether or not a frame builds
         // them (`--nd-mips off` reads none): they start in the sampled layout, as every pass
         // leaves its outputs, so a frame without the nd_mips pass binds valid images.
@@ -176,10 +188,18 @@ impl Renderer {
         })
     }
 
-    /// Changes the AO parameters for the following frames (no pipelines are rebuilt).
+    /// Changes the AO parameters for the following frames (no pipelines are rebuilt). The
+    /// guard band sizes the targets, so it cannot change here: make a new renderer for that.
     pub fn set_params(&mut self, params: &AoParams) -> Result<()> {
         params.validate()?;
         supported_by(&self.device, params)?;
+        let height = self.targets.visible.extent.height;
+        if guard_band_pixels(params.guard_band, height) != self.targets.border() {
+            return Err(Error::invalid(
+                "--guard-band",
+                "the guard band sizes the render targets: it needs a new renderer",
+            ));
+        }
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
         unsafe { self.image_space.set_pattern_seed(params.pattern_seed)? };
         self.params = params.clone();
@@ -245,8 +265,9 @@ impl Renderer {
     }
 
     /// Renders one frame and returns its per-pass GPU times (read after the frame's fence).
+    /// `camera` is the picture's; the passes see it widened by the guard band.
     pub fn render(&mut self, camera: &Camera) -> Result<FrameStats> {
-        let extent = self.targets.extent;
+        let extent = self.targets.visible.extent;
         if (camera.width, camera.height) != (extent.width, extent.height) {
             return Err(Error::invalid(
                 "camera",
@@ -257,8 +278,11 @@ impl Renderer {
             ));
         }
         let start = Instant::now();
+        let visible = self.targets.visible;
+        let camera = &camera.with_border(self.targets.border());
+        let uniforms = FrameUniforms::from_camera(camera, visible);
         // SAFETY: the previous frame was waited on, so the GPU is not reading the uniforms.
-        unsafe { self.frame.uniforms.write(0, bytemuck::bytes_of(&FrameUniforms::from_camera(camera))) };
+        unsafe { self.frame.uniforms.write(0, bytemuck::bytes_of(&uniforms)) };
 
         let cmd = self.commands.begin()?;
         self.timer.reset(cmd);
@@ -306,7 +330,8 @@ impl Renderer {
                 LocalMethod::Gtao => {
                     self.timer.begin_pass(cmd, PassId::Gtao)?;
                     let constants = GtaoConstants::new(&self.params, camera);
-                    self.gtao.record(cmd, image_space_inputs.output, self.frame.bindings.set, &constants);
+                    let output = image_space_inputs.output;
+                    self.gtao.record(cmd, output, visible, self.frame.bindings.set, &constants);
                     self.timer.end_pass(cmd);
                 }
             }
@@ -360,7 +385,7 @@ impl Renderer {
                 (true, true) => distant,   // upsample: ao_distant → raw; denoise: raw → ao_distant
             };
             self.timer.begin_pass(cmd, PassId::DistantResolve)?;
-            self.distant.record_resolve(cmd, frame_set, resolved, downsample);
+            self.distant.record_resolve(cmd, frame_set, resolved, downsample, visible);
             self.timer.end_pass(cmd);
             if reduced {
                 self.timer.begin_pass(cmd, PassId::DistantUpsample)?;

@@ -257,6 +257,12 @@ fn bad_input_is_one_error_line() {
         ("max_samples zero", vec!["--scene", "sphere", "--max-samples", "0"]),
         ("max_samples above the pattern", vec!["--scene", "sphere", "--max-samples", "257"]),
         ("epsilon zero", vec!["--scene", "sphere", "--epsilon", "0"]),
+        ("guard band above 1", vec!["--scene", "sphere", "--guard-band", "2"]),
+        ("guard band nan", vec!["--scene", "sphere", "--guard-band", "nan"]),
+        (
+            "guard band past the device's size",
+            vec!["--scene", "sphere", "--size", "16000x16000", "--guard-band", "1"],
+        ),
         ("zero spheres", vec!["--scene", "sphere", "--spheres", "0"]),
         ("too many spheres", vec!["--scene", "sphere", "--spheres", "5000"]),
         ("size 100000x10", vec!["--scene", "sphere", "--size", "100000x10"]),
@@ -392,6 +398,25 @@ fn distant_near_follows_the_chosen_r_far() {
     let params = &frame_json(&out)["params"];
     assert_eq!(params["distant_near"].as_f64(), Some(0.0));
     assert_eq!(params["distant_resolution"], "quarter", "stand-in occluders: quarter resolution");
+}
+
+#[test]
+fn a_guard_band_is_recorded_and_the_outputs_stay_the_picture() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    render_ok(&out, &["--scene", "sphere-on-plane", "--guard-band", "0.3"]);
+    let frame = frame_json(&out);
+    assert_eq!(frame["params"]["guard_band"].as_f64().map(|f| (f * 1e6).round()), Some(0.3e6));
+    // 30% of 120 px is 36, rounded up to a multiple of 8.
+    assert_eq!(frame["params"]["guard_band_pixels"], 40);
+    assert_eq!((frame["width"].as_u64(), frame["height"].as_u64()), (Some(160), Some(120)));
+    for name in ["ao.png", "ao_local.png", "final.png", "mask.png"] {
+        let size = image::image_dimensions(out.join(name)).unwrap();
+        assert_eq!(size, (160, 120), "{name} is the picture, not the frame with its band");
+    }
 }
 
 #[test]

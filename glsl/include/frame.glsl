@@ -14,7 +14,10 @@ layout(set = VKAO_SET_FRAME, binding = VKAO_BINDING_FRAME_UNIFORMS, std140) unif
     vec4 viewport;     // width, height, 1/width, 1/height (pixels)
     vec4 clip;         // near, far, unused, unused
     vec4 unproject;    // xy: 1/P00, 1/P11; zw: P20, P21 (perspective: view xy = (ndc + zw) * xy * depth)
+    ivec4 visible;     // the picture within the frame (the rest is guard band): x0, y0, x1, y1 (end exclusive)
 } frame;
+
+// viewport is the whole frame, guard band included: pixel coordinates are the frame's.
 
 // View-space ray through the centre of `pixel`, scaled to linear depth 1: position = ray · depth.
 vec3 frame_pixel_ray(ivec2 pixel) {

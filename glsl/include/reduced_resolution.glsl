@@ -6,8 +6,10 @@
 #define VKAO_REDUCED_RESOLUTION_GLSL
 #include "frame.glsl"
 
+// Partial blocks at the picture's right and bottom edges are evaluated at its last pixel, so
+// a guard band (whose width is a multiple of 4) leaves every block as it is without one.
 ivec2 block_centre_pixel(ivec2 block, int s) {
-    return s <= 1 ? block : min(block * s + s / 2, ivec2(frame.viewport.xy) - 1);
+    return s <= 1 ? block : min(block * s + s / 2, frame.visible.zw - 1);
 }
 
 #endif

@@ -178,6 +178,8 @@ pub fn write_frame_outputs(
     let mut frame = FrameJson::new(output.camera, output.scene, &device.info, stats.passes.clone());
     frame.coverage = front.coverage();
     frame.params = params_json(renderer.params());
+    // The band in pixels on each side of the picture (the fraction is `guard_band`).
+    frame.params.insert("guard_band_pixels".into(), renderer.targets().border().into());
     if let Some(animation) = &output.animation {
         frame.params.insert("animation".into(), animation.clone());
     }

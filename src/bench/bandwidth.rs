@@ -14,7 +14,7 @@
 use serde::Serialize;
 
 use crate::float_image::FloatImage;
-use crate::params::{AoParams, DistantAccumulation, DistantMode};
+use crate::params::{guard_band_pixels, AoParams, DistantAccumulation, DistantMode};
 use crate::pass_id::PassId;
 use crate::passes::denoise::DENOISE_RADIUS;
 use crate::passes::gtao::{gtao_slices, GTAO_STEPS};
@@ -51,15 +51,27 @@ const FINAL: u64 = 4;
 const SPHERE: u64 = 16;
 
 impl FrameShape<'_> {
+    /// Pixels of the picture: what every pass after the ND-buffer shades.
     fn pixels(&self) -> u64 {
         self.front_depth.pixels.len() as u64
     }
 
-    /// Receivers of the distant pass: one per pixel, or per block at reduced resolution.
+    /// The whole frame's size, guard band included: what the ND-buffer and its pyramid cover.
+    fn frame_size(&self) -> (u32, u32) {
+        let border = guard_band_pixels(self.params.guard_band, self.camera.height);
+        (self.camera.width + 2 * border, self.camera.height + 2 * border)
+    }
+
+    fn frame_pixels(&self) -> u64 {
+        let (w, h) = self.frame_size();
+        u64::from(w) * u64::from(h)
+    }
+
+    /// Receivers of the distant pass: one per pixel, or per block at reduced resolution (the
+    /// guard band is a whole number of blocks, so the picture's blocks are its own).
     fn distant_pixels(&self) -> u64 {
-        let full = ash::vk::Extent2D { width: self.camera.width, height: self.camera.height };
-        let blocks = crate::gpu::pipeline::reduced_extent(full, self.params.distant_resolution.factor());
-        u64::from(blocks.width) * u64::from(blocks.height)
+        let factor = self.params.distant_resolution.factor();
+        u64::from(self.camera.width.div_ceil(factor)) * u64::from(self.camera.height.div_ceil(factor))
     }
 
     fn distant_accumulator_bytes(&self) -> u64 {
@@ -122,13 +134,15 @@ impl FrameShape<'_> {
             PassId::VertexUpdate => {
                 Traffic { bytes_read: self.vertex_bytes, bytes_written: self.vertex_bytes }
             }
+            // The ND-buffer covers the whole frame, guard band included.
             PassId::NdFront => Traffic {
                 bytes_read: geometry + fragments * DEPTH,
-                bytes_written: pixels * (ND_TEXEL + ALBEDO + DEPTH) + fragments * (DEPTH + ND_HALF + ALBEDO),
+                bytes_written: self.frame_pixels() * (ND_TEXEL + ALBEDO + DEPTH)
+                    + fragments * (DEPTH + ND_HALF + ALBEDO),
             },
             PassId::NdBack => Traffic {
-                bytes_read: geometry + fragments * DEPTH + pixels * ND_TEXEL,
-                bytes_written: pixels * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
+                bytes_read: geometry + fragments * DEPTH + self.frame_pixels() * ND_TEXEL,
+                bytes_written: self.frame_pixels() * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
             },
             // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
             // 2 · slices · steps per covered pixel.
@@ -144,7 +158,8 @@ impl FrameShape<'_> {
             PassId::NdMips => {
                 let texels: u64 = (1..=ND_MIP_LEVELS)
                     .map(|k| {
-                        let (w, h) = (self.camera.width >> k, self.camera.height >> k);
+                        let (w, h) = self.frame_size();
+                        let (w, h) = (w >> k, h >> k);
                         u64::from(w.max(1)) * u64::from(h.max(1))
                     })
                     .sum();

@@ -3,7 +3,7 @@
 
 #[cfg(test)]
 use crate::params::DistantMode;
-use crate::params::{parse_on_off, AoOverrides};
+use crate::params::{parse_on_off, AoOverrides, MAX_GUARD_BAND};
 use crate::scene::MAX_SPHERES_PER_OBJECT;
 use crate::shader_interface::PATTERN_SIZE;
 
@@ -23,10 +23,11 @@ pub enum SweepKey {
     Falloff,
     DistantAccumulation,
     DistantResolution,
+    GuardBand,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 13] = [
+    pub const ALL: [SweepKey; 14] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -40,6 +41,7 @@ impl SweepKey {
         SweepKey::Falloff,
         SweepKey::DistantAccumulation,
         SweepKey::DistantResolution,
+        SweepKey::GuardBand,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -58,6 +60,7 @@ impl SweepKey {
             SweepKey::Falloff => "falloff",
             SweepKey::DistantAccumulation => "distant_accumulation",
             SweepKey::DistantResolution => "distant_resolution",
+            SweepKey::GuardBand => "guard_band",
         }
     }
 }
@@ -152,6 +155,14 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::DistantResolution => {
             params(AoOverrides { distant_resolution: Some(mode(key, value)?), ..none() })
         }
+        SweepKey::GuardBand => match value.parse::<f32>() {
+            Ok(f) if f.is_finite() && (0.0..=MAX_GUARD_BAND).contains(&f) => {
+                params(AoOverrides { guard_band: Some(f), ..none() })
+            }
+            _ => Err(format!(
+                "guard_band {value:?}: must be a fraction of the height in [0, {MAX_GUARD_BAND}]"
+            )),
+        },
     }
 }
 

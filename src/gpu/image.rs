@@ -93,6 +93,11 @@ impl Image {
         vk::ImageSubresourceRange::default().aspect_mask(aspect).level_count(1).layer_count(1)
     }
 
+    /// The whole image as a rectangle.
+    pub fn rect(&self) -> vk::Rect2D {
+        vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent }
+    }
+
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         Self::range(self.aspect)
     }

@@ -178,23 +178,57 @@ impl Drop for GraphicsPipeline {
 
 /// Sets a full-target viewport and scissor (both are dynamic state in every pipeline).
 pub fn set_full_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
-    set_scaled_viewport(device, cmd, extent, 1);
+    set_viewport_and_scissor(device, cmd, extent, vk::Rect2D { offset: vk::Offset2D::default(), extent });
 }
 
-/// The pixels a pass at 1/`factor` of `full`'s resolution covers: one per `factor`×`factor`
-/// block, partial blocks at the right and bottom edges included.
-pub fn reduced_extent(full: vk::Extent2D, factor: u32) -> vk::Extent2D {
-    let factor = factor.max(1);
-    vk::Extent2D { width: full.width.div_ceil(factor), height: full.height.div_ceil(factor) }
+/// A viewport over the whole `extent` with `scissor` limiting the pixels drawn.
+pub fn set_viewport_and_scissor(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    extent: vk::Extent2D,
+    scissor: vk::Rect2D,
+) {
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    // SAFETY: cmd is recording.
+    unsafe {
+        device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
+        device.raw.cmd_set_scissor(cmd, 0, &[scissor]);
+    }
+}
+
+/// The blocks of a pass at 1/`factor` of the full resolution that cover `region` of the full
+/// frame (one per `factor`×`factor` block, partial blocks at its edges included).
+pub fn reduced_region(region: vk::Rect2D, factor: u32) -> vk::Rect2D {
+    let factor = factor.max(1) as i32;
+    let (x0, y0) = (region.offset.x.div_euclid(factor), region.offset.y.div_euclid(factor));
+    let x1 = (region.offset.x + region.extent.width as i32 + factor - 1).div_euclid(factor);
+    let y1 = (region.offset.y + region.extent.height as i32 + factor - 1).div_euclid(factor);
+    vk::Rect2D {
+        offset: vk::Offset2D { x: x0, y: y0 },
+        extent: vk::Extent2D { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
+    }
 }
 
 /// The viewport of a pass at 1/`factor` of `full`'s resolution, in the top-left corner of its
 /// target: the full frame's clip space maps onto `full / factor` pixels (fractional where the
-/// size does not divide), and the scissor covers the pixels it touches. For an even factor it
-/// is shifted by −1/(2·factor) pixel, so that reduced pixel i's centre is exactly the centre
-/// of full-resolution pixel i·factor + factor/2, the receiver it stands for
+/// size does not divide), and the scissor covers the blocks of `region` (the picture). For an
+/// even factor it is shifted by −1/(2·factor) pixel, so that reduced pixel i's centre is
+/// exactly the centre of full-resolution pixel i·factor + factor/2, the receiver it stands for
 /// (`glsl/include/distant_receiver.glsl`): what the rasteriser covers is what is evaluated.
-pub fn set_scaled_viewport(device: &Device, cmd: vk::CommandBuffer, full: vk::Extent2D, factor: u32) {
+pub fn set_scaled_viewport(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    full: vk::Extent2D,
+    factor: u32,
+    region: vk::Rect2D,
+) {
     let factor = factor.max(1);
     let shift = if factor > 1 { -0.5 / factor as f32 } else { 0.0 };
     let viewport = vk::Viewport {
@@ -205,8 +239,7 @@ pub fn set_scaled_viewport(device: &Device, cmd: vk::CommandBuffer, full: vk::Ex
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    let extent = reduced_extent(full, factor);
-    let scissor = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let scissor = reduced_region(region, factor);
     // SAFETY: cmd is recording.
     unsafe {
         device.raw.cmd_set_viewport(cmd, 0, &[viewport]);

@@ -17,8 +17,8 @@ pub struct Readback {
     commands: CommandContext,
 }
 
-fn image_bytes(image: &Image) -> u64 {
-    image.extent.width as u64 * image.extent.height as u64 * image.texel_bytes() as u64
+fn region_bytes(image: &Image, region: vk::Rect2D) -> u64 {
+    region.extent.width as u64 * region.extent.height as u64 * image.texel_bytes() as u64
 }
 
 impl Readback {
@@ -30,21 +30,23 @@ impl Readback {
         })
     }
 
-    /// Reads each `(image, current use)` as tightly packed rows (row 0 first), in one
-    /// submission; each image is returned to its current use afterwards, so the renderer's
-    /// view of it stays true. Must not be called while the GPU still writes the images (the
-    /// renderer calls it between frames, after the frame's fence).
-    pub fn read(&mut self, images: &[(&Image, Use)]) -> Result<Vec<Vec<u8>>> {
+    /// Reads `region` of each `(image, current use, region)` as tightly packed rows (its top
+    /// row first), in one submission; each image is returned to its current use afterwards, so
+    /// the renderer's view of it stays true. Must not be called while the GPU still writes the
+    /// images (the renderer calls it between frames, after the frame's fence).
+    pub fn read(&mut self, images: &[(&Image, Use, vk::Rect2D)]) -> Result<Vec<Vec<u8>>> {
         let offsets: Vec<u64> = images
             .iter()
-            .scan(0u64, |offset, (image, _)| {
+            .scan(0u64, |offset, (image, _, region)| {
                 let start = *offset;
                 // Buffer offsets of image copies must be multiples of the texel size; 16 is.
-                *offset += image_bytes(image).div_ceil(16) * 16;
+                *offset += region_bytes(image, *region).div_ceil(16) * 16;
                 Some(start)
             })
             .collect();
-        let total = images.last().map_or(0, |(image, _)| offsets[images.len() - 1] + image_bytes(image));
+        let total = images
+            .last()
+            .map_or(0, |(image, _, region)| offsets[images.len() - 1] + region_bytes(image, *region));
         if total == 0 {
             return Ok(vec![Vec::new(); images.len()]);
         }
@@ -62,18 +64,19 @@ impl Readback {
         self.commands.run_once(|cmd| {
             let to_copy: Vec<_> = images
                 .iter()
-                .map(|(image, current)| image_barrier(image, *current, Use::TRANSFER_SRC))
+                .map(|(image, current, _)| image_barrier(image, *current, Use::TRANSFER_SRC))
                 .collect();
             transition(device, cmd, &to_copy);
-            for ((image, _), offset) in images.iter().zip(&offsets) {
+            for ((image, _, area), offset) in images.iter().zip(&offsets) {
                 let region = vk::BufferImageCopy::default()
                     .buffer_offset(*offset)
                     .image_subresource(
                         vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1),
                     )
+                    .image_offset(vk::Offset3D { x: area.offset.x, y: area.offset.y, z: 0 })
                     .image_extent(vk::Extent3D {
-                        width: image.extent.width,
-                        height: image.extent.height,
+                        width: area.extent.width,
+                        height: area.extent.height,
                         depth: 1,
                     });
                 // SAFETY: the staging buffer holds every image at its offset; each image is in
@@ -96,7 +99,7 @@ impl Readback {
                 .dst_access_mask(vk::AccessFlags2::HOST_READ)];
             let back: Vec<_> = images
                 .iter()
-                .map(|(image, current)| image_barrier(image, Use::TRANSFER_SRC, *current))
+                .map(|(image, current, _)| image_barrier(image, Use::TRANSFER_SRC, *current))
                 .collect();
             let dependency =
                 vk::DependencyInfo::default().memory_barriers(&to_host).image_memory_barriers(&back);
@@ -107,9 +110,9 @@ impl Readback {
         Ok(images
             .iter()
             .zip(&offsets)
-            .map(|((image, _), offset)| {
+            .map(|((image, _, region), offset)| {
                 let start = *offset as usize;
-                mapped[start..start + image_bytes(image) as usize].to_vec()
+                mapped[start..start + region_bytes(image, *region) as usize].to_vec()
             })
             .collect())
     }
@@ -118,5 +121,5 @@ impl Readback {
 /// Reads one image (a one-off readback; frames use [`Readback`] to read many at once).
 pub fn read_image(device: &Arc<Device>, image: &Image, current: Use) -> Result<Vec<u8>> {
     let mut readback = Readback::new(device)?;
-    Ok(readback.read(&[(image, current)])?.pop().expect("one image read"))
+    Ok(readback.read(&[(image, current, image.rect())])?.pop().expect("one image read"))
 }

@@ -75,6 +75,24 @@ pub struct AoParams {
     pub distant_resolution: DistantResolution,
     /// Whether the image-space (local) pass runs; off, ao_local reads as fully open.
     pub local: bool,
+    /// Extra frame rendered around the image on every side, as a fraction of the image height
+    /// (0: none). The ND-buffer covers the wider frame, so the local and distant passes see
+    /// occluders just outside the picture; every pass after the ND-buffer shades the picture
+    /// only, and the outputs are the picture. See [`guard_band_pixels`].
+    #[serde(default)]
+    pub guard_band: f32,
+}
+
+/// Largest `--guard-band`: a frame three times the image height tall.
+pub const MAX_GUARD_BAND: f32 = 1.0;
+
+/// The guard band in pixels on each side for an image `height` pixels tall: `fraction` of the
+/// height, rounded up to a multiple of 8. The reduced-resolution distant pass's 4×4 (and 2×2)
+/// blocks then fall on the picture exactly as they do without a band, and start on an even
+/// block, so the rasteriser's 2×2 quads cover them as they would without one.
+pub fn guard_band_pixels(fraction: f32, height: u32) -> u32 {
+    let pixels = (fraction.max(0.0) * height as f32).ceil() as u32;
+    pixels.div_ceil(8) * 8
 }
 
 /// `r_far` default as a fraction of the scene's bounding-box diagonal: local detail, not the
@@ -84,6 +102,8 @@ pub const DEFAULT_MAX_SAMPLES: u32 = 36;
 /// 1/255: a sphere is dropped only where its occlusion is below one step of an 8-bit output
 /// (d_far ≈ 16 r).
 pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
+/// Chosen on the evaluation suite (README, "Guard band").
+pub const DEFAULT_GUARD_BAND: f32 = 0.0;
 
 impl AoParams {
     /// Defaults, measured against the CPU reference (README, "Evaluation suite"): the paper's additive
@@ -132,6 +152,7 @@ impl AoParams {
             // Full here; `AoParams::resolve` lowers it to quarter for stand-in occluders.
             distant_resolution: DistantResolution::Full,
             local: true,
+            guard_band: DEFAULT_GUARD_BAND,
         }
     }
 
@@ -191,6 +212,15 @@ impl AoParams {
             return Err(Error::invalid(
                 "--epsilon",
                 format!("{}: must be in [1e-6, 1) (d_far = r/sqrt(epsilon))", self.epsilon),
+            ));
+        }
+        if !(self.guard_band.is_finite() && (0.0..=MAX_GUARD_BAND).contains(&self.guard_band)) {
+            return Err(Error::invalid(
+                "--guard-band",
+                format!(
+                    "{}: must be in [0, {MAX_GUARD_BAND}] (a fraction of the image height)",
+                    self.guard_band
+                ),
             ));
         }
         if self.combine == CombineMode::Union && self.distant_resolution != DistantResolution::Full {
@@ -286,5 +316,30 @@ mod tests {
         assert!(AoParams { max_samples: PATTERN_SIZE, ..params() }.validate().is_ok());
         assert!(AoParams { pushback: -0.1, ..params() }.validate().is_err());
         assert!(AoParams { sphere_scale: 0.0, ..params() }.validate().is_err());
+        for guard_band in [-0.1, 1.5, f32::NAN] {
+            assert!(matches!(
+                AoParams { guard_band, ..params() }.validate(),
+                Err(Error::InvalidParameter { name: "--guard-band", .. })
+            ));
+        }
+        assert!(AoParams { guard_band: MAX_GUARD_BAND, ..params() }.validate().is_ok());
+    }
+
+    #[test]
+    fn guard_band_pixels_are_whole_blocks_of_eight() {
+        assert_eq!(guard_band_pixels(0.0, 768), 0);
+        assert_eq!(guard_band_pixels(0.2, 768), 160); // 153.6 → 154 → 160
+        assert_eq!(guard_band_pixels(0.2, 240), 48);
+        assert_eq!(guard_band_pixels(0.01, 100), 8);
+        assert_eq!(guard_band_pixels(1.0, 120), 120);
+    }
+
+    #[test]
+    fn frame_json_without_a_guard_band_still_reads() {
+        // frame.json written before the guard band existed has no such field: no band.
+        let mut json = serde_json::to_value(params()).unwrap();
+        json.as_object_mut().unwrap().remove("guard_band");
+        let read: AoParams = serde_json::from_value(json).unwrap();
+        assert_eq!(read.guard_band, 0.0);
     }
 }

@@ -65,6 +65,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distant_resolution: Option<DistantResolution>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub guard_band: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub terms: Option<AoTerms>,
 }
 
@@ -93,6 +95,7 @@ impl AoOverrides {
             distant_near_band: top.distant_near_band.or(self.distant_near_band),
             falloff: top.falloff.or(self.falloff),
             distant_resolution: top.distant_resolution.or(self.distant_resolution),
+            guard_band: top.guard_band.or(self.guard_band),
             terms: top.terms.or(self.terms),
         }
     }
@@ -167,6 +170,7 @@ impl AoParams {
             falloff: overrides.falloff.unwrap_or(defaults.falloff),
             distant_resolution,
             local: terms.local,
+            guard_band: overrides.guard_band.unwrap_or(defaults.guard_band),
         };
         params.validate()?;
         Ok(params)

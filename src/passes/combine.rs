@@ -109,7 +109,11 @@ impl CombinePass {
             &self.pipeline,
             &[frame_set, self.bindings.set],
             bytemuck::bytes_of(constants),
-            FullscreenTarget { images: &[&targets.ao_combined, &targets.final_color], clear: None },
+            FullscreenTarget {
+                images: &[&targets.ao_combined, &targets.final_color],
+                clear: None,
+                area: targets.visible,
+            },
         );
     }
 }

@@ -153,7 +153,7 @@ impl DenoisePass {
                 pipeline,
                 &[frame_set, set.set],
                 bytemuck::bytes_of(&constants(direction)),
-                FullscreenTarget { images: &[output], clear: None },
+                FullscreenTarget { images: &[output], clear: None, area: targets.visible },
             );
         }
     }

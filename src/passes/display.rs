@@ -209,7 +209,7 @@ impl DisplayPass {
             device,
             "view",
             VIEW_FORMAT,
-            targets.extent,
+            targets.visible.extent,
             vk::ImageUsageFlags::COLOR_ATTACHMENT
                 | vk::ImageUsageFlags::SAMPLED
                 | vk::ImageUsageFlags::TRANSFER_SRC,
@@ -250,7 +250,7 @@ impl DisplayPass {
     /// # Safety
     /// As for `write_panel`: the previous submission of this pass has finished.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, inputs: &DisplayInputs<'_>) -> Result<()> {
-        if inputs.targets.extent != self.view.extent {
+        if inputs.targets.visible.extent != self.view.extent {
             return Err(Error::invalid("display", "the targets' size differs from the view's"));
         }
         let (columns, rows, scale, highlight_row) = match inputs.panel {
@@ -277,7 +277,7 @@ impl DisplayPass {
             &self.pipeline,
             &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&constants),
-            FullscreenTarget { images: &[&self.view], clear: None },
+            FullscreenTarget { images: &[&self.view], clear: None, area: self.view.rect() },
         );
         Ok(())
     }

@@ -20,14 +20,14 @@ use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 use super::denoise::DENOISE_PLANE_TOLERANCE;
-use super::fullscreen::{fullscreen_pipeline, record_fullscreen, record_fullscreen_area, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{
     write_sampled_image, write_storage_buffer, DescriptorBindings, DescriptorSetLayout, Sampler,
 };
 use crate::gpu::pipeline::{
-    reduced_extent, set_scaled_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc,
+    reduced_region, set_scaled_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc,
 };
 use crate::gpu::{shaders, Buffer, Device, Image};
 use crate::params::{DistantAccumulation, DistantMode};
@@ -59,7 +59,6 @@ pub struct DistantConstants {
 struct UpsampleConstants {
     downsample: i32,
     plane_tolerance: f32,
-    blocks: [i32; 2],
 }
 
 pub struct DistantInputs<'a> {
@@ -448,28 +447,26 @@ impl DistantPass {
         };
         // Reduced resolution tests no depth (the front layer's depth is full resolution).
         let depth = (!reduced).then_some(&targets.depth_front);
-        self.record_raster(cmd, &sets, &constants, draw, target, start, depth);
+        self.record_raster(cmd, &sets, &constants, draw, target, start, depth, targets.visible);
     }
 
     /// The union of occluders: `ao_distant_mask` → occlusion (popcount / K) into `output`
-    /// (its top-left 1/`downsample` at reduced resolution).
+    /// over `visible` (its blocks in the top-left 1/`downsample` at reduced resolution).
     pub fn record_resolve(
         &self,
         cmd: vk::CommandBuffer,
         frame_set: vk::DescriptorSet,
         output: &Image,
         downsample: u32,
+        visible: vk::Rect2D,
     ) {
-        let full = output.extent;
-        let area = reduced_extent(full, downsample);
-        record_fullscreen_area(
+        record_fullscreen(
             &self.device,
             cmd,
             &self.resolve,
             &[frame_set, self.resolve_bindings.set],
             &[],
-            FullscreenTarget { images: &[output], clear: None },
-            area,
+            FullscreenTarget { images: &[output], clear: None, area: reduced_region(visible, downsample) },
         );
     }
 
@@ -489,27 +486,21 @@ impl DistantPass {
         } else {
             (self.upsample_from_distant.set, &targets.ao_distant_raw)
         };
-        let full = targets.extent;
-        let constants = UpsampleConstants {
-            downsample: downsample as i32,
-            plane_tolerance: DENOISE_PLANE_TOLERANCE,
-            blocks: {
-                let blocks = reduced_extent(full, downsample);
-                [blocks.width as i32, blocks.height as i32]
-            },
-        };
+        let constants =
+            UpsampleConstants { downsample: downsample as i32, plane_tolerance: DENOISE_PLANE_TOLERANCE };
         record_fullscreen(
             &self.device,
             cmd,
             &self.upsample,
             &[frame_set, set],
             bytemuck::bytes_of(&constants),
-            FullscreenTarget { images: &[output], clear: None },
+            FullscreenTarget { images: &[output], clear: None, area: targets.visible },
         );
     }
 
-    /// Records into the accumulator: cleared or kept (`start`), then the billboards (depth-
-    /// tested against the front layer), a full-screen gather, or nothing.
+    /// Records into the accumulator over the blocks of `visible`: cleared or kept (`start`),
+    /// then the billboards (depth-tested against the front layer), a full-screen gather, or
+    /// nothing.
     #[allow(clippy::too_many_arguments)]
     fn record_raster(
         &self,
@@ -520,6 +511,7 @@ impl DistantPass {
         target: &Image,
         start: Start,
         front_depth: Option<&Image>,
+        visible: vk::Rect2D,
     ) {
         let device = &*self.device;
         let (from, load_op, clear) = match start {
@@ -530,7 +522,7 @@ impl DistantPass {
         };
         let downsample = constants.downsample.max(1);
         let full = target.extent;
-        let area = reduced_extent(full, downsample);
+        let area = reduced_region(visible, downsample);
         let mut barriers = vec![image_barrier(target, from, Use::COLOR_ATTACHMENT)];
         if let Some(depth) = front_depth {
             barriers.push(image_barrier(depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ));
@@ -547,10 +539,8 @@ impl DistantPass {
             .load_op(load_op)
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue { color: clear })];
-        let rendering = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: area })
-            .layer_count(1)
-            .color_attachments(&attachments);
+        let rendering =
+            vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
         // Billboards test against the front layer's depth; a full-screen gather needs none
         // (its pipeline has no depth state).
         let rendering = match draw {
@@ -568,7 +558,7 @@ impl DistantPass {
             device.raw.cmd_begin_rendering(cmd, &rendering);
             if let Some(pipeline) = pipeline.filter(|_| instances > 0) {
                 device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-                set_scaled_viewport(device, cmd, full, downsample);
+                set_scaled_viewport(device, cmd, full, downsample, visible);
                 device.raw.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
@@ -634,8 +624,8 @@ mod tests {
         assert_eq!(std::mem::offset_of!(DistantConstants, falloff), 20);
         assert_eq!(std::mem::offset_of!(DistantConstants, downsample), 24);
         assert_eq!(std::mem::size_of::<DistantConstants>(), 32);
-        assert_eq!(std::mem::offset_of!(UpsampleConstants, blocks), 8);
-        assert_eq!(std::mem::size_of::<UpsampleConstants>(), 16);
+        assert_eq!(std::mem::offset_of!(UpsampleConstants, plane_tolerance), 4);
+        assert_eq!(std::mem::size_of::<UpsampleConstants>(), 8);
         // std430 vec4: centre xyz, radius w.
         assert_eq!(std::mem::size_of::<Sphere>(), 16);
         assert_eq!(std::mem::offset_of!(Sphere, radius), 12);

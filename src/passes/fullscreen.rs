@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
-use crate::gpu::pipeline::{set_full_viewport, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{set_viewport_and_scissor, Blend, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::shaders::{self, Spirv};
 use crate::gpu::{Device, Image};
 
@@ -15,9 +15,14 @@ pub struct FullscreenTarget<'a> {
     pub images: &'a [&'a Image],
     /// `None`: every pixel is written, so the old contents are not even loaded.
     pub clear: Option<vk::ClearColorValue>,
+    /// The pixels shaded: the picture (`FrameTargets::visible`), the whole target, or the
+    /// top-left blocks of a reduced-resolution pass. The viewport is the whole target either
+    /// way, so `gl_FragCoord` is a pixel of the target; the rest of it is left untouched.
+    pub area: vk::Rect2D,
 }
 
-/// Records: targets → colour attachments, one full-screen triangle, targets → sampled.
+/// Records: targets → colour attachments, one full-screen triangle over `target.area`,
+/// targets → sampled.
 pub fn record_fullscreen(
     device: &Device,
     cmd: vk::CommandBuffer,
@@ -25,21 +30,6 @@ pub fn record_fullscreen(
     sets: &[vk::DescriptorSet],
     push_constants: &[u8],
     target: FullscreenTarget<'_>,
-) {
-    let extent = target.images[0].extent;
-    record_fullscreen_area(device, cmd, pipeline, sets, push_constants, target, extent);
-}
-
-/// The same over the top-left `extent` of the targets only (a reduced-resolution pass; the
-/// rest keeps undefined contents, so nothing may read it).
-pub fn record_fullscreen_area(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    pipeline: &GraphicsPipeline,
-    sets: &[vk::DescriptorSet],
-    push_constants: &[u8],
-    target: FullscreenTarget<'_>,
-    extent: vk::Extent2D,
 ) {
     let images = target.images;
     let to_attachment: Vec<_> =
@@ -60,15 +50,13 @@ pub fn record_fullscreen_area(
                 .clear_value(clear)
         })
         .collect();
-    let rendering = vk::RenderingInfo::default()
-        .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
-        .layer_count(1)
-        .color_attachments(&attachments);
+    let rendering =
+        vk::RenderingInfo::default().render_area(target.area).layer_count(1).color_attachments(&attachments);
     // SAFETY: cmd is recording; pipeline, sets and image outlive the submission.
     unsafe {
         device.raw.cmd_begin_rendering(cmd, &rendering);
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        set_full_viewport(device, cmd, extent);
+        set_viewport_and_scissor(device, cmd, images[0].extent, target.area);
         device.raw.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,

@@ -95,11 +95,13 @@ impl GtaoPass {
         Ok(GtaoPass { device: device.clone(), pipeline, bindings, _sampler: sampler })
     }
 
-    /// Writes the local term into `output` (`ao_local`, or `ao_local_raw` before denoising).
+    /// Writes the local term into `output` (`ao_local`, or `ao_local_raw` before denoising)
+    /// over `area` (the picture; its slices march into the guard band around it).
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
         output: &Image,
+        area: vk::Rect2D,
         frame_set: vk::DescriptorSet,
         constants: &GtaoConstants,
     ) {
@@ -109,7 +111,7 @@ impl GtaoPass {
             &self.pipeline,
             &[frame_set, self.bindings.set],
             bytemuck::bytes_of(constants),
-            FullscreenTarget { images: &[output], clear: None },
+            FullscreenTarget { images: &[output], clear: None, area },
         );
     }
 }

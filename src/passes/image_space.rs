@@ -188,7 +188,7 @@ impl ImageSpacePass {
             pipeline,
             &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&inputs.constants),
-            FullscreenTarget { images, clear: None },
+            FullscreenTarget { images, clear: None, area: inputs.targets.visible },
         );
     }
 }

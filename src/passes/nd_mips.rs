@@ -67,7 +67,7 @@ impl NdMipsPass {
                 &self.pipeline,
                 &[frame_set, bindings.set],
                 &[],
-                FullscreenTarget { images: &[level], clear: None },
+                FullscreenTarget { images: &[level], clear: None, area: level.rect() },
             );
         }
     }

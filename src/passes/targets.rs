@@ -1,4 +1,7 @@
-//! The render targets shared between passes, sized to the output resolution.
+//! The render targets shared between passes, sized to the output resolution plus the guard
+//! band (`--guard-band`): every target covers the wider frame, `visible` is the picture within
+//! it. The ND-buffer and its pyramid fill the whole frame; every later pass shades `visible`
+//! only (the rest of its targets is never written nor read), and readback copies `visible`.
 //!
 //! | target      | format        | B/px | written by        | read by                    |
 //! |-------------|---------------|------|-------------------|----------------------------|
@@ -46,7 +49,10 @@ pub const AO_COMBINED_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 
 pub struct FrameTargets {
+    /// The whole frame: the picture and the guard band around it.
     pub extent: vk::Extent2D,
+    /// The picture: what the passes after the ND-buffer shade and the outputs hold.
+    pub visible: vk::Rect2D,
     /// Front layer in .xy, back layer in .zw.
     pub nd_layers: Image,
     /// The ND-buffer pyramid, levels 1..=ND_MIP_LEVELS (each half the size of the one below).
@@ -72,12 +78,17 @@ pub struct FrameTargets {
 }
 
 impl FrameTargets {
-    pub fn new(device: &Arc<Device>, extent: vk::Extent2D) -> Result<Self> {
+    /// Targets for a `picture`-sized image with `border` pixels of guard band on every side.
+    pub fn new(device: &Arc<Device>, picture: vk::Extent2D, border: u32) -> Result<Self> {
+        let extent = vk::Extent2D { width: picture.width + 2 * border, height: picture.height + 2 * border };
+        let visible =
+            vk::Rect2D { offset: vk::Offset2D { x: border as i32, y: border as i32 }, extent: picture };
         let sampled = vk::ImageUsageFlags::COLOR_ATTACHMENT
             | vk::ImageUsageFlags::SAMPLED
             | vk::ImageUsageFlags::TRANSFER_SRC;
         Ok(FrameTargets {
             extent,
+            visible,
             nd_layers: Image::new_2d(device, "nd_layers", ND_FORMAT, extent, sampled)?,
             nd_mips: (1..=ND_MIP_LEVELS)
                 .map(|level| {
@@ -118,6 +129,16 @@ impl FrameTargets {
             ao_combined: Image::new_2d(device, "ao_combined", AO_COMBINED_FORMAT, extent, sampled)?,
             final_color: Image::new_2d(device, "final_color", FINAL_FORMAT, extent, sampled)?,
         })
+    }
+
+    /// The whole frame as a rectangle (what the ND-buffer and its pyramid cover).
+    pub fn whole(&self) -> vk::Rect2D {
+        vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent }
+    }
+
+    /// Pixels of guard band on each side of the picture.
+    pub fn border(&self) -> u32 {
+        self.visible.offset.x as u32
     }
 
     pub fn all(&self) -> Vec<&Image> {

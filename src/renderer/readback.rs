@@ -2,6 +2,7 @@
 //! with one wait ([`Renderer::read_back`]), then decoded (ND texels to depth and normals, half
 //! floats to f32, the distant accumulator to accessibility).
 
+use ash::vk;
 use glam::Vec3;
 
 use super::Renderer;
@@ -103,19 +104,19 @@ impl NdLayerImage {
     }
 }
 
-fn half_image(image: &Image, bytes: &[u8]) -> FloatImage {
+fn half_image(size: vk::Extent2D, bytes: &[u8]) -> FloatImage {
     let halves: &[half::f16] = bytemuck::cast_slice(bytes);
-    FloatImage::new(image.extent.width, image.extent.height, halves.iter().map(|h| h.to_f32()).collect())
+    FloatImage::new(size.width, size.height, halves.iter().map(|h| h.to_f32()).collect())
 }
 
-fn float_image(image: &Image, bytes: &[u8]) -> FloatImage {
-    FloatImage::new(image.extent.width, image.extent.height, bytemuck::cast_slice(bytes).to_vec())
+fn float_image(size: vk::Extent2D, bytes: &[u8]) -> FloatImage {
+    FloatImage::new(size.width, size.height, bytemuck::cast_slice(bytes).to_vec())
 }
 
 /// Both ND layers from their shared texels: [front, back].
-fn nd_layers(image: &Image, bytes: &[u8]) -> [NdLayerImage; 2] {
+fn nd_layers(size: vk::Extent2D, bytes: &[u8]) -> [NdLayerImage; 2] {
     let words: &[u32] = bytemuck::cast_slice(bytes);
-    let (width, height) = (image.extent.width, image.extent.height);
+    let (width, height) = (size.width, size.height);
     let decode = |half: usize| {
         let (depths, normals): (Vec<f32>, Vec<Vec3>) = words
             .chunks_exact(4)
@@ -167,7 +168,10 @@ impl Renderer {
             }
         }
         // Every pass leaves the images it wrote ready for fragment sampling (passes/mod.rs).
-        let requests: Vec<(&Image, Use)> = images.iter().map(|i| (*i, Use::FRAGMENT_SAMPLED)).collect();
+        // Only the picture is read: the guard band around it is the passes' business.
+        let requests: Vec<(&Image, Use, vk::Rect2D)> =
+            images.iter().map(|i| (*i, Use::FRAGMENT_SAMPLED, targets.visible)).collect();
+        let size = targets.visible.extent;
         let bytes = self.readback.borrow_mut().read(&requests)?;
         let of = |image: &Image| -> &[u8] {
             let index = images.iter().position(|i| i.raw == image.raw).expect("requested image was read");
@@ -175,18 +179,18 @@ impl Renderer {
         };
         let mut frame = FrameImages::default();
         if wanted.nd_layers {
-            let [front, back] = nd_layers(&targets.nd_layers, of(&targets.nd_layers));
+            let [front, back] = nd_layers(size, of(&targets.nd_layers));
             (frame.nd_front, frame.nd_back) = (Some(front), Some(back));
         }
         if wanted.ao_local {
-            frame.ao_local = Some(half_image(&targets.ao_local, of(&targets.ao_local)));
+            frame.ao_local = Some(half_image(size, of(&targets.ao_local)));
         }
         if wanted.ao_local_raw {
             let raw = self.raw_local_target();
-            frame.ao_local_raw = Some(half_image(raw, of(raw)));
+            frame.ao_local_raw = Some(half_image(size, of(raw)));
         }
         if wanted.ao_distant {
-            let accumulator = float_image(&targets.ao_distant, of(&targets.ao_distant));
+            let accumulator = float_image(size, of(&targets.ao_distant));
             let accumulation = self.params.distant_accumulation;
             let pixels = accumulator.pixels.iter().map(|o| accumulation.accessibility(*o)).collect();
             frame.ao_distant = Some(FloatImage::new(accumulator.width, accumulator.height, pixels));
@@ -197,7 +201,7 @@ impl Renderer {
             frame.distant_mask = Some(words.chunks_exact(4).map(|t| [t[0], t[1], t[2], t[3]]).collect());
         }
         if wanted.ao_combined {
-            frame.ao_combined = Some(half_image(&targets.ao_combined, of(&targets.ao_combined)));
+            frame.ao_combined = Some(half_image(size, of(&targets.ao_combined)));
         }
         if wanted.albedo {
             frame.albedo = Some(of(&targets.albedo).to_vec());

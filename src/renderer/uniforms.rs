@@ -21,10 +21,14 @@ pub struct FrameUniforms {
     /// 1/P00, 1/P11, P20, P21: for a perspective projection with w = −z,
     /// view.xy / depth = (ndc + zw) · xy.
     pub unproject: [f32; 4],
+    /// The picture within the frame: x0, y0, x1, y1 in pixels (end exclusive); the rest of
+    /// the frame is guard band.
+    pub visible: [i32; 4],
 }
 
 impl FrameUniforms {
-    pub fn from_camera(camera: &Camera) -> Self {
+    /// `camera` sees the whole frame (guard band included); `visible` is the picture in it.
+    pub fn from_camera(camera: &Camera, visible: ash::vk::Rect2D) -> Self {
         let (w, h) = (camera.width as f32, camera.height as f32);
         // Normals transform with the inverse transpose; for a rigid look-at view it equals the
         // view's rotation, but a --camera-json view may carry scale.
@@ -42,6 +46,12 @@ impl FrameUniforms {
                 1.0 / camera.proj.y_axis.y,
                 camera.proj.z_axis.x,
                 camera.proj.z_axis.y,
+            ],
+            visible: [
+                visible.offset.x,
+                visible.offset.y,
+                visible.offset.x + visible.extent.width as i32,
+                visible.offset.y + visible.extent.height as i32,
             ],
         }
     }
@@ -62,6 +72,7 @@ mod tests {
         assert_eq!(offset_of!(FrameUniforms, viewport), 320);
         assert_eq!(offset_of!(FrameUniforms, clip), 336);
         assert_eq!(offset_of!(FrameUniforms, unproject), 352);
-        assert_eq!(size_of::<FrameUniforms>(), 368);
+        assert_eq!(offset_of!(FrameUniforms, visible), 368);
+        assert_eq!(size_of::<FrameUniforms>(), 384);
     }
 }

@@ -91,6 +91,25 @@ impl Camera {
         Self::look_at(self.eye, self.target, self.up, self.fov_y_deg, self.near, self.far, width, height)
     }
 
+    /// The same view through a frame `border` pixels wider on every side, on the same pixel
+    /// grid: pixel (x, y) of this camera is pixel (x + border, y + border) of the result. The
+    /// projection is squeezed in x and y (clip xy · w/W, h/H), so any projection, off-centre
+    /// ones from `--camera-json` included, keeps its rays.
+    pub fn with_border(&self, border: u32) -> Camera {
+        if border == 0 {
+            return self.clone();
+        }
+        let (width, height) = (self.width + 2 * border, self.height + 2 * border);
+        let squeeze = Mat4::from_scale(Vec3::new(
+            self.width as f32 / width as f32,
+            self.height as f32 / height as f32,
+            1.0,
+        ));
+        let widen = height as f32 / self.height as f32;
+        let fov_y_deg = (2.0 * ((0.5 * self.fov_y_deg.to_radians()).tan() * widen).atan()).to_degrees();
+        Camera { width, height, fov_y_deg, proj: squeeze * self.proj, ..self.clone() }
+    }
+
     /// Near and far planes that enclose `bounds` seen from `eye` (with margin), so depth
     /// precision is spent on the scene and nothing is clipped.
     pub fn planes_for(bounds: &Aabb, eye: Vec3) -> (f32, f32) {
@@ -224,6 +243,24 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_border_keeps_every_pixel_ray() {
+        let cam =
+            Camera::look_at(Vec3::new(1.0, 2.0, 5.0), Vec3::ZERO, Vec3::Y, 50.0, 0.5, 20.0, 160, 90).unwrap();
+        let wide = cam.with_border(12);
+        assert_eq!((wide.width, wide.height), (184, 114));
+        assert!((wide.pixel_focal() - cam.pixel_focal()).abs() < 1e-3);
+        for (col, row) in [(0.0, 0.0), (159.0, 89.0), (37.0, 61.0)] {
+            let a = cam.unproject(col, row, 3.0);
+            let b = wide.unproject(col + 12.0, row + 12.0, 3.0);
+            assert!((a - b).length() < 1e-4, "pixel ({col}, {row}): {a} vs {b}");
+        }
+        // The reported field of view is the wider frame's.
+        let direct =
+            Camera::look_at(cam.eye, cam.target, cam.up, wide.fov_y_deg, 0.5, 20.0, 184, 114).unwrap();
+        assert!(direct.proj.abs_diff_eq(wide.proj, 1e-5), "{} vs {}", direct.proj, wide.proj);
+    }
 
     #[test]
     fn projection_is_y_down_and_depth_zero_to_one() {

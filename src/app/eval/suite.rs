@@ -72,6 +72,25 @@ pub fn repo_cases() -> Vec<EvalCase> {
             r_far: Some(1.0),
             held_out: false,
         },
+        // Held-out close-ups: a user walking up to the stairs, and standing in the courtyard's
+        // corner, with an r_far at the scale of the room: occluders beyond the picture's
+        // edges matter, as in blocks-closeup.
+        EvalCase {
+            name: "stairs-closeup",
+            scene: CaseScene::Builtin("stairs"),
+            ground: false,
+            view: look_at([0.8, 0.9, 0.9], [0.0, 0.35, 0.0], Y),
+            r_far: Some(0.6),
+            held_out: true,
+        },
+        EvalCase {
+            name: "courtyard-inside",
+            scene: CaseScene::Builtin("courtyard"),
+            ground: false,
+            view: look_at([3.0, 1.7, 4.0], [0.0, 0.8, 0.0], Y),
+            r_far: Some(2.0),
+            held_out: true,
+        },
         // The built-in molecule (synthetic): overlapping atoms, crevices, hidden atoms.
         EvalCase {
             name: "globule",

@@ -30,7 +30,7 @@ impl FrameChain {
     }
 
     pub fn extent(&self) -> vk::Extent2D {
-        self.renderer.targets().extent
+        self.renderer.targets().visible.extent
     }
 }
 
