@@ -8,6 +8,7 @@
 
 layout(location = 0) flat in vec4 v_world_sphere;
 layout(location = 1) flat in vec4 v_world_facing;
+layout(location = 2) flat in vec4 v_rect;
 layout(location = 0) out uvec4 out_mask;
 
 void main() {
@@ -22,6 +23,6 @@ void main() {
     if (dot(to_centre, to_centre) >= d_far * d_far) discard;
     // A surfel occludes nothing behind its patch or in its plane (see occluder_radius2).
     if (dot(v_world_facing.xyz, to_centre) >= 0.0 && dot(v_world_facing.xyz, v_world_facing.xyz) > 0.0) discard;
-    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, d_far,
+    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

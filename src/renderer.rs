@@ -209,15 +209,20 @@ impl Renderer {
     /// The distant occluders (world space) for the following frames; may change every frame
     /// (deforming models) without reallocating unless the count grows.
     pub fn set_spheres(&mut self, spheres: &[Sphere]) -> Result<()> {
-        self.set_occluders(spheres, &[])
+        self.set_occluders(spheres, &[], &[])
     }
 
     /// Spheres and surfels: `facing[i]` is surfel i's unit normal (xyz) and where its reach
-    /// starts as a fraction of its d_far (w), zero for a sphere (empty: all spheres); see
-    /// `scene::surfels` and `scene::occluders::SURFEL_LEVELS`.
-    pub fn set_occluders(&mut self, spheres: &[Sphere], facing: &[glam::Vec4]) -> Result<()> {
+    /// starts as a fraction of its d_far (w), `patches[i]` its patch rectangle, both zero for a
+    /// sphere (empty: all spheres); see `scene::surfels` and `scene::occluders::SURFEL_LEVELS`.
+    pub fn set_occluders(
+        &mut self,
+        spheres: &[Sphere],
+        facing: &[glam::Vec4],
+        patches: &[glam::Vec4],
+    ) -> Result<()> {
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
-        unsafe { self.distant.set_spheres(spheres, facing) }
+        unsafe { self.distant.set_spheres(spheres, facing, patches) }
     }
 
     pub fn sphere_count(&self) -> u32 {

@@ -94,6 +94,8 @@ shader_constants! {
     BINDING_DISTANT_SPHERES = 1;
     /// Per sphere: a surfel's unit normal (xyz), zero for a sphere.
     BINDING_DISTANT_FACING = 2;
+    /// Per sphere: a surfel's patch rectangle (offset xy, half sizes zw), zero for a sphere.
+    BINDING_DISTANT_PATCHES = 3;
 
     /// Set 1 of the distant pass's resolve (bitmask → occlusion).
     BINDING_DISTANT_RESOLVE_MASK = 0;
@@ -190,7 +192,12 @@ mod tests {
                 BINDING_COMBINE_AO_DISTANT,
                 BINDING_COMBINE_ALBEDO,
             ],
-            &[BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_SPHERES, BINDING_DISTANT_FACING],
+            &[
+                BINDING_DISTANT_ND_LAYERS,
+                BINDING_DISTANT_SPHERES,
+                BINDING_DISTANT_FACING,
+                BINDING_DISTANT_PATCHES,
+            ],
             &[BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_PATTERN],
             &[BINDING_DENOISE_ND_LAYERS, BINDING_DENOISE_SOURCE],
             &[

@@ -44,10 +44,10 @@ fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
     let device = common::validated_device();
     // Animated: rest-pose upload, one rest frame, then the deformed vertices copied on the GPU.
     let mut animated = Renderer::new(&device, &scene, 96, 72, &params).unwrap();
-    animated.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
+    animated.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
     animated.render(&camera).unwrap();
     animated.update_vertices(&vertices).unwrap();
-    animated.set_occluders(&spheres, &occluders.facing).unwrap();
+    animated.set_occluders(&spheres, &occluders.facing, &occluders.patches).unwrap();
     let stats = animated.render(&camera).unwrap();
     assert_eq!(stats.passes[0].name, PassId::VertexUpdate);
     let names: Vec<_> = animated.render(&camera).unwrap().passes.into_iter().map(|p| p.name).collect();
@@ -64,7 +64,7 @@ fn gpu_vertex_update_matches_rendering_the_deformed_scene() {
         }
     }
     let mut fresh = Renderer::new(&device, &deformed, 96, 72, &params).unwrap();
-    fresh.set_occluders(&spheres, &occluders.facing).unwrap();
+    fresh.set_occluders(&spheres, &occluders.facing, &occluders.patches).unwrap();
     fresh.render(&camera).unwrap();
 
     let depth_a = animated.read_nd_layer(NdLayer::Front).unwrap().depth;

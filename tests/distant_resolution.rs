@@ -89,7 +89,7 @@ fn reduced_resolution_follows_the_full_term_and_keeps_silhouettes() {
     let device = common::validated_device();
     let base = params(&scene, &occluders, AoOverrides::default());
     let mut renderer = Renderer::new(&device, &scene, W, H, &base).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
     for accumulation in [DistantAccumulation::Multiply, DistantAccumulation::Bitmask] {
         let with = |resolution| {
             params(
@@ -153,7 +153,7 @@ fn reduced_scatter_equals_reduced_gather() {
     let mut renderer =
         Renderer::new(&device, &scene, W, H, &with(DistantMode::Scatter, DistantAccumulation::Bitmask))
             .unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
     for accumulation in [DistantAccumulation::Bitmask, DistantAccumulation::Add] {
         let scatter = render(&mut renderer, &camera, &with(DistantMode::Scatter, accumulation)).distant;
         let gather = render(&mut renderer, &camera, &with(DistantMode::Gather, accumulation)).distant;

@@ -41,7 +41,7 @@ fn params(scene: &Scene, occluders: &Occluders, local: LocalMethod, guard_band: 
 fn render(scene: &Scene, occluders: &Occluders, camera: &Camera, params: &AoParams) -> FrameImages {
     let device = common::validated_device();
     let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
     renderer.render(camera).unwrap();
     let frame = renderer.read_back(TargetSet::OUTPUTS).unwrap();
     drop(renderer);

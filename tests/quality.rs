@@ -97,7 +97,7 @@ fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
     let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
     let device = common::validated_device();
     let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
     renderer.render(&camera).unwrap();
     let gpu = renderer.read_ao_combined().unwrap();
     let gpu_mask: Vec<bool> =

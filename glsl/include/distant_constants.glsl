@@ -25,5 +25,10 @@ layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_SPHERES) read
 layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_FACING) readonly buffer Facing {
     vec4 facing[];
 };
+// Per sphere: a surfel's patch rectangle along the world axes across its normal's dominant
+// axis (xy: centre offset from the surfel's centre, zw: half sizes), zero for a sphere.
+layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_PATCHES) readonly buffer Patches {
+    vec4 patches[];
+};
 
 #endif

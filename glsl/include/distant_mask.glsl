@@ -20,15 +20,69 @@ MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
     return mask_frame(normalize(mat3(frame.inv_view) * nd_normal(texel)), ivec2(gl_FragCoord.xy));
 }
 
-// The bits one sphere (or surfel, unit normal m ≠ 0) blocks. The split's and the falloff's weight w shrinks the cone to
-// sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
+// The bits a surfel blocks in the union: the directions from p that hit the planar patch it
+// stands for, tested exactly per direction (scene/surfels.rs): the plane through its centre
+// c with unit normal m (toward its front), over the rectangle `rect` along the world axes
+// (u, v) across m's dominant axis (xy: the rectangle's centre offset from c, zw: half sizes).
+// A wall's surfels are its grid cells, so their patches tile it without gaps seen from any
+// angle; the equal-area cones of `cone_mask` leave gaps between neighbours at grazing angles
+// (a room's walls came out far too open). A patch ends where its triangles end in the cell,
+// so it does not poke through a nearby surface. A coarser level starts where the finer
+// level's full cells stop reaching, less its own half-diagonal: the levels overlap (which
+// the union does not count twice) rather than leave a gap. The reach is d_far, as for the
+// cones; the falloff and the near split do not apply (a partial patch would leave gaps).
+uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, float d_far) {
+    vec3 to_centre = surfel.xyz - p;
+    float d2 = dot(to_centre, to_centre);
+    float in_front = -dot(m.xyz, to_centre);
+    vec2 corner = abs(rect.xy) + rect.zw;
+    if (d2 >= d_far * d_far || in_front <= 1e-3 * sqrt(d2)) return uvec4(0u);
+    float bound2 = dot(corner, corner);
+    float start = m.w * d_far - sqrt(bound2);
+    if (m.w > 0.0 && start > 0.0 && d2 < start * start) return uvec4(0u);
+    // Candidates: the directions inside the patch's bounding cone (all of them, close to it).
+    uvec4 candidates = d2 > bound2 ? cone_mask(f, to_centre * inversesqrt(d2), bound2 / d2) : uvec4(0xffffffffu);
+    // The (u, v) axes: after m's dominant axis in cyclic order, ties to the earlier axis.
+    vec3 a = abs(m.xyz);
+    int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    int u_axis = (axis + 1) % 3;
+    int v_axis = (axis + 2) % 3;
+    vec2 lo = rect.xy - rect.zw;
+    vec2 hi = rect.xy + rect.zw;
+    uvec4 hits = uvec4(0u);
+    float sector_angle = 2.0 * VKAO_PI / float(MASK_SECTORS);
+    for (int w = 0; w < 4; ++w) {
+        uint bits = candidates[w];
+        while (bits != 0u) {
+            int bit = findLSB(bits);
+            bits &= bits - 1u;
+            // Direction of bit (ring, sector), as cone_mask lays them out.
+            int ring = 2 * w + (bit >= int(MASK_SECTORS) ? 1 : 0);
+            int sector = bit & int(MASK_SECTORS - 1u);
+            float u = (float(ring) + f.ring_jitter) / float(MASK_RINGS);
+            float phi = (float(sector) + fract(f.sector_jitter + float(ring) * MASK_RING_TWIST)) * sector_angle;
+            vec3 omega = sqrt(1.0 - u) * f.n + sqrt(u) * (cos(phi) * f.t + sin(phi) * f.b);
+            float toward = -dot(omega, m.xyz);
+            if (toward <= 0.0) continue;
+            // Where the ray meets the patch's plane, relative to c.
+            vec3 q = omega * (in_front / toward) - to_centre;
+            vec2 uv = vec2(q[u_axis], q[v_axis]);
+            if (all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi))) hits[w] |= 1u << uint(bit);
+        }
+    }
+    return hits;
+}
+
+// The bits one sphere (or surfel, unit normal m ≠ 0: its patch) blocks. A sphere's near-split
+// and falloff weight w shrinks its cone to sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
-uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, float d_far, float near, float band,
-                          uint falloff) {
+uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, float d_far, float near,
+                          float band, uint falloff) {
     vec3 to_centre;
     float inv_d;
     float weight;
     float r2;
+    if (dot(m.xyz, m.xyz) > 0.0) return surfel_patch_mask(p, f, sphere, m, rect, d_far);
     if (!distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return uvec4(0u);
     return cone_mask(f, to_centre * inv_d, weight * r2 * inv_d * inv_d);
 }

@@ -108,7 +108,7 @@ fn bench_run(
     let scene = &job.scene;
     let mut renderer = Renderer::new(device, scene, camera.width, camera.height, params)?;
     renderer.set_fetch_probe(true);
-    renderer.set_occluders(&occluders.spheres, &occluders.facing)?;
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches)?;
     let total = job.settings.warmup + job.settings.frames;
     let progress = if job.show_progress {
         indicatif::ProgressBar::new(total as u64)

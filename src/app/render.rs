@@ -66,7 +66,7 @@ pub struct RenderReport {
 pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let device = Device::new(&job.device)?;
     let mut renderer = Renderer::new(&device, &job.scene, job.camera.width, job.camera.height, &job.params)?;
-    renderer.set_occluders(&job.occluders.spheres, &job.occluders.facing)?;
+    renderer.set_occluders(&job.occluders.spheres, &job.occluders.facing, &job.occluders.patches)?;
     let out = |name: &str| job.out_dir.join(name);
     let (w, h) = (job.camera.width, job.camera.height);
     let mut written = Vec::new();
@@ -86,7 +86,7 @@ pub fn render(job: &RenderJob) -> Result<RenderReport> {
             deform_ms.push(frame.deform_ms);
             spheres_ms.push(frame.spheres_ms);
             renderer.update_vertices(frame.vertices)?;
-            renderer.set_occluders(frame.spheres, &job.occluders.facing)?;
+            renderer.set_occluders(frame.spheres, &job.occluders.facing, &job.occluders.patches)?;
         }
         stats = Some(renderer.render(&job.camera)?);
         if frames > 1 {

@@ -34,8 +34,8 @@ use crate::params::{DistantAccumulation, DistantMode};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FORMAT, DEPTH_FORMAT};
 use crate::scene::Sphere;
 use crate::shader_interface::{
-    BINDING_DISTANT_FACING, BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_RESOLVE_MASK, BINDING_DISTANT_SPHERES,
-    BINDING_DISTANT_UPSAMPLE_ND_LAYERS, BINDING_DISTANT_UPSAMPLE_SOURCE,
+    BINDING_DISTANT_FACING, BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_PATCHES, BINDING_DISTANT_RESOLVE_MASK,
+    BINDING_DISTANT_SPHERES, BINDING_DISTANT_UPSAMPLE_ND_LAYERS, BINDING_DISTANT_UPSAMPLE_SOURCE,
 };
 
 /// Mirrors `glsl/include/distant_constants.glsl`.
@@ -107,6 +107,8 @@ pub struct DistantPass {
     spheres: Buffer,
     /// Per sphere a vec4: a surfel's unit normal, zero for a sphere (same capacity).
     facing: Buffer,
+    /// Per sphere a vec4: a surfel's patch rectangle, zero for a sphere (same capacity).
+    patches: Buffer,
     sphere_count: u32,
     /// Host copy of what `spheres` holds (for debug output and tests).
     host_spheres: Vec<Sphere>,
@@ -149,6 +151,11 @@ impl DistantPass {
                     vk::DescriptorType::STORAGE_BUFFER,
                     vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                 ),
+                (
+                    BINDING_DISTANT_PATCHES,
+                    vk::DescriptorType::STORAGE_BUFFER,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                ),
             ],
         )?;
         let set = bindings.set;
@@ -159,10 +166,12 @@ impl DistantPass {
         };
         let spheres = sphere_buffer(device, 1)?;
         let facing = sphere_buffer(device, 1)?;
+        let patches = sphere_buffer(device, 1)?;
         // SAFETY: as above.
         unsafe {
             write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres);
             write_storage_buffer(device, set, BINDING_DISTANT_FACING, &facing);
+            write_storage_buffer(device, set, BINDING_DISTANT_PATCHES, &patches);
         }
 
         let resolve_bindings = DescriptorBindings::new(
@@ -345,6 +354,7 @@ impl DistantPass {
             _sampler: sampler,
             spheres,
             facing,
+            patches,
             sphere_count: 0,
             host_spheres: Vec::new(),
         })
@@ -359,34 +369,51 @@ impl DistantPass {
     }
 
     /// Replaces the spheres (world space) and which of them are surfels: `facing[i]` is surfel
-    /// i's unit normal, zero for a sphere; empty means all are spheres.
+    /// i's unit normal and `patches[i]` its patch rectangle, zero for a sphere; empty means all
+    /// are spheres.
     ///
     /// # Safety
     /// No submitted frame that uses this pass may still be executing (the sphere buffers and
     /// their descriptors are rewritten in place): call it between frames, after the fence.
-    pub unsafe fn set_spheres(&mut self, spheres: &[Sphere], facing: &[glam::Vec4]) -> Result<()> {
+    pub unsafe fn set_spheres(
+        &mut self,
+        spheres: &[Sphere],
+        facing: &[glam::Vec4],
+        patches: &[glam::Vec4],
+    ) -> Result<()> {
         if !facing.is_empty() && facing.len() != spheres.len() {
             return Err(crate::error::Error::invalid(
                 "occluders",
                 format!("{} spheres but {} surfel normals", spheres.len(), facing.len()),
             ));
         }
+        if patches.len() != facing.len() {
+            return Err(crate::error::Error::invalid(
+                "occluders",
+                format!("{} surfel normals but {} surfel patches", facing.len(), patches.len()),
+            ));
+        }
         let needed = spheres.len() as u64 * SPHERE_BYTES;
         if needed > self.spheres.size {
             self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
             self.facing = sphere_buffer(&self.device, spheres.len() as u64)?;
+            self.patches = sphere_buffer(&self.device, spheres.len() as u64)?;
             // SAFETY: the caller guarantees no frame using the set is in flight.
             unsafe {
-                write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_SPHERES, &self.spheres);
-                write_storage_buffer(&self.device, self.bindings.set, BINDING_DISTANT_FACING, &self.facing);
+                let set = self.bindings.set;
+                write_storage_buffer(&self.device, set, BINDING_DISTANT_SPHERES, &self.spheres);
+                write_storage_buffer(&self.device, set, BINDING_DISTANT_FACING, &self.facing);
+                write_storage_buffer(&self.device, set, BINDING_DISTANT_PATCHES, &self.patches);
             };
         }
-        let facing: Vec<[f32; 4]> =
-            (0..spheres.len()).map(|i| facing.get(i).map_or([0.0; 4], |n| n.to_array())).collect();
+        let per_sphere = |values: &[glam::Vec4]| -> Vec<[f32; 4]> {
+            (0..spheres.len()).map(|i| values.get(i).map_or([0.0; 4], |v| v.to_array())).collect()
+        };
         // SAFETY: as above: the GPU is not reading the sphere buffers.
         unsafe {
             self.spheres.write(0, bytemuck::cast_slice(spheres));
-            self.facing.write(0, bytemuck::cast_slice(&facing));
+            self.facing.write(0, bytemuck::cast_slice(&per_sphere(facing)));
+            self.patches.write(0, bytemuck::cast_slice(&per_sphere(patches)));
         }
         self.sphere_count = spheres.len() as u32;
         self.host_spheres.clear();

@@ -94,6 +94,10 @@ pub struct Occluders {
     /// (w: for a coarser surfel level, where its reach starts, as a fraction of its d_far;
     /// see [`SURFEL_LEVELS`]).
     pub facing: Vec<glam::Vec4>,
+    /// Per sphere: a surfel's patch rectangle ([`super::surfels::Surfel::patch`]), zero for
+    /// a sphere (empty with `facing`).
+    #[serde(skip)]
+    pub patches: Vec<glam::Vec4>,
     /// How the spheres follow a deforming model (`--animate`).
     #[serde(skip)]
     pub motions: Vec<SphereMotion>,
@@ -147,6 +151,7 @@ impl Occluders {
             surfels: 0,
             surfel_spacing: 0.0,
             facing: Vec::new(),
+            patches: Vec::new(),
             motions: Vec::new(),
         }
     }
@@ -232,6 +237,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     let spacing = spacing.max((2.0 * levels_sum * area / MAX_SURFELS as f32).sqrt());
     let mut spheres = Vec::new();
     let mut facing = Vec::new();
+    let mut patches = Vec::new();
     let mut surfel_count = 0;
     let mut objects = Vec::new();
     let mut motions = Vec::new();
@@ -250,6 +256,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
                 record.spheres = set.spheres.len();
                 record.volume_coverage = set.quality.volume_coverage;
                 facing.resize(spheres.len() + set.spheres.len(), glam::Vec4::ZERO);
+                patches.resize(spheres.len() + set.spheres.len(), glam::Vec4::ZERO);
                 spheres.extend_from_slice(&set.spheres);
                 motions.push(SphereMotion::Bound { object, rest: set.spheres, binding: set.binding });
             }
@@ -285,6 +292,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             surfel_count += surfels.len();
             spheres.extend_from_slice(&rest);
             facing.extend(surfels.iter().zip(&inner).map(|(s, w)| s.facing.extend(*w)));
+            patches.extend(surfels.iter().map(|s| s.patch));
             motions.push(SphereMotion::Field { object, rest });
         }
         objects.push(record);
@@ -295,6 +303,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     occluders.surfel_spacing = if surfel_count > 0 { spacing } else { 0.0 };
     if surfel_count > 0 {
         occluders.facing = facing;
+        occluders.patches = patches;
     }
     Ok((scene, occluders))
 }

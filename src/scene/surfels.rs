@@ -10,10 +10,16 @@
 //! factor. A receiver behind the patch (cosφ ≤ 0) or in its plane (a receiver on the same
 //! wall) gets nothing: a flat surface does not occlude itself, and the two faces of a thin
 //! slab occlude only their own sides.
+//!
+//! The union of occluders (`--distant-accumulation bitmask`) takes a surfel as the planar
+//! patch it is: the part of the plane through the centroid (normal `m`) over the rectangle that
+//! its triangles cover in the cell, measured along the two world axes across `m`'s dominant
+//! axis ([`Surfel::patch`]). Neighbouring cells' patches of a wall then tile it without gaps,
+//! and a patch ends where its triangles end, so it never pokes through a nearby surface.
 
 use std::collections::HashMap;
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::{Mesh, Sphere};
 
@@ -22,27 +28,89 @@ use super::{Mesh, Sphere};
 pub struct Surfel {
     pub sphere: Sphere,
     pub facing: Vec3,
+    /// The patch's rectangle along the world axes (u, v) across the normal's dominant axis
+    /// ([`patch_axes`]): its centre's offset from the centroid (x, y) and half sizes (z, w).
+    pub patch: Vec4,
 }
 
-#[derive(Default)]
-struct Cell {
-    area: f32,
-    weighted_position: Vec3,
-    weighted_normal: Vec3,
+/// The world axes a patch's rectangle is measured along: (u, v) = the two axes after the
+/// dominant axis of `m` in cyclic order (dominant x: (y, z), y: (z, x), z: (x, y)). Ties go to
+/// the earlier axis, as in `glsl/include/distant_mask.glsl`.
+pub fn patch_axes(m: Vec3) -> (usize, usize) {
+    let axis = dominant_axis(m);
+    ((axis + 1) % 3, (axis + 2) % 3)
 }
 
-/// Which of the six axis directions a unit normal is nearest (so a thin slab's two faces, or
-/// the two sides of a fold, fall into different surfels of a cell).
-fn normal_bucket(n: Vec3) -> u8 {
+fn dominant_axis(n: Vec3) -> usize {
     let a = n.abs();
-    let axis = if a.x >= a.y && a.x >= a.z {
+    if a.x >= a.y && a.x >= a.z {
         0
     } else if a.y >= a.z {
         1
     } else {
         2
-    };
-    axis * 2 + (n[axis as usize] < 0.0) as u8
+    }
+}
+
+struct Cell {
+    area: f32,
+    weighted_position: Vec3,
+    weighted_normal: Vec3,
+    /// Bounds of the cell's sub-triangles along its bucket's (u, v, dominant) axes.
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl Default for Cell {
+    fn default() -> Self {
+        Cell {
+            area: 0.0,
+            weighted_position: Vec3::ZERO,
+            weighted_normal: Vec3::ZERO,
+            lo: Vec3::splat(f32::INFINITY),
+            hi: Vec3::splat(f32::NEG_INFINITY),
+        }
+    }
+}
+
+/// Which of the six axis directions a unit normal is nearest (so a thin slab's two faces, or
+/// the two sides of a fold, fall into different surfels of a cell).
+fn normal_bucket(n: Vec3) -> u8 {
+    let axis = dominant_axis(n);
+    axis as u8 * 2 + (n[axis] < 0.0) as u8
+}
+
+/// A bucket's (u, v, dominant) world axes: see [`patch_axes`].
+fn bucket_axes(bucket: u8) -> [usize; 3] {
+    let axis = bucket as usize / 2;
+    [(axis + 1) % 3, (axis + 2) % 3, axis]
+}
+
+/// The patch's rectangle ([`Surfel::patch`]): the bounds of the cell's triangles along
+/// (u, v), shrunk about its centre where it is larger than the patch's area (a curved or
+/// ragged patch does not fill its bounds) or where the plane over it would leave the
+/// triangles' extent along the dominant axis (a tilted plane over a wide rectangle pokes out
+/// of the cell, through whatever surface lies beside it).
+fn patch_rectangle(cell: &Cell, centre: Vec3, m: Vec3, axes: [usize; 3], projected: f32) -> Vec4 {
+    let centre = Vec3::from(axes.map(|axis| centre[axis]));
+    let m = Vec3::from(axes.map(|axis| m[axis]));
+    let middle = 0.5 * (cell.lo + cell.hi).truncate() - centre.truncate();
+    let mut half = 0.5 * (cell.hi - cell.lo).truncate();
+    let dominant = m.z.abs().max(1e-6);
+    let rect_area = 4.0 * half.x * half.y / dominant;
+    if rect_area > projected {
+        half *= (projected / rect_area).sqrt();
+    }
+    // The plane's height along the dominant axis (from the centroid) at the rectangle's
+    // centre, and how much it changes out to the corners.
+    let height = -(m.x * middle.x + m.y * middle.y) / m.z;
+    let slope = (m.x.abs() * half.x + m.y.abs() * half.y) / dominant;
+    let (below, above) = (cell.lo.z - centre.z, cell.hi.z - centre.z);
+    if slope > 0.0 {
+        let fits = ((above - height) / slope).min((height - below) / slope);
+        half *= fits.clamp(0.0, 1.0);
+    }
+    Vec4::new(middle.x, middle.y, half.x, half.y)
 }
 
 /// Total triangle area of `mesh`.
@@ -71,24 +139,36 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
         }
         let normal = cross / (2.0 * area);
         let bucket = normal_bucket(normal);
+        let axes = bucket_axes(bucket);
         // n² sub-triangles of edges at most half a cell: every cell the triangle crosses gets
-        // its share of the area.
+        // its share of the area, and the bounds of the sub-triangles it holds.
         let longest = (b - a).length().max((c - b).length()).max((a - c).length());
         let n = ((2.0 * longest / spacing).ceil() as usize).clamp(1, 256);
         let share = area / (n * n) as f32;
+        let at = |u: f32, v: f32| a + (b - a) * (u / n as f32) + (c - a) * (v / n as f32);
         for i in 0..n {
             for j in 0..n - i {
-                // The centroids of the upward and (where present) downward sub-triangles.
-                let mut points = vec![((i as f32 + 1.0 / 3.0), (j as f32 + 1.0 / 3.0))];
-                if i + j + 1 < n {
-                    points.push((i as f32 + 2.0 / 3.0, j as f32 + 2.0 / 3.0));
+                let (i, j) = (i as f32, j as f32);
+                // The upward sub-triangle and (where present) the downward one beside it.
+                let mut corners = vec![[at(i, j), at(i + 1.0, j), at(i, j + 1.0)]];
+                if i + j + 1.0 < n as f32 {
+                    corners.push([at(i + 1.0, j), at(i, j + 1.0), at(i + 1.0, j + 1.0)]);
                 }
-                for (u, v) in points {
-                    let p = a + (b - a) * (u / n as f32) + (c - a) * (v / n as f32);
-                    let cell = cells.entry((cell_of(p), bucket)).or_default();
+                for corners in corners {
+                    let p = (corners[0] + corners[1] + corners[2]) / 3.0;
+                    let key = cell_of(p);
+                    let cell = cells.entry((key, bucket)).or_default();
                     cell.area += share;
                     cell.weighted_position += p * share;
                     cell.weighted_normal += normal * share;
+                    // Clipped to the cell: a sub-triangle may reach a little into the next.
+                    let cell_lo = Vec3::from(axes.map(|axis| key[axis] as f32)) * spacing;
+                    for corner in corners {
+                        let local =
+                            Vec3::from(axes.map(|axis| corner[axis])).clamp(cell_lo, cell_lo + spacing);
+                        cell.lo = cell.lo.min(local);
+                        cell.hi = cell.hi.max(local);
+                    }
                 }
             }
         }
@@ -99,12 +179,22 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
         .filter_map(|key| {
             let cell = &cells[&key];
             let projected = cell.weighted_normal.length();
-            (projected > 0.0).then(|| Surfel {
-                sphere: Sphere::new(
-                    cell.weighted_position / cell.area,
-                    (projected / std::f32::consts::PI).sqrt(),
-                ),
-                facing: cell.weighted_normal / projected,
+            (projected > 0.0).then(|| {
+                let centre = cell.weighted_position / cell.area;
+                let facing = cell.weighted_normal / projected;
+                let axes = bucket_axes(key.1);
+                let patch = if patch_axes(facing) == (axes[0], axes[1]) {
+                    patch_rectangle(cell, centre, facing, axes, projected)
+                } else {
+                    // The mean normal leans to another axis than its triangles' (a tie): a
+                    // square of the patch's area about the centroid.
+                    Vec4::new(0.0, 0.0, 0.5 * projected.sqrt(), 0.5 * projected.sqrt())
+                };
+                Surfel {
+                    sphere: Sphere::new(centre, (projected / std::f32::consts::PI).sqrt()),
+                    facing,
+                    patch,
+                }
             })
         })
         .collect()

@@ -166,7 +166,7 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
     let params = AoParams::resolve(&case_overrides.with(&job.overrides), &scene, &occluders)?;
 
     let mut renderer = Renderer::new(device, &scene, camera.width, camera.height, &params)?;
-    renderer.set_occluders(&occluders.spheres, &occluders.facing)?;
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches)?;
     renderer.render(&camera)?;
     let frame = renderer.read_back(TargetSet {
         nd_layers: true,

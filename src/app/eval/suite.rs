@@ -87,7 +87,7 @@ pub fn repo_cases() -> Vec<EvalCase> {
             name: "courtyard-inside",
             scene: CaseScene::Builtin("courtyard"),
             ground: false,
-            view: look_at([3.0, 1.7, 4.0], [0.0, 0.8, 0.0], Y),
+            view: look_at([2.2, 1.6, 2.4], [-1.5, 0.9, -3.0], Y),
             r_far: Some(2.0),
             held_out: true,
         },

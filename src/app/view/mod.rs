@@ -487,7 +487,11 @@ impl<'a> Viewer<'a> {
             }
             let frame = animator.frame(self.animation_time)?;
             self.chain.renderer.update_vertices(frame.vertices)?;
-            self.chain.renderer.set_occluders(frame.spheres, &self.job.occluders.facing)?;
+            self.chain.renderer.set_occluders(
+                frame.spheres,
+                &self.job.occluders.facing,
+                &self.job.occluders.patches,
+            )?;
             self.apply_animation = false;
         }
 
@@ -584,6 +588,6 @@ fn build_chain(
     params: &AoParams,
 ) -> Result<FrameChain> {
     let mut renderer = Renderer::new(device, &job.scene, width, height, params)?;
-    renderer.set_occluders(&job.occluders.spheres, &job.occluders.facing)?;
+    renderer.set_occluders(&job.occluders.spheres, &job.occluders.facing, &job.occluders.patches)?;
     FrameChain::new(renderer)
 }
