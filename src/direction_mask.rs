@@ -18,7 +18,7 @@
 //! The GPU evaluates the GLSL version; this one exists so tests can check it against a direct
 //! per-direction test, the closed form and the GPU output.
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
 use crate::occlusion::fast_acos;
 use crate::shader_interface::{MASK_RINGS, MASK_SECTORS};
@@ -160,6 +160,37 @@ pub fn sphere_mask(f: &MaskFrame, p: Vec3, sphere: Vec4) -> Mask {
     cone_mask(f, to_centre / d2.sqrt(), sphere.w * sphere.w / d2)
 }
 
+/// The bits a surfel's planar patch blocks for a receiver at `p` (the GLSL
+/// `surfel_patch_mask` at the finest level, no reach limit), tested per direction over all
+/// of them: `surfel` is its centre (xyz), `m` its unit normal toward its front, `rect` its
+/// rectangle along [`crate::scene::surfels::patch_axes`] (centre offset xy, half sizes zw).
+pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, rect: Vec4) -> Mask {
+    let to_centre = surfel - p;
+    let in_front = -m.dot(to_centre);
+    let mut mask = [0u32; 4];
+    if in_front <= 1e-3 * to_centre.length() {
+        return mask;
+    }
+    let (u_axis, v_axis) = crate::scene::surfels::patch_axes(m);
+    let (lo, hi) = (Vec2::new(rect.x - rect.z, rect.y - rect.w), Vec2::new(rect.x + rect.z, rect.y + rect.w));
+    for ring in 0..MASK_RINGS {
+        for sector in 0..MASK_SECTORS {
+            let omega = f.direction(ring, sector);
+            let toward = -omega.dot(m);
+            if toward <= 0.0 {
+                continue;
+            }
+            let q = omega * (in_front / toward) - to_centre;
+            let uv = Vec2::new(q[u_axis], q[v_axis]);
+            if uv.cmpge(lo).all() && uv.cmple(hi).all() {
+                let bit = ring * MASK_SECTORS + sector;
+                mask[(bit / 32) as usize] |= 1 << (bit % 32);
+            }
+        }
+    }
+    mask
+}
+
 pub fn union(a: Mask, b: Mask) -> Mask {
     std::array::from_fn(|i| a[i] | b[i])
 }
@@ -168,10 +199,95 @@ pub fn mask_occlusion(mask: Mask) -> f32 {
     mask.iter().map(|w| w.count_ones()).sum::<u32>() as f32 / MASK_DIRECTIONS as f32
 }
 
+/// Form factor from a receiver (normal toward the rectangle) to a parallel rectangle at
+/// height `h` with one corner straight above it and sides `x`, `y` (for tests).
+pub fn parallel_corner_form_factor(x: f32, y: f32, h: f32) -> f32 {
+    let (x, y) = (x / h, y / h);
+    let (sx, sy) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+    (x / sx * (y / sx).atan() + y / sy * (x / sy).atan()) / std::f32::consts::TAU
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::occlusion::sphere_cap_occlusion;
+
+    /// The patches of a ceiling of tiles over a receiver: their union is the big rectangle's
+    /// cosine-weighted solid angle, on average over the jitter. Equal-area cones (one per tile)
+    /// fall short of it (gaps between them), which is why the union uses patches.
+    #[test]
+    fn patch_tiles_block_the_rectangles_form_factor() {
+        let (h, tile, tiles) = (0.5f32, 0.25f32, 8);
+        let half = 0.5 * tile * tiles as f32;
+        let centres: Vec<Vec3> = (0..tiles * tiles)
+            .map(|i| {
+                let (a, b) = ((i % tiles) as f32, (i / tiles) as f32);
+                Vec3::new(-half + tile * (a + 0.5), h, -half + tile * (b + 0.5))
+            })
+            .collect();
+        // Facing down: dominant axis y, (u, v) = (z, x).
+        let rect = Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile);
+        let p = Vec3::new(0.3, 0.0, -0.2);
+        let expected = [
+            (half - p.x, half - p.z),
+            (half + p.x, half - p.z),
+            (half - p.x, half + p.z),
+            (half + p.x, half + p.z),
+        ]
+        .iter()
+        .map(|(x, y)| parallel_corner_form_factor(*x, *y, h))
+        .sum::<f32>();
+        let (mut patches, mut cones, n) = (0.0, 0.0, 4096);
+        for k in 0..n {
+            let (u, v) = mask_jitter(k % 64, k / 64);
+            let f = MaskFrame::new(Vec3::Y, u, v);
+            let mut union_patches = [0u32; 4];
+            let mut union_cones = [0u32; 4];
+            for c in &centres {
+                union_patches = union(union_patches, patch_mask(&f, p, *c, -Vec3::Y, rect));
+                // The former proxy: the sphere of radius² A·cosφ/π.
+                let to_centre = *c - p;
+                let cos_phi = to_centre.y / to_centre.length();
+                let r2 = tile * tile * cos_phi / std::f32::consts::PI;
+                union_cones =
+                    union(union_cones, cone_mask(&f, to_centre.normalize(), r2 / to_centre.length_squared()));
+            }
+            patches += mask_occlusion(union_patches);
+            cones += mask_occlusion(union_cones);
+        }
+        let (patches, cones) = (patches / n as f32, cones / n as f32);
+        println!("form factor {expected:.4}: patches {patches:.4}, cones {cones:.4}");
+        assert!((patches - expected).abs() < 0.01 * expected, "patches {patches} vs {expected}");
+        assert!(cones < 0.95 * expected, "cones {cones} vs {expected}");
+    }
+
+    /// Four tiles block exactly what the rectangle they tile blocks, direction for direction.
+    #[test]
+    fn tiles_block_what_their_union_blocks() {
+        let p = Vec3::new(0.1, 0.0, 0.05);
+        let big = patch_mask(
+            &MaskFrame::new(Vec3::Y, 0.3, 0.7),
+            p,
+            Vec3::new(0.0, 0.4, 0.0),
+            -Vec3::Y,
+            Vec4::new(0.0, 0.0, 0.5, 0.5),
+        );
+        for k in 0..64 {
+            let (u, v) = mask_jitter(k, 3 * k + 1);
+            let f = MaskFrame::new(Vec3::Y, u, v);
+            let big = patch_mask(&f, p, Vec3::new(0.0, 0.4, 0.0), -Vec3::Y, Vec4::new(0.0, 0.0, 0.5, 0.5));
+            let mut tiles = [0u32; 4];
+            for (dz, dx) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
+                // (u, v) = (z, x): a rectangle offset from the surfel's centre works as well.
+                let tile =
+                    patch_mask(&f, p, Vec3::new(0.0, 0.4, 0.0), -Vec3::Y, Vec4::new(dz, dx, 0.25, 0.25));
+                tiles = union(tiles, tile);
+            }
+            let differing: u32 = big.iter().zip(&tiles).map(|(a, b)| (a ^ b).count_ones()).sum();
+            assert_eq!(differing, 0, "jitter {k}");
+        }
+        assert!(mask_occlusion(big) > 0.3);
+    }
 
     fn random(state: &mut u64) -> f32 {
         *state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);

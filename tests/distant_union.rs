@@ -284,3 +284,82 @@ fn combine_union_is_the_or_of_both_terms_masks() {
         assert!((a - expected).abs() < 1e-3, "{a} vs {expected}");
     }
 }
+
+/// Surfels in the union are the planar patches they stand for: under a ceiling of 8 × 8
+/// surfel tiles (facing down, 0.5 above the plane) each receiver gets the bits the CPU twin
+/// sets, scatter and gather agree bit for bit, and on average over the receivers under its
+/// middle the union blocks the ceiling's form factor (the equal-area cones the patches
+/// replaced fell about 9% short of it: gaps between neighbours).
+#[test]
+fn surfel_patches_tile_a_ceiling() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(30.0);
+    let (h, tile, tiles) = (0.5f32, 0.25f32, 8);
+    let half = 0.5 * tile * tiles as f32;
+    let centres: Vec<Vec3> = (0..tiles * tiles)
+        .map(|i| {
+            let (a, b) = ((i % tiles) as f32, (i / tiles) as f32);
+            Vec3::new(-half + tile * (a + 0.5), h, -half + tile * (b + 0.5))
+        })
+        .collect();
+    let spheres: Vec<Sphere> =
+        centres.iter().map(|c| Sphere::new(*c, tile / std::f32::consts::PI.sqrt())).collect();
+    let facing = vec![Vec4::new(0.0, -1.0, 0.0, 0.0); centres.len()];
+    let rect = Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile);
+    let patches = vec![rect; centres.len()];
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 6.0), Vec3::ZERO, Vec3::Y, 30.0, 0.1, 80.0, 160, 120).unwrap();
+    let device = common::validated_device();
+    let params = exact_params(&scene, DistantAccumulation::Bitmask);
+    let mut renderer = Renderer::new(&device, &scene, 160, 120, &params).unwrap();
+    renderer.set_occluders(&spheres, &facing, &patches).unwrap();
+    let mut masks = |mode| {
+        renderer.set_params(&AoParams { distant: mode, ..params.clone() }).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_distant_mask().unwrap()
+    };
+    let scatter = masks(DistantMode::Scatter);
+    let gather = masks(DistantMode::Gather);
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    assert!(scatter == gather, "scatter and gather set different bits");
+
+    let (mut compared, mut equal, mut gpu_sum, mut expected_sum) = (0, 0, 0.0f64, 0.0f64);
+    for row in 0..120 {
+        for col in 0..160 {
+            let ray = camera.view.inverse().transform_vector3(camera.unproject(col as f32, row as f32, 1.0));
+            if ray.y >= 0.0 {
+                continue;
+            }
+            let p = camera.eye + ray * (-camera.eye.y / ray.y);
+            if p.x.abs() > 0.5 || p.z.abs() > 0.5 {
+                continue;
+            }
+            let gpu = scatter[(row * 160 + col) as usize];
+            let (u, v) = direction_mask::mask_jitter(col, row);
+            let f = MaskFrame::new(Vec3::Y, u, v);
+            let cpu = centres.iter().fold([0u32; 4], |mask, c| {
+                direction_mask::union(mask, direction_mask::patch_mask(&f, p, *c, -Vec3::Y, rect))
+            });
+            let differing: u32 = cpu.iter().zip(&gpu).map(|(a, b)| (a ^ b).count_ones()).sum();
+            compared += 1;
+            equal += (differing <= 1) as u32;
+            gpu_sum += direction_mask::mask_occlusion(gpu) as f64;
+            expected_sum += [
+                (half - p.x, half - p.z),
+                (half + p.x, half - p.z),
+                (half - p.x, half + p.z),
+                (half + p.x, half + p.z),
+            ]
+            .iter()
+            .map(|(x, y)| direction_mask::parallel_corner_form_factor(*x, *y, h))
+            .sum::<f32>() as f64;
+        }
+    }
+    let (gpu_mean, expected_mean) = (gpu_sum / compared as f64, expected_sum / compared as f64);
+    println!("{equal} of {compared} receivers within one edge bit of the CPU twin; union {gpu_mean:.4}, form factor {expected_mean:.4}");
+    assert!(compared > 400 && equal * 100 >= compared * 95, "{equal} of {compared}");
+    assert!((gpu_mean - expected_mean).abs() < 0.01 * expected_mean, "{gpu_mean} vs {expected_mean}");
+}

@@ -218,7 +218,49 @@ mod tests {
             assert!((s.facing - Vec3::Y).length() < 1e-5);
             assert!((s.sphere.radius - (1.0 / std::f32::consts::PI).sqrt()).abs() < 1e-4);
             assert!(s.sphere.center().y.abs() < 1e-6);
+            // The patch is the cell's face: it tiles the square with its neighbours.
+            assert!((s.patch - Vec4::new(0.0, 0.0, 0.5, 0.5)).abs().max_element() < 1e-4, "{}", s.patch);
         }
+    }
+
+    #[test]
+    fn a_patch_covers_only_what_its_triangles_cover() {
+        // A strip 0.4 wide (x in 0.1..0.5) across one cell of side 1 (z in 0..1), facing up:
+        // (u, v) = (z, x).
+        let mut strip = super::super::ground_plane("strip", Vec3::new(0.3, 0.25, 0.5), 0.5, 8, Vec3::ONE);
+        for p in &mut strip.positions {
+            p.x = 0.3 + (p.x - 0.3) * 0.4;
+        }
+        let surfels = surface_surfels(&strip, 1.0);
+        assert_eq!(surfels.len(), 1);
+        let s = surfels[0];
+        assert!((s.sphere.center() - Vec3::new(0.3, 0.25, 0.5)).length() < 1e-4);
+        assert!((s.patch - Vec4::new(0.0, 0.0, 0.5, 0.2)).abs().max_element() < 1e-4, "{}", s.patch);
+    }
+
+    #[test]
+    fn a_curved_patch_shrinks_to_its_area() {
+        // A cap of a sphere of radius 2 through one cell: it spans the cell in x and z but
+        // its area seen along y is less, and the tangent plane at its centroid would leave
+        // the cap's height range over the full cell.
+        let sphere = super::super::uv_sphere("ball", Vec3::new(0.5, -1.5, 0.5), 2.0, 64, 128, Vec3::ONE);
+        let surfels = surface_surfels(&sphere, 1.0);
+        let top = surfels
+            .iter()
+            .find(|s| {
+                (s.sphere.center().x - 0.5).abs() < 0.05
+                    && (s.sphere.center().z - 0.5).abs() < 0.05
+                    && s.facing.y > 0.99
+            })
+            .expect("the cell at the top of the ball");
+        let area = std::f32::consts::PI * top.sphere.radius * top.sphere.radius;
+        let rect_area = 4.0 * top.patch.z * top.patch.w / top.facing.y;
+        assert!(rect_area <= area * 1.001, "rectangle {rect_area} vs patch {area}");
+        assert!(
+            top.patch.z > 0.4 && top.patch.w > 0.4,
+            "a nearly flat cap keeps most of the cell: {}",
+            top.patch
+        );
     }
 
     #[test]
