@@ -102,8 +102,11 @@ pub const DEFAULT_MAX_SAMPLES: u32 = 36;
 /// 1/255: a sphere is dropped only where its occlusion is below one step of an 8-bit output
 /// (d_far ≈ 16 r).
 pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
-/// Chosen on the evaluation suite (README, "Guard band").
-pub const DEFAULT_GUARD_BAND: f32 = 0.0;
+/// Chosen on the evaluation suite (README, "Guard band"): the local term's mean MAE falls
+/// with the band on both sets (tuning 0.0446, 0.0418, 0.0394, 0.0377 at 0, 0.1, 0.2, 0.33;
+/// held out 0.0499, 0.0459, 0.0438, 0.0423; the combined term does not change), while the
+/// targets grow as (1 + 2·band)²: 0.2 takes three quarters of the gain for 1.9× the memory.
+pub const DEFAULT_GUARD_BAND: f32 = 0.2;
 
 impl AoParams {
     /// Defaults, measured against the CPU reference (README, "Evaluation suite"): the paper's additive
@@ -262,6 +265,7 @@ mod tests {
         assert_eq!((p.distant_near, p.distant_near_band), (0.0, 0.0), "no near split under the union");
         assert_eq!(p.distant_resolution, DistantResolution::Full);
         assert!(p.falloff);
+        assert_eq!(p.guard_band, 0.2);
         assert_eq!((p.max_samples, p.pattern_seed, p.pushback, p.sphere_scale), (36, 1, 0.0, 1.0));
         assert_eq!(
             (p.pattern, p.sample_spheres, p.denoise),
