@@ -28,6 +28,8 @@ fn exact_params(scene: &Scene, accumulation: DistantAccumulation) -> AoParams {
         falloff: false,
         denoise: false,
         distant_accumulation: accumulation,
+        // The CPU twin's jitter is the picture's pixel's: no band to offset it.
+        guard_band: 0.0,
         ..AoParams::defaults_for(scene)
     }
 }

@@ -52,8 +52,10 @@ fn render_ao(scene: &Scene, camera: &Camera, params: &AoParams) -> FloatImage {
 }
 
 /// The paper's image-space term (this file's subject), with every other parameter default.
+/// The paper's term without a guard band: the pinned values here predate the band, whose own
+/// effect is tested in tests/guard_band.rs (it moves the per-pixel noise with the frame).
 fn params_with(scene: &Scene, r_far: f32) -> AoParams {
-    AoParams { r_far, local_method: LocalMethod::Paper, ..AoParams::defaults_for(scene) }
+    AoParams { r_far, local_method: LocalMethod::Paper, guard_band: 0.0, ..AoParams::defaults_for(scene) }
 }
 
 #[test]

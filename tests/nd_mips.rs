@@ -54,6 +54,9 @@ fn pyramid_matches_a_cpu_reduction() {
     assert!(stats.passes.iter().any(|p| p.name == vkao::PassId::NdMips), "the nd_mips pass ran");
     let targets = renderer.targets();
     let mut below = texels(&read_image(&device, &targets.nd_layers, Use::FRAGMENT_SAMPLED).unwrap());
+    // The pyramid covers the whole frame, the guard band included (still of odd size).
+    let (w, h) = (targets.extent.width, targets.extent.height);
+    assert!(w % 2 == 1 && h % 2 == 1 && w > 203, "{w}x{h}");
     let mut size = (w, h);
     let covered = below.iter().filter(|t| t[0] != 0).count();
     assert!(covered > 1000, "the scene covers too little of the frame: {covered}");

@@ -28,6 +28,7 @@ pub struct Traffic {
 }
 
 /// What the model needs to know about one frame.
+#[derive(Clone, Copy)]
 pub struct FrameShape<'a> {
     pub camera: &'a Camera,
     pub params: &'a AoParams,
@@ -237,7 +238,8 @@ mod tests {
         let camera =
             Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 10.0, 4, 2).unwrap();
         let scene = crate::scene::builtin_scene("sphere").unwrap();
-        let params = AoParams { r_far: 0.05, max_samples: 36, ..AoParams::defaults_for(&scene) };
+        let params =
+            AoParams { r_far: 0.05, max_samples: 36, guard_band: 0.0, ..AoParams::defaults_for(&scene) };
         // Two covered pixels at depth 5 (the others background).
         let depth = FloatImage::new(4, 2, vec![0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         let shape = FrameShape {
@@ -256,6 +258,12 @@ mod tests {
         let front = shape.traffic(PassId::NdFront, Some(5));
         assert_eq!(front.bytes_read, 360 + 5 * 4);
         assert_eq!(front.bytes_written, 8 * 24 + 5 * 16);
+        // A guard band: the ND-buffer covers the wider frame (8 px on each side: 20 × 18),
+        // the passes after it the picture only.
+        let banded = AoParams { guard_band: 0.2, ..params.clone() };
+        let banded_shape = FrameShape { params: &banded, ..shape };
+        assert_eq!(banded_shape.traffic(PassId::NdFront, Some(5)).bytes_written, 20 * 18 * 24 + 5 * 16);
+        assert_eq!(banded_shape.traffic(PassId::ImageSpace, None), image_space);
         // The union of occluders (default): 16-byte mask texels; the resolve reads them once.
         let distant = shape.traffic(PassId::Distant, Some(10));
         assert_eq!(distant.bytes_read, 3 * 64 + 10 * (16 + 16));
