@@ -23,6 +23,10 @@ void main() {
     if (dot(to_centre, to_centre) >= d_far * d_far) discard;
     // A surfel occludes nothing behind its patch or in its plane (see occluder_radius2).
     if (dot(v_world_facing.xyz, to_centre) >= 0.0 && dot(v_world_facing.xyz, v_world_facing.xyz) > 0.0) discard;
+    // A coarser level's surfel counts only beyond the finer level's reach: most of its
+    // billboard's fragments lie within it on a scene of a few r_far.
+    float inner = surfel_inner_reach(v_world_facing, v_rect, d_far);
+    if (inner > 0.0 && dot(to_centre, to_centre) < inner * inner) discard;
     out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

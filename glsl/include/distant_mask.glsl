@@ -31,6 +31,13 @@ MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
 // level's full cells stop reaching, less its own half-diagonal: the levels overlap (which
 // the union does not count twice) rather than leave a gap. The reach is d_far, as for the
 // cones; the falloff and the near split do not apply (a partial patch would leave gaps).
+// Where a surfel of a coarser level starts to count (0: from its centre, the finest level):
+// where the finer level's full cells stop reaching, less this patch's bounding radius.
+float surfel_inner_reach(vec4 m, vec4 rect, float d_far) {
+    vec2 corner = abs(rect.xy) + rect.zw;
+    return m.w > 0.0 ? m.w * d_far - length(corner) : 0.0;
+}
+
 uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, float d_far) {
     vec3 to_centre = surfel.xyz - p;
     float d2 = dot(to_centre, to_centre);
@@ -38,8 +45,8 @@ uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, flo
     vec2 corner = abs(rect.xy) + rect.zw;
     if (d2 >= d_far * d_far || in_front <= 1e-3 * sqrt(d2)) return uvec4(0u);
     float bound2 = dot(corner, corner);
-    float start = m.w * d_far - sqrt(bound2);
-    if (m.w > 0.0 && start > 0.0 && d2 < start * start) return uvec4(0u);
+    float start = surfel_inner_reach(m, rect, d_far);
+    if (start > 0.0 && d2 < start * start) return uvec4(0u);
     // Candidates: the directions inside the patch's bounding cone (all of them, close to it).
     uvec4 candidates = d2 > bound2 ? cone_mask(f, to_centre * inversesqrt(d2), bound2 / d2) : uvec4(0xffffffffu);
     // The (u, v) axes: after m's dominant axis in cyclic order, ties to the earlier axis.
