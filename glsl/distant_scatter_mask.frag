@@ -9,6 +9,7 @@
 layout(location = 0) flat in vec4 v_world_sphere;
 layout(location = 1) flat in vec4 v_world_facing;
 layout(location = 2) flat in vec4 v_rect;
+layout(location = 3) flat in uvec4 v_cell;
 layout(location = 0) out uvec4 out_mask;
 
 void main() {
@@ -27,6 +28,6 @@ void main() {
     // billboard's fragments lie within it on a scene of a few r_far.
     float inner = surfel_inner_reach(v_world_facing, v_rect, d_far);
     if (inner > 0.0 && dot(to_centre, to_centre) < inner * inner) discard;
-    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, d_far,
+    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, v_cell, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

@@ -6,12 +6,14 @@
 layout(location = 0) flat out vec4 v_world_sphere;  // as stored: world centre, radius
 layout(location = 1) flat out vec4 v_world_facing;  // a surfel's normal, zero for a sphere
 layout(location = 2) flat out vec4 v_rect;         // a surfel's patch rectangle
+layout(location = 3) flat out uvec4 v_cell;        // and its cell's occupancy
 
 void main() {
     vec4 sphere = spheres[gl_InstanceIndex];
     v_world_sphere = sphere;
     v_world_facing = facing[gl_InstanceIndex];
-    v_rect = patches[gl_InstanceIndex];
+    v_rect = patches[gl_InstanceIndex].rect;
+    v_cell = patches[gl_InstanceIndex].cell;
     vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
     gl_Position = billboard_position(vec4(c, sphere.w * params.inv_sqrt_epsilon));
 }

@@ -21,6 +21,7 @@
 use glam::{Vec2, Vec3, Vec4};
 
 use crate::occlusion::fast_acos;
+use crate::scene::surfels::SurfelPatch;
 use crate::shader_interface::{MASK_RINGS, MASK_SECTORS};
 
 /// Directions per receiver: bits of the mask.
@@ -162,9 +163,8 @@ pub fn sphere_mask(f: &MaskFrame, p: Vec3, sphere: Vec4) -> Mask {
 
 /// The bits a surfel's planar patch blocks for a receiver at `p` (the GLSL
 /// `surfel_patch_mask` at the finest level, no reach limit), tested per direction over all
-/// of them: `surfel` is its centre (xyz), `m` its unit normal toward its front, `rect` its
-/// rectangle along [`crate::scene::surfels::patch_axes`] (centre offset xy, half sizes zw).
-pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, rect: Vec4) -> Mask {
+/// of them: `surfel` is its centre, `m` its unit normal toward its front, `patch` its shape.
+pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, patch: &SurfelPatch) -> Mask {
     let to_centre = surfel - p;
     let in_front = -m.dot(to_centre);
     let mut mask = [0u32; 4];
@@ -172,7 +172,6 @@ pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, rect: Vec4) -> 
         return mask;
     }
     let (u_axis, v_axis) = crate::scene::surfels::patch_axes(m);
-    let (lo, hi) = (Vec2::new(rect.x - rect.z, rect.y - rect.w), Vec2::new(rect.x + rect.z, rect.y + rect.w));
     for ring in 0..MASK_RINGS {
         for sector in 0..MASK_SECTORS {
             let omega = f.direction(ring, sector);
@@ -182,7 +181,7 @@ pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, rect: Vec4) -> 
             }
             let q = omega * (in_front / toward) - to_centre;
             let uv = Vec2::new(q[u_axis], q[v_axis]);
-            if uv.cmpge(lo).all() && uv.cmple(hi).all() {
+            if patch.contains(uv) {
                 let bit = ring * MASK_SECTORS + sector;
                 mask[(bit / 32) as usize] |= 1 << (bit % 32);
             }
@@ -226,7 +225,7 @@ mod tests {
             })
             .collect();
         // Facing down: dominant axis y, (u, v) = (z, x).
-        let rect = Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile);
+        let rect = SurfelPatch::rectangle(Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile));
         let p = Vec3::new(0.3, 0.0, -0.2);
         let expected = [
             (half - p.x, half - p.z),
@@ -244,7 +243,7 @@ mod tests {
             let mut union_patches = [0u32; 4];
             let mut union_cones = [0u32; 4];
             for c in &centres {
-                union_patches = union(union_patches, patch_mask(&f, p, *c, -Vec3::Y, rect));
+                union_patches = union(union_patches, patch_mask(&f, p, *c, -Vec3::Y, &rect));
                 // The former proxy: the sphere of radius² A·cosφ/π.
                 let to_centre = *c - p;
                 let cos_phi = to_centre.y / to_centre.length();
@@ -270,17 +269,28 @@ mod tests {
             p,
             Vec3::new(0.0, 0.4, 0.0),
             -Vec3::Y,
-            Vec4::new(0.0, 0.0, 0.5, 0.5),
+            &SurfelPatch::rectangle(Vec4::new(0.0, 0.0, 0.5, 0.5)),
         );
         for k in 0..64 {
             let (u, v) = mask_jitter(k, 3 * k + 1);
             let f = MaskFrame::new(Vec3::Y, u, v);
-            let big = patch_mask(&f, p, Vec3::new(0.0, 0.4, 0.0), -Vec3::Y, Vec4::new(0.0, 0.0, 0.5, 0.5));
+            let big = patch_mask(
+                &f,
+                p,
+                Vec3::new(0.0, 0.4, 0.0),
+                -Vec3::Y,
+                &SurfelPatch::rectangle(Vec4::new(0.0, 0.0, 0.5, 0.5)),
+            );
             let mut tiles = [0u32; 4];
             for (dz, dx) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
                 // (u, v) = (z, x): a rectangle offset from the surfel's centre works as well.
-                let tile =
-                    patch_mask(&f, p, Vec3::new(0.0, 0.4, 0.0), -Vec3::Y, Vec4::new(dz, dx, 0.25, 0.25));
+                let tile = patch_mask(
+                    &f,
+                    p,
+                    Vec3::new(0.0, 0.4, 0.0),
+                    -Vec3::Y,
+                    &SurfelPatch::rectangle(Vec4::new(dz, dx, 0.25, 0.25)),
+                );
                 tiles = union(tiles, tile);
             }
             let differing: u32 = big.iter().zip(&tiles).map(|(a, b)| (a ^ b).count_ones()).sum();

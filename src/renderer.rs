@@ -213,13 +213,13 @@ impl Renderer {
     }
 
     /// Spheres and surfels: `facing[i]` is surfel i's unit normal (xyz) and where its reach
-    /// starts as a fraction of its d_far (w), `patches[i]` its patch rectangle, both zero for a
+    /// starts as a fraction of its d_far (w), `patches[i]` its patch's shape, both zero for a
     /// sphere (empty: all spheres); see `scene::surfels` and `scene::occluders::SURFEL_LEVELS`.
     pub fn set_occluders(
         &mut self,
         spheres: &[Sphere],
         facing: &[glam::Vec4],
-        patches: &[glam::Vec4],
+        patches: &[crate::scene::surfels::SurfelPatch],
     ) -> Result<()> {
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
         unsafe { self.distant.set_spheres(spheres, facing, patches) }

@@ -345,7 +345,7 @@ fn a_surfel_occludes_only_what_faces_it() {
     let device = common::validated_device();
     let mut renderer = Renderer::new(&device, &scene, 96, 72, &params).unwrap();
     let mut under = |facing: Vec3| {
-        renderer.set_occluders(&surfel, &[facing.extend(0.0)], &[glam::Vec4::ZERO]).unwrap();
+        renderer.set_occluders(&surfel, &[facing.extend(0.0)], &[Default::default()]).unwrap();
         renderer.render(&camera).unwrap();
         renderer.read_distant_occlusion().unwrap().at(col, row)
     };

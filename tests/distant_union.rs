@@ -9,6 +9,7 @@ use vkao::direction_mask::{self, MaskFrame};
 use vkao::params::{AoParams, DistantAccumulation, DistantMode};
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
+use vkao::scene::surfels::SurfelPatch;
 use vkao::scene::{ground_plane, Scene, Sphere};
 
 fn plane_scene(half_extent: f32) -> Scene {
@@ -309,7 +310,7 @@ fn surfel_patches_tile_a_ceiling() {
     let spheres: Vec<Sphere> =
         centres.iter().map(|c| Sphere::new(*c, tile / std::f32::consts::PI.sqrt())).collect();
     let facing = vec![Vec4::new(0.0, -1.0, 0.0, 0.0); centres.len()];
-    let rect = Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile);
+    let rect = SurfelPatch::rectangle(Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile));
     let patches = vec![rect; centres.len()];
     let camera =
         Camera::look_at(Vec3::new(0.0, 3.0, 6.0), Vec3::ZERO, Vec3::Y, 30.0, 0.1, 80.0, 160, 120).unwrap();
@@ -343,7 +344,7 @@ fn surfel_patches_tile_a_ceiling() {
             let (u, v) = direction_mask::mask_jitter(col, row);
             let f = MaskFrame::new(Vec3::Y, u, v);
             let cpu = centres.iter().fold([0u32; 4], |mask, c| {
-                direction_mask::union(mask, direction_mask::patch_mask(&f, p, *c, -Vec3::Y, rect))
+                direction_mask::union(mask, direction_mask::patch_mask(&f, p, *c, -Vec3::Y, &rect))
             });
             let differing: u32 = cpu.iter().zip(&gpu).map(|(a, b)| (a ^ b).count_ones()).sum();
             compared += 1;
@@ -364,4 +365,70 @@ fn surfel_patches_tile_a_ceiling() {
     println!("{equal} of {compared} receivers within one edge bit of the CPU twin; union {gpu_mean:.4}, form factor {expected_mean:.4}");
     assert!(compared > 400 && equal * 100 >= compared * 95, "{equal} of {compared}");
     assert!((gpu_mean - expected_mean).abs() < 0.01 * expected_mean, "{gpu_mean} vs {expected_mean}");
+}
+
+/// A surfel's cell mask: tiles whose cells are half empty (a checkerboard of quarters) block,
+/// per receiver, the bits the CPU twin sets, and about half of what whole tiles block.
+#[test]
+fn surfel_cell_masks_leave_empty_quarters_open() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(30.0);
+    let (h, tile, tiles) = (0.5f32, 0.25f32, 8);
+    let half = 0.5 * tile * tiles as f32;
+    let centres: Vec<Vec3> = (0..tiles * tiles)
+        .map(|i| {
+            let (a, b) = ((i % tiles) as f32, (i / tiles) as f32);
+            Vec3::new(-half + tile * (a + 0.5), h, -half + tile * (b + 0.5))
+        })
+        .collect();
+    let spheres: Vec<Sphere> =
+        centres.iter().map(|c| Sphere::new(*c, tile / std::f32::consts::PI.sqrt())).collect();
+    let facing = vec![Vec4::new(0.0, -1.0, 0.0, 0.0); centres.len()];
+    let rect = Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile);
+    let corner = glam::Vec2::splat(-0.5 * tile);
+    let checker = SurfelPatch::in_cell(rect, tile, corner, 0x5a5a);
+    let whole = SurfelPatch::rectangle(rect);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 3.0, 6.0), Vec3::ZERO, Vec3::Y, 30.0, 0.1, 80.0, 160, 120).unwrap();
+    let device = common::validated_device();
+    let params = exact_params(&scene, DistantAccumulation::Bitmask);
+    let mut renderer = Renderer::new(&device, &scene, 160, 120, &params).unwrap();
+    let mut masks = |patch: SurfelPatch| {
+        renderer.set_occluders(&spheres, &facing, &vec![patch; centres.len()]).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_distant_mask().unwrap()
+    };
+    let (checkered, full) = (masks(checker), masks(whole));
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let (mut compared, mut equal, mut checker_sum, mut full_sum) = (0, 0, 0.0f64, 0.0f64);
+    for row in 0..120 {
+        for col in 0..160 {
+            let ray = camera.view.inverse().transform_vector3(camera.unproject(col as f32, row as f32, 1.0));
+            if ray.y >= 0.0 {
+                continue;
+            }
+            let p = camera.eye + ray * (-camera.eye.y / ray.y);
+            if p.x.abs() > 0.5 || p.z.abs() > 0.5 {
+                continue;
+            }
+            let i = (row * 160 + col) as usize;
+            let (u, v) = direction_mask::mask_jitter(col, row);
+            let f = MaskFrame::new(Vec3::Y, u, v);
+            let cpu = centres.iter().fold([0u32; 4], |mask, c| {
+                direction_mask::union(mask, direction_mask::patch_mask(&f, p, *c, -Vec3::Y, &checker))
+            });
+            let differing: u32 = cpu.iter().zip(&checkered[i]).map(|(a, b)| (a ^ b).count_ones()).sum();
+            compared += 1;
+            equal += (differing <= 1) as u32;
+            checker_sum += direction_mask::mask_occlusion(checkered[i]) as f64;
+            full_sum += direction_mask::mask_occlusion(full[i]) as f64;
+        }
+    }
+    let ratio = checker_sum / full_sum;
+    println!("{equal} of {compared} receivers within one edge bit of the CPU twin; checkerboard / whole {ratio:.3}");
+    assert!(compared > 400 && equal * 100 >= compared * 95, "{equal} of {compared}");
+    assert!((0.4..0.6).contains(&ratio), "half the quarters block about half: {ratio}");
 }

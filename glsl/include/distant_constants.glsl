@@ -25,10 +25,17 @@ layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_SPHERES) read
 layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_FACING) readonly buffer Facing {
     vec4 facing[];
 };
-// Per sphere: a surfel's patch rectangle along the world axes across its normal's dominant
-// axis (xy: centre offset from the surfel's centre, zw: half sizes), zero for a sphere.
+// Per sphere: a surfel's patch (scene/surfels.rs, `SurfelPatch`), zero for a sphere:
+//   rect: a rectangle along the world axes across its normal's dominant axis (xy: centre
+//         offset from the surfel's centre, zw: half sizes);
+//   cell: its grid cell's side (float bits), the 4 × 4 mask of the cell's quarters its
+//         triangles touch (0xffff: all), the cell's corner relative to the centre (float bits).
+struct SurfelPatch {
+    vec4 rect;
+    uvec4 cell;
+};
 layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_PATCHES) readonly buffer Patches {
-    vec4 patches[];
+    SurfelPatch patches[];
 };
 
 #endif

@@ -38,7 +38,16 @@ float surfel_inner_reach(vec4 m, vec4 rect, float d_far) {
     return m.w > 0.0 ? m.w * d_far - length(corner) : 0.0;
 }
 
-uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, float d_far) {
+// Whether `uv` (relative to the surfel's centre) lies in a quarter of its cell that its
+// triangles touch (`SurfelPatch::contains` in scene/surfels.rs).
+bool in_occupied_quarter(vec2 uv, uvec4 cell) {
+    if (cell.y == 0xffffu) return true;
+    vec2 corner = vec2(uintBitsToFloat(cell.z), uintBitsToFloat(cell.w));
+    vec2 quarter = clamp(floor((uv - corner) / (0.25 * uintBitsToFloat(cell.x))), vec2(0.0), vec2(3.0));
+    return (cell.y & (1u << uint(quarter.y * 4.0 + quarter.x))) != 0u;
+}
+
+uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, uvec4 cell, float d_far) {
     vec3 to_centre = surfel.xyz - p;
     float d2 = dot(to_centre, to_centre);
     float in_front = -dot(m.xyz, to_centre);
@@ -74,7 +83,9 @@ uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, flo
             // Where the ray meets the patch's plane, relative to c.
             vec3 q = omega * (in_front / toward) - to_centre;
             vec2 uv = vec2(q[u_axis], q[v_axis]);
-            if (all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi))) hits[w] |= 1u << uint(bit);
+            if (all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi)) && in_occupied_quarter(uv, cell)) {
+                hits[w] |= 1u << uint(bit);
+            }
         }
     }
     return hits;
@@ -83,13 +94,13 @@ uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, flo
 // The bits one sphere (or surfel, unit normal m ≠ 0: its patch) blocks. A sphere's near-split
 // and falloff weight w shrinks its cone to sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
-uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, float d_far, float near,
+uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far, float near,
                           float band, uint falloff) {
     vec3 to_centre;
     float inv_d;
     float weight;
     float r2;
-    if (dot(m.xyz, m.xyz) > 0.0) return surfel_patch_mask(p, f, sphere, m, rect, d_far);
+    if (dot(m.xyz, m.xyz) > 0.0) return surfel_patch_mask(p, f, sphere, m, rect, cell, d_far);
     if (!distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return uvec4(0u);
     return cone_mask(f, to_centre * inv_d, weight * r2 * inv_d * inv_d);
 }

@@ -32,6 +32,7 @@ use crate::gpu::pipeline::{
 use crate::gpu::{shaders, Buffer, Device, Image};
 use crate::params::{DistantAccumulation, DistantMode};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FORMAT, DEPTH_FORMAT};
+use crate::scene::surfels::SurfelPatch;
 use crate::scene::Sphere;
 use crate::shader_interface::{
     BINDING_DISTANT_FACING, BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_PATCHES, BINDING_DISTANT_RESOLVE_MASK,
@@ -107,7 +108,7 @@ pub struct DistantPass {
     spheres: Buffer,
     /// Per sphere a vec4: a surfel's unit normal, zero for a sphere (same capacity).
     facing: Buffer,
-    /// Per sphere a vec4: a surfel's patch rectangle, zero for a sphere (same capacity).
+    /// Per sphere a `SurfelPatch` (32 bytes), zero for a sphere (same capacity).
     patches: Buffer,
     sphere_count: u32,
     /// Host copy of what `spheres` holds (for debug output and tests).
@@ -115,12 +116,21 @@ pub struct DistantPass {
 }
 
 const SPHERE_BYTES: u64 = std::mem::size_of::<Sphere>() as u64;
+const PATCH_BYTES: u64 = std::mem::size_of::<SurfelPatch>() as u64;
 
 fn sphere_buffer(device: &Arc<Device>, capacity: u64) -> Result<Buffer> {
+    storage_buffer(device, "distant spheres", capacity * SPHERE_BYTES)
+}
+
+fn patch_buffer(device: &Arc<Device>, capacity: u64) -> Result<Buffer> {
+    storage_buffer(device, "distant surfel patches", capacity * PATCH_BYTES)
+}
+
+fn storage_buffer(device: &Arc<Device>, name: &str, bytes: u64) -> Result<Buffer> {
     Buffer::new(
         device,
-        "distant spheres",
-        capacity.max(1) * SPHERE_BYTES,
+        name,
+        bytes.max(PATCH_BYTES),
         vk::BufferUsageFlags::STORAGE_BUFFER,
         MemoryLocation::CpuToGpu,
     )
@@ -166,7 +176,7 @@ impl DistantPass {
         };
         let spheres = sphere_buffer(device, 1)?;
         let facing = sphere_buffer(device, 1)?;
-        let patches = sphere_buffer(device, 1)?;
+        let patches = patch_buffer(device, 1)?;
         // SAFETY: as above.
         unsafe {
             write_storage_buffer(device, set, BINDING_DISTANT_SPHERES, &spheres);
@@ -379,7 +389,7 @@ impl DistantPass {
         &mut self,
         spheres: &[Sphere],
         facing: &[glam::Vec4],
-        patches: &[glam::Vec4],
+        patches: &[SurfelPatch],
     ) -> Result<()> {
         if !facing.is_empty() && facing.len() != spheres.len() {
             return Err(crate::error::Error::invalid(
@@ -393,11 +403,11 @@ impl DistantPass {
                 format!("{} surfel normals but {} surfel patches", facing.len(), patches.len()),
             ));
         }
-        let needed = spheres.len() as u64 * SPHERE_BYTES;
-        if needed > self.spheres.size {
+        let count = spheres.len() as u64;
+        if count * SPHERE_BYTES > self.spheres.size || count * PATCH_BYTES > self.patches.size {
             self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
             self.facing = sphere_buffer(&self.device, spheres.len() as u64)?;
-            self.patches = sphere_buffer(&self.device, spheres.len() as u64)?;
+            self.patches = patch_buffer(&self.device, spheres.len() as u64)?;
             // SAFETY: the caller guarantees no frame using the set is in flight.
             unsafe {
                 let set = self.bindings.set;
@@ -413,7 +423,9 @@ impl DistantPass {
         unsafe {
             self.spheres.write(0, bytemuck::cast_slice(spheres));
             self.facing.write(0, bytemuck::cast_slice(&per_sphere(facing)));
-            self.patches.write(0, bytemuck::cast_slice(&per_sphere(patches)));
+            let patches: Vec<SurfelPatch> =
+                (0..spheres.len()).map(|i| patches.get(i).copied().unwrap_or_default()).collect();
+            self.patches.write(0, bytemuck::cast_slice(&patches));
         }
         self.sphere_count = spheres.len() as u32;
         self.host_spheres.clear();

@@ -97,7 +97,7 @@ pub struct Occluders {
     /// Per sphere: a surfel's patch rectangle ([`super::surfels::Surfel::patch`]), zero for
     /// a sphere (empty with `facing`).
     #[serde(skip)]
-    pub patches: Vec<glam::Vec4>,
+    pub patches: Vec<super::surfels::SurfelPatch>,
     /// How the spheres follow a deforming model (`--animate`).
     #[serde(skip)]
     pub motions: Vec<SphereMotion>,
@@ -256,7 +256,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
                 record.spheres = set.spheres.len();
                 record.volume_coverage = set.quality.volume_coverage;
                 facing.resize(spheres.len() + set.spheres.len(), glam::Vec4::ZERO);
-                patches.resize(spheres.len() + set.spheres.len(), glam::Vec4::ZERO);
+                patches.resize(spheres.len() + set.spheres.len(), Default::default());
                 spheres.extend_from_slice(&set.spheres);
                 motions.push(SphereMotion::Bound { object, rest: set.spheres, binding: set.binding });
             }

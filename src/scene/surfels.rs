@@ -19,7 +19,7 @@
 
 use std::collections::HashMap;
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
 use super::{Mesh, Sphere};
 
@@ -28,9 +28,66 @@ use super::{Mesh, Sphere};
 pub struct Surfel {
     pub sphere: Sphere,
     pub facing: Vec3,
-    /// The patch's rectangle along the world axes (u, v) across the normal's dominant axis
-    /// ([`patch_axes`]): its centre's offset from the centroid (x, y) and half sizes (z, w).
-    pub patch: Vec4,
+    pub patch: SurfelPatch,
+}
+
+/// The shape of a surfel's patch, as the distant pass's union tests it (GPU layout: std430
+/// `{ vec4 rect; uvec4 cell; }`, see `glsl/include/distant_constants.glsl`).
+///
+/// - `rect`: a rectangle along the world axes (u, v) across the normal's dominant axis
+///   ([`patch_axes`]): its centre's offset from the surfel's centre (x, y) and half sizes
+///   (z, w);
+/// - `cell`: which quarters × quarters of the surfel's grid cell its triangles touch (a 4 × 4
+///   occupancy mask, bit 4·row + column, rows along v), so disjoint pieces in one cell do
+///   not become one plate: the cell's side (f32 bits), the mask, and the cell's (u, v) corner
+///   relative to the surfel's centre (f32 bits). A mask of `0xffff` covers the whole
+///   rectangle whatever the cell.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SurfelPatch {
+    pub rect: [f32; 4],
+    pub cell: [u32; 4],
+}
+
+/// Every quarter of the cell.
+pub const FULL_OCCUPANCY: u32 = 0xffff;
+
+impl SurfelPatch {
+    /// A rectangle with no cell mask (all of it counts).
+    pub fn rectangle(rect: Vec4) -> Self {
+        SurfelPatch { rect: rect.to_array(), cell: [0, FULL_OCCUPANCY, 0, 0] }
+    }
+
+    /// A rectangle within a grid cell of side `side` whose (u, v) corner lies at `corner` from
+    /// the surfel's centre, with the cell's quarters in `occupancy` (see the type's docs).
+    pub fn in_cell(rect: Vec4, side: f32, corner: Vec2, occupancy: u32) -> Self {
+        SurfelPatch {
+            rect: rect.to_array(),
+            cell: [side.to_bits(), occupancy, corner.x.to_bits(), corner.y.to_bits()],
+        }
+    }
+
+    pub fn rect(&self) -> Vec4 {
+        Vec4::from_array(self.rect)
+    }
+
+    pub fn occupancy(&self) -> u32 {
+        self.cell[1]
+    }
+
+    /// Whether the point at `uv` (relative to the surfel's centre, along [`patch_axes`]) lies
+    /// on the patch: inside the rectangle and in a quarter of the cell its triangles touch.
+    pub fn contains(&self, uv: Vec2) -> bool {
+        let r = self.rect();
+        let inside = (uv.x - r.x).abs() <= r.z && (uv.y - r.y).abs() <= r.w;
+        if !inside || self.occupancy() == FULL_OCCUPANCY {
+            return inside;
+        }
+        let side = f32::from_bits(self.cell[0]);
+        let corner = Vec2::new(f32::from_bits(self.cell[2]), f32::from_bits(self.cell[3]));
+        let quarter = ((uv - corner) / (0.25 * side)).floor().clamp(Vec2::ZERO, Vec2::splat(3.0));
+        self.occupancy() & (1 << (quarter.y as u32 * 4 + quarter.x as u32)) != 0
+    }
 }
 
 /// The world axes a patch's rectangle is measured along: (u, v) = the two axes after the
@@ -59,6 +116,8 @@ struct Cell {
     /// Bounds of the cell's sub-triangles along its bucket's (u, v, dominant) axes.
     lo: Vec3,
     hi: Vec3,
+    /// The quarters × quarters of the cell face (u, v) its sub-triangles touch.
+    occupancy: u32,
 }
 
 impl Default for Cell {
@@ -69,6 +128,7 @@ impl Default for Cell {
             weighted_normal: Vec3::ZERO,
             lo: Vec3::splat(f32::INFINITY),
             hi: Vec3::splat(f32::NEG_INFINITY),
+            occupancy: 0,
         }
     }
 }
@@ -91,13 +151,33 @@ fn bucket_axes(bucket: u8) -> [usize; 3] {
 /// ragged patch does not fill its bounds) or where the plane over it would leave the
 /// triangles' extent along the dominant axis (a tilted plane over a wide rectangle pokes out
 /// of the cell, through whatever surface lies beside it).
-fn patch_rectangle(cell: &Cell, centre: Vec3, m: Vec3, axes: [usize; 3], projected: f32) -> Vec4 {
+#[allow(clippy::too_many_arguments)]
+fn patch_rectangle(
+    cell: &Cell,
+    corner: Vec2,
+    spacing: f32,
+    centre: Vec3,
+    m: Vec3,
+    axes: [usize; 3],
+    projected: f32,
+) -> Vec4 {
     let centre = Vec3::from(axes.map(|axis| centre[axis]));
     let m = Vec3::from(axes.map(|axis| m[axis]));
     let middle = 0.5 * (cell.lo + cell.hi).truncate() - centre.truncate();
     let mut half = 0.5 * (cell.hi - cell.lo).truncate();
     let dominant = m.z.abs().max(1e-6);
-    let rect_area = 4.0 * half.x * half.y / dominant;
+    // What the patch covers on its plane: the occupied quarters of the cell within the bounds.
+    let (lo, hi) = (cell.lo.truncate(), cell.hi.truncate());
+    let quarter = 0.25 * spacing;
+    let covered: f32 = (0..16)
+        .filter(|bit| cell.occupancy & (1 << bit) != 0)
+        .map(|bit| {
+            let q_lo = corner + Vec2::new((bit % 4) as f32, (bit / 4) as f32) * quarter;
+            let overlap = (hi.min(q_lo + quarter) - lo.max(q_lo)).max(Vec2::ZERO);
+            overlap.x * overlap.y
+        })
+        .sum();
+    let rect_area = covered / dominant;
     if rect_area > projected {
         half *= (projected / rect_area).sqrt();
     }
@@ -163,11 +243,22 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
                     cell.weighted_normal += normal * share;
                     // Clipped to the cell: a sub-triangle may reach a little into the next.
                     let cell_lo = Vec3::from(axes.map(|axis| key[axis] as f32)) * spacing;
+                    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
                     for corner in corners {
                         let local =
                             Vec3::from(axes.map(|axis| corner[axis])).clamp(cell_lo, cell_lo + spacing);
-                        cell.lo = cell.lo.min(local);
-                        cell.hi = cell.hi.max(local);
+                        lo = lo.min(local);
+                        hi = hi.max(local);
+                    }
+                    cell.lo = cell.lo.min(lo);
+                    cell.hi = cell.hi.max(hi);
+                    // The quarters of the cell face its bounds touch.
+                    let quarter = |x: f32| ((x / (0.25 * spacing)).floor() as i32).clamp(0, 3) as u32;
+                    let (lo, hi) = ((lo - cell_lo).truncate(), (hi - cell_lo).truncate());
+                    for row in quarter(lo.y)..=quarter(hi.y) {
+                        for column in quarter(lo.x)..=quarter(hi.x) {
+                            cell.occupancy |= 1 << (row * 4 + column);
+                        }
                     }
                 }
             }
@@ -184,11 +275,19 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
                 let facing = cell.weighted_normal / projected;
                 let axes = bucket_axes(key.1);
                 let patch = if patch_axes(facing) == (axes[0], axes[1]) {
-                    patch_rectangle(cell, centre, facing, axes, projected)
+                    let cell_corner = Vec2::new(key.0[axes[0]] as f32, key.0[axes[1]] as f32) * spacing;
+                    let rect = patch_rectangle(cell, cell_corner, spacing, centre, facing, axes, projected);
+                    let corner = cell_corner - Vec2::new(centre[axes[0]], centre[axes[1]]);
+                    SurfelPatch::in_cell(rect, spacing, corner, cell.occupancy)
                 } else {
                     // The mean normal leans to another axis than its triangles' (a tie): a
                     // square of the patch's area about the centroid.
-                    Vec4::new(0.0, 0.0, 0.5 * projected.sqrt(), 0.5 * projected.sqrt())
+                    SurfelPatch::rectangle(Vec4::new(
+                        0.0,
+                        0.0,
+                        0.5 * projected.sqrt(),
+                        0.5 * projected.sqrt(),
+                    ))
                 };
                 Surfel {
                     sphere: Sphere::new(centre, (projected / std::f32::consts::PI).sqrt()),
@@ -219,7 +318,12 @@ mod tests {
             assert!((s.sphere.radius - (1.0 / std::f32::consts::PI).sqrt()).abs() < 1e-4);
             assert!(s.sphere.center().y.abs() < 1e-6);
             // The patch is the cell's face: it tiles the square with its neighbours.
-            assert!((s.patch - Vec4::new(0.0, 0.0, 0.5, 0.5)).abs().max_element() < 1e-4, "{}", s.patch);
+            assert!(
+                (s.patch.rect() - Vec4::new(0.0, 0.0, 0.5, 0.5)).abs().max_element() < 1e-4,
+                "{:?}",
+                s.patch
+            );
+            assert_eq!(s.patch.occupancy(), FULL_OCCUPANCY);
         }
     }
 
@@ -235,7 +339,7 @@ mod tests {
         assert_eq!(surfels.len(), 1);
         let s = surfels[0];
         assert!((s.sphere.center() - Vec3::new(0.3, 0.25, 0.5)).length() < 1e-4);
-        assert!((s.patch - Vec4::new(0.0, 0.0, 0.5, 0.2)).abs().max_element() < 1e-4, "{}", s.patch);
+        assert!((s.patch.rect() - Vec4::new(0.0, 0.0, 0.5, 0.2)).abs().max_element() < 1e-4, "{:?}", s.patch);
     }
 
     #[test]
@@ -254,12 +358,32 @@ mod tests {
             })
             .expect("the cell at the top of the ball");
         let area = std::f32::consts::PI * top.sphere.radius * top.sphere.radius;
-        let rect_area = 4.0 * top.patch.z * top.patch.w / top.facing.y;
+        let rect = top.patch.rect();
+        let rect_area = 4.0 * rect.z * rect.w / top.facing.y;
         assert!(rect_area <= area * 1.001, "rectangle {rect_area} vs patch {area}");
+        assert!(rect.z > 0.4 && rect.w > 0.4, "a nearly flat cap keeps most of the cell: {rect}");
+    }
+
+    #[test]
+    fn disjoint_pieces_in_a_cell_do_not_become_one_plate() {
+        // Two 0.2 × 0.2 squares facing up in opposite corners of the cell [0, 1]² (x, z). (The
+        // rectangle shrinks to their area over the quarters they touch: 0.08 of 0.125.)
+        let mut pieces = super::super::ground_plane("a", Vec3::new(0.1, 0.3, 0.1), 0.1, 2, Vec3::ONE);
+        let other = super::super::ground_plane("b", Vec3::new(0.9, 0.3, 0.9), 0.1, 2, Vec3::ONE);
+        let offset = pieces.positions.len() as u32;
+        pieces.positions.extend(other.positions.iter().copied());
+        pieces.normals.extend(other.normals.iter().copied());
+        pieces.indices.extend(other.indices.iter().map(|i| i + offset));
+        let surfels = surface_surfels(&pieces, 1.0);
+        assert_eq!(surfels.len(), 1);
+        let s = surfels[0];
+        // (u, v) = (z, x), relative to the centroid (0.5, 0.3, 0.5).
+        let at = |x: f32, z: f32| s.patch.contains(Vec2::new(z - 0.5, x - 0.5));
+        assert!(at(0.15, 0.15) && at(0.85, 0.85), "the pieces are on the patch: {:?}", s.patch);
         assert!(
-            top.patch.z > 0.4 && top.patch.w > 0.4,
-            "a nearly flat cap keeps most of the cell: {}",
-            top.patch
+            !at(0.5, 0.5) && !at(0.1, 0.9) && !at(0.9, 0.1),
+            "the gap between them is not: {:?}",
+            s.patch
         );
     }
 
