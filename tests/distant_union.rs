@@ -288,6 +288,30 @@ fn combine_union_is_the_or_of_both_terms_masks() {
     }
 }
 
+/// A ceiling of 8 × 8 surfel tiles 0.25 wide, 0.5 above the plane, facing down.
+struct Ceiling {
+    h: f32,
+    tile: f32,
+    half: f32,
+    centres: Vec<Vec3>,
+    spheres: Vec<Sphere>,
+    facing: Vec<Vec4>,
+}
+
+fn ceiling() -> Ceiling {
+    let (h, tile, tiles) = (0.5f32, 0.25f32, 8);
+    let half = 0.5 * tile * tiles as f32;
+    let centres: Vec<Vec3> = (0..tiles * tiles)
+        .map(|i| {
+            let (a, b) = ((i % tiles) as f32, (i / tiles) as f32);
+            Vec3::new(-half + tile * (a + 0.5), h, -half + tile * (b + 0.5))
+        })
+        .collect();
+    let spheres = centres.iter().map(|c| Sphere::new(*c, tile / std::f32::consts::PI.sqrt())).collect();
+    let facing = vec![Vec4::new(0.0, -1.0, 0.0, 0.0); centres.len()];
+    Ceiling { h, tile, half, centres, spheres, facing }
+}
+
 /// Surfels in the union are the planar patches they stand for: under a ceiling of 8 × 8
 /// surfel tiles (facing down, 0.5 above the plane) each receiver gets the bits the CPU twin
 /// sets, scatter and gather agree bit for bit, and on average over the receivers under its
@@ -299,17 +323,7 @@ fn surfel_patches_tile_a_ceiling() {
         return;
     }
     let scene = plane_scene(30.0);
-    let (h, tile, tiles) = (0.5f32, 0.25f32, 8);
-    let half = 0.5 * tile * tiles as f32;
-    let centres: Vec<Vec3> = (0..tiles * tiles)
-        .map(|i| {
-            let (a, b) = ((i % tiles) as f32, (i / tiles) as f32);
-            Vec3::new(-half + tile * (a + 0.5), h, -half + tile * (b + 0.5))
-        })
-        .collect();
-    let spheres: Vec<Sphere> =
-        centres.iter().map(|c| Sphere::new(*c, tile / std::f32::consts::PI.sqrt())).collect();
-    let facing = vec![Vec4::new(0.0, -1.0, 0.0, 0.0); centres.len()];
+    let Ceiling { h, tile, half, centres, spheres, facing } = ceiling();
     let rect = SurfelPatch::rectangle(Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile));
     let patches = vec![rect; centres.len()];
     let camera =
@@ -375,17 +389,7 @@ fn surfel_cell_masks_leave_empty_quarters_open() {
         return;
     }
     let scene = plane_scene(30.0);
-    let (h, tile, tiles) = (0.5f32, 0.25f32, 8);
-    let half = 0.5 * tile * tiles as f32;
-    let centres: Vec<Vec3> = (0..tiles * tiles)
-        .map(|i| {
-            let (a, b) = ((i % tiles) as f32, (i / tiles) as f32);
-            Vec3::new(-half + tile * (a + 0.5), h, -half + tile * (b + 0.5))
-        })
-        .collect();
-    let spheres: Vec<Sphere> =
-        centres.iter().map(|c| Sphere::new(*c, tile / std::f32::consts::PI.sqrt())).collect();
-    let facing = vec![Vec4::new(0.0, -1.0, 0.0, 0.0); centres.len()];
+    let Ceiling { tile, centres, spheres, facing, .. } = ceiling();
     let rect = Vec4::new(0.0, 0.0, 0.5 * tile, 0.5 * tile);
     let corner = glam::Vec2::splat(-0.5 * tile);
     let checker = SurfelPatch::in_cell(rect, tile, corner, 0x5a5a);
