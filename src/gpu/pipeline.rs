@@ -188,19 +188,7 @@ pub fn set_viewport_and_scissor(
     extent: vk::Extent2D,
     scissor: vk::Rect2D,
 ) {
-    let viewport = vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent.width as f32,
-        height: extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    };
-    // SAFETY: cmd is recording.
-    unsafe {
-        device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
-        device.raw.cmd_set_scissor(cmd, 0, &[scissor]);
-    }
+    set_scaled_viewport(device, cmd, extent, 1, scissor);
 }
 
 /// The blocks of a pass at 1/`factor` of the full resolution that cover `region` of the full

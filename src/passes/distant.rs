@@ -126,6 +126,11 @@ fn patch_buffer(device: &Arc<Device>, capacity: u64) -> Result<Buffer> {
     storage_buffer(device, "distant surfel patches", capacity * PATCH_BYTES)
 }
 
+/// `values` padded with zeros (a sphere's entry) to one per sphere: empty means all spheres.
+fn per_sphere<T: Copy + Default>(values: &[T], count: usize) -> Vec<T> {
+    (0..count).map(|i| values.get(i).copied().unwrap_or_default()).collect()
+}
+
 fn storage_buffer(device: &Arc<Device>, name: &str, bytes: u64) -> Result<Buffer> {
     Buffer::new(
         device,
@@ -405,9 +410,9 @@ impl DistantPass {
         }
         let count = spheres.len() as u64;
         if count * SPHERE_BYTES > self.spheres.size || count * PATCH_BYTES > self.patches.size {
-            self.spheres = sphere_buffer(&self.device, spheres.len() as u64)?;
-            self.facing = sphere_buffer(&self.device, spheres.len() as u64)?;
-            self.patches = patch_buffer(&self.device, spheres.len() as u64)?;
+            self.spheres = sphere_buffer(&self.device, count)?;
+            self.facing = sphere_buffer(&self.device, count)?;
+            self.patches = patch_buffer(&self.device, count)?;
             // SAFETY: the caller guarantees no frame using the set is in flight.
             unsafe {
                 let set = self.bindings.set;
@@ -416,16 +421,11 @@ impl DistantPass {
                 write_storage_buffer(&self.device, set, BINDING_DISTANT_PATCHES, &self.patches);
             };
         }
-        let per_sphere = |values: &[glam::Vec4]| -> Vec<[f32; 4]> {
-            (0..spheres.len()).map(|i| values.get(i).map_or([0.0; 4], |v| v.to_array())).collect()
-        };
         // SAFETY: as above: the GPU is not reading the sphere buffers.
         unsafe {
             self.spheres.write(0, bytemuck::cast_slice(spheres));
-            self.facing.write(0, bytemuck::cast_slice(&per_sphere(facing)));
-            let patches: Vec<SurfelPatch> =
-                (0..spheres.len()).map(|i| patches.get(i).copied().unwrap_or_default()).collect();
-            self.patches.write(0, bytemuck::cast_slice(&patches));
+            self.facing.write(0, bytemuck::cast_slice(&per_sphere(facing, spheres.len())));
+            self.patches.write(0, bytemuck::cast_slice(&per_sphere(patches, spheres.len())));
         }
         self.sphere_count = spheres.len() as u32;
         self.host_spheres.clear();
