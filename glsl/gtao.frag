@@ -126,27 +126,58 @@ void main() {
                 vec3 ray = frame_pixel_ray(q);
                 vec3 front = ray * front_depth - p;
                 float front_distance2 = dot(front, front);
-                if (front_distance2 > r_far2) continue;
                 // Taps within 2° of the tangent plane are the receiver's own surface.
                 if (dot(front, n) < 0.035 * sqrt(front_distance2)) continue;
-                float front_angle = atan(dot(front, ortho), dot(front, v));
-                // Far end: the back point, or (no back layer, or thickness none) the direction
-                // straight away from the camera on this tap's side: infinitely thick.
+                // The tap's occluder is the stretch of its camera ray from the front point to
+                // the back point, or (no back layer, or thickness none) on to infinity:
+                // infinitely thick.
                 float back_depth = nd_depth(layers.zw);
-                float end_angle;
                 // Only a *thin* object (thinner along the ray than half its distance from p) is
                 // taken at its measured thickness: a slice's few taps cannot tile the angular
                 // extent of a thick one, so their separate front-to-back intervals would leave
                 // gaps that a solid object does not have.
+                float ray_length = length(ray);
                 bool thin = back_depth > front_depth
-                    && (back_depth - front_depth) * length(ray) < 0.5 * sqrt(front_distance2);
-                if (params.thickness == VKAO_GTAO_THICKNESS_LAYERS && thin) {
-                    vec3 back = ray * back_depth - p;
-                    end_angle = atan(dot(back, ortho), dot(back, v));
+                    && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
+                bool beyond = front_distance2 > r_far2;
+                // Within r_far: the tap's stretch of camera ray from its front point to its back
+                // point when thin under layer thickness, else on to infinity (infinitely thick).
+                // Beyond r_far the front point is no occluder of the capped term, but the object
+                // behind it can still reach into the r_far sphere (an overhang over a crevice,
+                // molecules' atoms): there its measured stretch, front to back layer, counts for
+                // the part inside the sphere. Infinite thickness is not assumed that far out: a
+                // distant pole would cast its shadow over everything behind it.
+                bool measured = beyond || (params.thickness == VKAO_GTAO_THICKNESS_LAYERS && thin);
+                if (beyond && !(back_depth > front_depth)) continue;
+                float far_t = measured ? (back_depth - front_depth) * ray_length : 1e30;
+                float near_t = 0.0;
+                vec3 along = ray / ray_length;
+                if (beyond) {
+                    float half_b = dot(front, along);
+                    float discriminant = half_b * half_b - (front_distance2 - r_far2);
+                    if (discriminant <= 0.0) continue;
+                    float root = sqrt(discriminant);
+                    near_t = max(-half_b - root, 0.0);
+                    far_t = min(far_t, -half_b + root);
+                    if (near_t >= far_t) continue;
+                }
+                vec3 near_point = front + along * near_t;
+                float front_angle = atan(dot(near_point, ortho), dot(near_point, v));
+                float end_angle;
+                if (far_t < 1e29) {
+                    vec3 far_point = front + along * far_t;
+                    end_angle = atan(dot(far_point, ortho), dot(far_point, v));
                 } else {
                     end_angle = front_angle >= 0.0 ? PI : -PI;
                 }
+                // The stretch heads away from the camera, toward ±π on the front point's side;
+                // keep its end on that side where atan wraps.
+                if (end_angle - front_angle < -PI) end_angle += 2.0 * PI;
+                if (end_angle - front_angle > PI) end_angle -= 2.0 * PI;
                 occluded |= sector_bits(front_angle - start, end_angle - start);
+                // A tap whose front point lies beyond r_far is no part of a surface continuous
+                // with the receiver's neighbourhood: it neither joins nor starts a run.
+                if (beyond) continue;
                 // Two consecutive taps on one continuous surface (closer in space than a few
                 // times their screen spacing at that depth) occlude every direction between
                 // them too: with measured thickness, the few taps of a slice would otherwise

@@ -181,9 +181,8 @@ fn render_sphere_writes_the_output_contract() {
     // The params block is the parameters actually used: it reads back as the library's own
     // resolution of the same (empty) options, and its derived values are the documented ones.
     let params: vkao::params::AoParams = serde_json::from_value(frame["params"].clone()).expect("params");
-    let sphere = vkao::scene::builtin_scene("sphere").unwrap();
-    let expected =
-        vkao::params::AoParams::resolve(&Default::default(), &sphere, &Default::default()).unwrap();
+    let (sphere, occluders) = vkao::scene::load_scene_with_occluders("sphere", &Default::default()).unwrap();
+    let expected = vkao::params::AoParams::resolve(&Default::default(), &sphere, &occluders).unwrap();
     assert_eq!(params, expected);
     let d_far_over_r = frame["params"]["d_far_over_r"].as_f64().unwrap();
     assert!((d_far_over_r - 15.968_719).abs() < 1e-4, "d_far/r = 1/sqrt(1/255), got {d_far_over_r}");

@@ -1,6 +1,7 @@
 //! The GTAO local term (`--local gtao`) on scenes with a closed form or a ray-traced answer:
-//! a flat plane is open, a floor–wall crease follows its integral, and with the ND-buffer's
-//! back layer as thickness a thin pole casts no halo on the floor behind it.
+//! a flat plane is open, a floor–wall crease follows its integral, with the ND-buffer's back
+//! layer as thickness a thin pole casts no halo on the floor behind it, and an overhang's hidden
+//! underside within r_far occludes though its visible top is beyond it.
 
 mod common;
 
@@ -146,4 +147,46 @@ fn thin_pole_casts_no_halo_with_layer_thickness() {
     let layers = error(&render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::Layers)));
     println!("thin poles: mean |error| against the reference: thickness none {none:.4}, layers {layers:.4}");
     assert!(layers < 0.6 * none, "layer thickness did not remove the halo: {layers} vs {none}");
+}
+
+/// A ball floating just above a floor, seen from straight above: on the floor just outside its
+/// silhouette, the ball's visible top is beyond r_far, but its hidden underside is within it.
+/// The capped reference counts the underside; a tap is taken as its measured stretch (front
+/// to back layer) clipped to the r_far sphere, so the floor there is not left open.
+#[test]
+fn hidden_underside_of_an_overhang_occludes() {
+    if !common::gpu_available() {
+        return;
+    }
+    let ball = vkao::scene::uv_sphere("ball", Vec3::ZERO, 1.0, 96, 192, Vec3::splat(0.8));
+    let floor = ground_plane("floor", Vec3::new(0.0, -1.1, 0.0), 6.0, 8, Vec3::splat(0.8));
+    let scene = Scene { source: "overhang".into(), objects: vec![ball, floor] };
+    // Far away with a narrow field of view, so the floor just outside the ball is visible.
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 30.0, 0.0), Vec3::ZERO, Vec3::Z, 10.0, 1.0, 60.0, 256, 256).unwrap();
+    // Nearest hidden point of the ball from a floor point 1.2 from its axis: 0.63 away; the
+    // nearest visible one (the silhouette): 1.12.
+    let r_far = 0.8;
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &ReferenceSettings { rays: 512, r_far: Some(r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let ao = render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::None));
+    let (mut gpu, mut traced) = (0.0, 0.0);
+    let ring = 32;
+    for i in 0..ring {
+        let angle = std::f32::consts::TAU * i as f32 / ring as f32;
+        let (col, row, _) = camera.project(Vec3::new(1.2 * angle.cos(), -1.1, 1.2 * angle.sin()));
+        gpu += 1.0 - ao.at(col as u32, row as u32);
+        traced += 1.0 - reference.accessibility.at(col as u32, row as u32);
+    }
+    let (gpu, traced) = (gpu / ring as f32, traced / ring as f32);
+    println!("overhang: mean occlusion on the ring: gtao {gpu:.4}, reference {traced:.4}");
+    assert!(traced > 0.05, "the reference sees the underside ({traced})");
+    // Measured on lavapipe: gtao 0.092, reference 0.155. Skipping every tap whose front point
+    // is beyond r_far (as before the clipped stretch) gives 0: the slice taps cannot reach all
+    // of the hidden underside, but they must see it, and never more than is there.
+    assert!(gpu > 0.45 * traced && gpu < 1.2 * traced, "gtao {gpu} vs reference {traced}");
 }

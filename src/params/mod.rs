@@ -133,9 +133,9 @@ impl AoParams {
             denoise: true,
             // GTAO measured more accurate than the paper's term at equal taps on the suite
             // (local MAE 0.039 vs 0.045, SSIM 0.89 vs 0.84; README), and faster on lavapipe.
-            // Layer thickness removes the halos of thin poles and slats but leaves gaps on
-            // thick and sheet-like geometry (kiva shelf 0.108 vs 0.037), so classic infinite
-            // thickness is the default.
+            // Alone, classic infinite thickness: layer thickness removes the halos of thin
+            // poles and slats but leaves what is hidden behind sheets open (kiva shelf 0.108
+            // vs 0.038). Beside a distant term, `AoParams::resolve` takes the layers.
             nd_mips: false,
             local_method: LocalMethod::Gtao,
             gtao_thickness: GtaoThickness::None,

@@ -113,7 +113,9 @@ impl AoParams {
     /// - the hand-over band of that split is `DEFAULT_NEAR_BAND_FRACTION` of it, unless given;
     /// - the distant pass runs at quarter resolution unless the occluders are the geometry
     ///   (atoms) or the union of both terms is asked for (then full), unless given;
-    /// - with the distant term not requested (`terms.distant == false`), the distant pass is off.
+    /// - with the distant term not requested (`terms.distant == false`), the distant pass is off;
+    /// - GTAO's thickness is the ND-buffer's layers when the distant pass runs on occluders,
+    ///   infinite (`none`) otherwise, unless given.
     pub fn resolve(overrides: &AoOverrides, scene: &Scene, occluders: &Occluders) -> Result<AoParams> {
         let defaults = AoParams::defaults_for(scene);
         let r_far = overrides.r_far.unwrap_or(defaults.r_far);
@@ -142,6 +144,21 @@ impl AoParams {
                 DistantResolution::Quarter
             },
         );
+        let distant =
+            if terms.distant { overrides.distant.unwrap_or(defaults.distant) } else { DistantMode::Off };
+        // GTAO's thickness: infinite alone, the measured layers beside a distant term. What lies
+        // hidden behind a thin object's back layer is then the distant occluders' to count, and
+        // infinite thickness would only add the halo behind thin poles and slats. Chosen on the
+        // suite (README, "GTAO thickness beside the distant term"): combined MAE 0.0332 → 0.0301
+        // on the tuning cases and 0.0290 → 0.0284 held out; alone, layer thickness leaves what
+        // is hidden behind sheets open (local MAE held out 0.0405 → 0.0519, shelving pod 0.038
+        // → 0.108), so the local term alone keeps infinite thickness.
+        let distant_term_runs = distant != DistantMode::Off && occluders.count > 0;
+        let gtao_thickness = overrides.gtao_thickness.unwrap_or(if distant_term_runs {
+            GtaoThickness::Layers
+        } else {
+            defaults.gtao_thickness
+        });
         let params = AoParams {
             r_far,
             max_samples: overrides.max_samples.unwrap_or(defaults.max_samples),
@@ -154,13 +171,9 @@ impl AoParams {
             denoise: overrides.denoise.unwrap_or(defaults.denoise),
             nd_mips: overrides.nd_mips.unwrap_or(defaults.nd_mips),
             local_method: overrides.local_method.unwrap_or(defaults.local_method),
-            gtao_thickness: overrides.gtao_thickness.unwrap_or(defaults.gtao_thickness),
+            gtao_thickness,
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
-            distant: if terms.distant {
-                overrides.distant.unwrap_or(defaults.distant)
-            } else {
-                DistantMode::Off
-            },
+            distant,
             combine,
             distant_accumulation,
             distant_near,
@@ -241,6 +254,25 @@ mod tests {
         assert_eq!(near(&multiply, &fitted), (0.3, 0.15));
         let given = AoOverrides { distant_near: Some(0.2), ..bitmask.clone() };
         assert_eq!(near(&given, &atoms).0, 0.2);
+    }
+
+    #[test]
+    fn gtao_thickness_is_the_layers_beside_a_distant_term() {
+        let scene = sphere();
+        let fitted = Occluders { source: "lloyd".into(), count: 8, ..Default::default() };
+        let thickness = |o: &AoOverrides, occluders: &Occluders| {
+            AoParams::resolve(o, &scene, occluders).unwrap().gtao_thickness
+        };
+        let local_only =
+            AoOverrides { terms: Some(AoTerms { local: true, distant: false }), ..Default::default() };
+        assert_eq!(thickness(&AoOverrides::default(), &fitted), GtaoThickness::Layers);
+        assert_eq!(thickness(&local_only, &fitted), GtaoThickness::None);
+        let distant_off = AoOverrides { distant: Some(DistantMode::Off), ..Default::default() };
+        assert_eq!(thickness(&distant_off, &fitted), GtaoThickness::None);
+        // No occluders to count what is hidden behind a sheet: infinite thickness.
+        assert_eq!(thickness(&AoOverrides::default(), &Occluders::default()), GtaoThickness::None);
+        let given = AoOverrides { gtao_thickness: Some(GtaoThickness::None), ..Default::default() };
+        assert_eq!(thickness(&given, &fitted), GtaoThickness::None);
     }
 
     #[test]

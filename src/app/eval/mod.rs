@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::float_image::FloatImage;
 use crate::gpu::{Device, DeviceOptions};
 use crate::output::images::{read_exr, write_exr};
-use crate::params::{AoOverrides, AoParams};
+use crate::params::{AoOverrides, AoParams, AoTerms, DistantMode};
 use crate::reference::{compare, ReferenceSettings};
 use crate::renderer::{Renderer, TargetSet};
 use crate::scene::camera::Camera;
@@ -162,24 +162,22 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
-    let case_overrides = AoOverrides { r_far: case.r_far, ..Default::default() };
-    let params = AoParams::resolve(&case_overrides.with(&job.overrides), &scene, &occluders)?;
-
-    let mut renderer = Renderer::new(device, &scene, camera.width, camera.height, &params)?;
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches)?;
-    renderer.render(&camera)?;
-    let frame = renderer.read_back(TargetSet {
-        nd_layers: true,
-        ao_local: true,
-        ao_combined: true,
-        ..TargetSet::NONE
-    })?;
-    drop(renderer);
-    let (front, ao_local, ao_combined) = (
-        frame.nd_front.expect("requested"),
-        frame.ao_local.expect("requested"),
-        frame.ao_combined.expect("requested"),
-    );
+    let overrides = AoOverrides { r_far: case.r_far, ..Default::default() }.with(&job.overrides);
+    let params = AoParams::resolve(&overrides, &scene, &occluders)?;
+    let frame = render_frame(device, &scene, &occluders, &camera, &params)?;
+    // The local term is measured as a frame of it alone computes it (`--passes local`): beside
+    // the distant term it may be resolved differently (GTAO's thickness, see
+    // `AoParams::resolve`), and then it is an ingredient of the combined AO, measured there.
+    let local_only =
+        AoOverrides { terms: Some(AoTerms { local: params.local, distant: false }), ..overrides.clone() };
+    let local_params = AoParams::resolve(&local_only, &scene, &occluders)?;
+    let same_local_term = local_params == AoParams { distant: DistantMode::Off, ..params.clone() };
+    let ao_local = if same_local_term {
+        frame.ao_local.expect("requested")
+    } else {
+        render_frame(device, &scene, &occluders, &camera, &local_params)?.ao_local.expect("requested")
+    };
+    let (front, ao_combined) = (frame.nd_front.expect("requested"), frame.ao_combined.expect("requested"));
     let gpu_mask: Vec<bool> = front.depth.pixels.iter().map(|d| *d > 0.0).collect();
     let nearest = front.depth.pixels.iter().copied().filter(|d| *d > 0.0).fold(f32::INFINITY, f32::min);
     let disc_radius_px =
@@ -204,6 +202,20 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
         combined,
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// One frame of `scene` with `params`, read back: ND layers, local and combined AO.
+fn render_frame(
+    device: &Arc<Device>,
+    scene: &Scene,
+    occluders: &Occluders,
+    camera: &Camera,
+    params: &AoParams,
+) -> Result<crate::renderer::FrameImages> {
+    let mut renderer = Renderer::new(device, scene, camera.width, camera.height, params)?;
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches)?;
+    renderer.render(camera)?;
+    renderer.read_back(TargetSet { nd_layers: true, ao_local: true, ao_combined: true, ..TargetSet::NONE })
 }
 
 /// Runs every case of `job` on one device.
