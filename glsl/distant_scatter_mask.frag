@@ -17,7 +17,7 @@ void main() {
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
     if (nd_depth(receiver) <= 0.0) discard;
     vec3 p = distant_mask_receiver(pixel, receiver);
-    float d_far = v_world_sphere.w * params.inv_sqrt_epsilon;
+    float d_far = mask_reach(v_world_sphere, v_world_facing);
     // Most fragments of a billboard lie outside its sphere of influence: reject them before
     // decoding the normal and building the direction frame.
     vec3 to_centre = v_world_sphere.xyz - p;

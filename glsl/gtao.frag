@@ -10,6 +10,8 @@
 //                     width, and the free space behind it stays open (no halo);
 //   thickness none:   the front point to the slice's end, i.e. infinitely thick (classic GTAO).
 // A tap without a back layer (a single-sided sheet, the ground) is infinitely thick either way.
+// A tap whose front point lies beyond r_far still occludes with its measured stretch (front to
+// back layer) where that reaches into the r_far sphere: the hidden underside of an overhang.
 // The visible sectors are integrated in closed form against the cosine lobe of the projected
 // normal (the GTAO slice integral), and accessibility is visible / total over all slices.
 // Taps per pixel: 2 · slices · steps texel fetches of 16 bytes (both layers in one texel), the

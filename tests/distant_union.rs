@@ -436,3 +436,87 @@ fn surfel_cell_masks_leave_empty_quarters_open() {
     assert!(compared > 400 && equal * 100 >= compared * 95, "{equal} of {compared}");
     assert!((0.4..0.6).contains(&ratio), "half the quarters block about half: {ratio}");
 }
+
+/// A wall's surfel levels carry its occlusion across a courtyard: on a floor strip in front of
+/// a wall 20 high (r_far 1, so surfel cells of 1, 2, 4 and 8), the distant term alone at 3, 8,
+/// 15 and 25 from the wall follows the ray-traced reference capped at the levels' whole reach.
+/// The finest level reaches about 4.5 cells; with fewer levels (or a shorter reach) the far
+/// receivers see no wall at all.
+#[test]
+fn surfel_levels_carry_a_wall_across_a_courtyard() {
+    if !common::gpu_available() {
+        return;
+    }
+    // The wall faces +x at x = 0 (120 wide, 20 high); the floor strip runs from it to x = 30.
+    let obj = "o wall\nv 0 0 -60\nv 0 0 60\nv 0 20 60\nv 0 20 -60\nvn 1 0 0\nf 1//1 3//1 2//1\nf 1//1 4//1 3//1\n\
+               o floor\nv 0 0 -2\nv 30 0 -2\nv 30 0 2\nv 0 0 2\nvn 0 1 0\nf 5//2 8//2 7//2\nf 5//2 7//2 6//2\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("courtyard_wall.obj");
+    std::fs::write(&path, obj).unwrap();
+    let r_far = 1.0;
+    // The union's whole reach: where the coarsest level's full cells (8 × 8) stop, half their
+    // d_far. The reference is capped there: beyond it nothing occludes, by design (uncapped,
+    // the wall at 25 occludes 0.108 where the surfels give 0.060).
+    let coarsest = vkao::scene::occluders::SURFEL_LEVELS - 1;
+    let reach = 0.5 * (1u32 << coarsest) as f32 * r_far
+        / std::f32::consts::PI.sqrt()
+        / vkao::params::DEFAULT_EPSILON.sqrt();
+    let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
+    let (scene, occluders) = vkao::scene::load_scene_with_occluders(path.to_str().unwrap(), &args).unwrap();
+    assert!(occluders.surfels > 0);
+    let camera = Camera::look_at(
+        Vec3::new(15.0, 14.0, 22.0),
+        Vec3::new(14.0, 0.0, 0.0),
+        Vec3::Y,
+        45.0,
+        0.5,
+        200.0,
+        240,
+        160,
+    )
+    .unwrap();
+    let overrides = vkao::params::AoOverrides {
+        r_far: Some(r_far),
+        terms: Some(vkao::params::AoTerms { local: false, distant: true }),
+        ..Default::default()
+    };
+    let params = AoParams::resolve(&overrides, &scene, &occluders).unwrap();
+    assert_eq!(params.distant_accumulation, DistantAccumulation::Bitmask);
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(&camera).unwrap();
+    let ao = renderer.read_ao_combined().unwrap();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let reference = vkao::reference::render_reference(
+        &vkao::reference::ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &vkao::reference::ReferenceSettings { rays: 512, r_far: Some(reach), ..Default::default() },
+    )
+    .unwrap();
+    // Mean occlusion over the 5 × 5 pixels around the floor point at distance d from the wall.
+    let around = |image: &vkao::float_image::FloatImage, d: f32| -> f32 {
+        let (col, row, _) = camera.project(Vec3::new(d, 0.0, 0.0));
+        let (col, row) = (col as i32, row as i32);
+        let mut sum = 0.0;
+        for dy in -2..=2 {
+            for dx in -2..=2 {
+                sum += 1.0 - image.at((col + dx) as u32, (row + dy) as u32);
+            }
+        }
+        sum / 25.0
+    };
+    assert!(reach > 30.0, "the levels reach {reach}");
+    for d in [3.0f32, 8.0, 15.0, 25.0] {
+        let (gpu, traced) = (around(&ao, d), around(&reference.accessibility, d));
+        // An infinitely wide wall: ½(1 − d/√(d² + h²)).
+        let infinite = 0.5 * (1.0 - d / (d * d + 400.0).sqrt());
+        println!(
+            "wall at {d}: distant occlusion {gpu:.4}, reference capped at {reach:.1}: {traced:.4} \
+             (an infinite wall, uncapped: {infinite:.4})"
+        );
+        assert!(traced > 0.05, "the reference sees the wall at {d} ({traced})");
+        assert!((gpu - traced).abs() < 0.2 * traced + 0.01, "at {d}: distant {gpu} vs reference {traced}");
+    }
+}

@@ -38,4 +38,17 @@ layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_PATCHES) read
     SurfelPatch patches[];
 };
 
+// How far the union of occluders takes an occluder: d_far = r/√ε for a sphere, SURFEL_MASK_REACH
+// of that for a surfel. A surfel there is a planar patch whose blocked directions are exact at
+// any distance, so its reach is no fall-off but a level of detail: the next coarser level
+// (scene/occluders.rs, SURFEL_LEVELS) takes over where the finer one's full cells stop
+// reaching. A shorter reach with one more level keeps the whole reach and cuts each level's
+// billboard area by the square of the fraction.
+const float SURFEL_MASK_REACH = 0.5;
+
+float mask_reach(vec4 sphere, vec4 m) {
+    float d_far = sphere.w * params.inv_sqrt_epsilon;
+    return dot(m.xyz, m.xyz) > 0.0 ? SURFEL_MASK_REACH * d_far : d_far;
+}
+
 #endif
