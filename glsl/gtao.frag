@@ -151,8 +151,10 @@ void main() {
                 // distant pole would cast its shadow over everything behind it.
                 bool measured = beyond || (params.thickness == VKAO_GTAO_THICKNESS_LAYERS && thin);
                 if (beyond && !(back_depth > front_depth)) continue;
-                float far_t = measured ? (back_depth - front_depth) * ray_length : 1e30;
+                // Along the ray from the front point: where the occluding stretch starts and (when
+                // measured) ends.
                 float near_t = 0.0;
+                float far_t = (back_depth - front_depth) * ray_length;
                 vec3 along = ray / ray_length;
                 if (beyond) {
                     float half_b = dot(front, along);
@@ -166,7 +168,7 @@ void main() {
                 vec3 near_point = front + along * near_t;
                 float front_angle = atan(dot(near_point, ortho), dot(near_point, v));
                 float end_angle;
-                if (far_t < 1e29) {
+                if (measured) {
                     vec3 far_point = front + along * far_t;
                     end_angle = atan(dot(far_point, ortho), dot(far_point, v));
                 } else {

@@ -454,13 +454,12 @@ fn surfel_levels_carry_a_wall_across_a_courtyard() {
     let path = dir.path().join("courtyard_wall.obj");
     std::fs::write(&path, obj).unwrap();
     let r_far = 1.0;
-    // The union's whole reach: where the coarsest level's full cells (8 × 8) stop, half their
-    // d_far. The reference is capped there: beyond it nothing occludes, by design (uncapped,
-    // the wall at 25 occludes 0.108 where the surfels give 0.060).
-    let coarsest = vkao::scene::occluders::SURFEL_LEVELS - 1;
-    let reach = 0.5 * (1u32 << coarsest) as f32 * r_far
-        / std::f32::consts::PI.sqrt()
-        / vkao::params::DEFAULT_EPSILON.sqrt();
+    // The union's whole reach: where the coarsest level's full cells (8 × 8) stop, a fraction
+    // (half) of their d_far. The reference is capped there: beyond it nothing occludes, by
+    // design (uncapped, the wall at 25 occludes 0.108 where the surfels give 0.060).
+    use vkao::scene::occluders::{SURFEL_LEVELS, SURFEL_MASK_REACH};
+    let coarsest_radius = (1u32 << (SURFEL_LEVELS - 1)) as f32 * r_far / std::f32::consts::PI.sqrt();
+    let reach = SURFEL_MASK_REACH * coarsest_radius / vkao::params::DEFAULT_EPSILON.sqrt();
     let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
     let (scene, occluders) = vkao::scene::load_scene_with_occluders(path.to_str().unwrap(), &args).unwrap();
     assert!(occluders.surfels > 0);

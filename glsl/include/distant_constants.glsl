@@ -13,7 +13,7 @@ layout(push_constant) uniform DistantConstants {
     float near_band;         // width of the hand-over below near_distance (0: hard split)
     uint falloff;            // 1: occlusion scaled by 1 - d²/d_far² (reaches 0 at d_far)
     uint downsample;         // 1, or 2 / 4: one receiver per 2×2 / 4×4 block (see distant_receiver.glsl)
-    uint pad;
+    float surfel_mask_reach; // a surfel's reach under the union, a fraction of its d_far (see mask_reach)
 } params;
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_ND_LAYERS) uniform usampler2D nd_layers;  // .xy: front layer
@@ -38,17 +38,14 @@ layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_PATCHES) read
     SurfelPatch patches[];
 };
 
-// How far the union of occluders takes an occluder: d_far = r/√ε for a sphere, SURFEL_MASK_REACH
-// of that for a surfel. A surfel there is a planar patch whose blocked directions are exact at
-// any distance, so its reach is no fall-off but a level of detail: the next coarser level
-// (scene/occluders.rs, SURFEL_LEVELS) takes over where the finer one's full cells stop
-// reaching. A shorter reach with one more level keeps the whole reach and cuts each level's
-// billboard area by the square of the fraction.
-const float SURFEL_MASK_REACH = 0.5;
-
+// How far the union of occluders takes an occluder: d_far = r/√ε for a sphere, a fraction of
+// that for a surfel (`SURFEL_MASK_REACH` in scene/occluders.rs, beside the surfel levels it is
+// chosen with). A surfel there is a planar patch whose blocked directions are exact at any
+// distance, so its reach is no fall-off but a level of detail: the next coarser level takes
+// over where the finer one's full cells stop reaching.
 float mask_reach(vec4 sphere, vec4 m) {
     float d_far = sphere.w * params.inv_sqrt_epsilon;
-    return dot(m.xyz, m.xyz) > 0.0 ? SURFEL_MASK_REACH * d_far : d_far;
+    return dot(m.xyz, m.xyz) > 0.0 ? params.surfel_mask_reach * d_far : d_far;
 }
 
 #endif

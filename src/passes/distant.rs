@@ -51,7 +51,9 @@ pub struct DistantConstants {
     pub falloff: u32,
     /// 1, or 2 / 4 at reduced resolution (`glsl/include/distant_receiver.glsl`).
     pub downsample: u32,
-    pub pad: u32,
+    /// A surfel's reach under the union of occluders, as a fraction of its d_far
+    /// ([`crate::scene::occluders::SURFEL_MASK_REACH`]).
+    pub surfel_mask_reach: f32,
 }
 
 /// Mirrors the push constants of `glsl/distant_upsample.frag`.
@@ -449,7 +451,7 @@ impl DistantPass {
             near_band: inputs.near_band,
             falloff: inputs.falloff as u32,
             downsample: inputs.downsample.max(1),
-            pad: 0,
+            surfel_mask_reach: crate::scene::occluders::SURFEL_MASK_REACH,
         };
         let reduced = constants.downsample > 1;
         let sets = [inputs.frame_set, self.bindings.set];
@@ -662,6 +664,7 @@ mod tests {
         assert_eq!(std::mem::offset_of!(DistantConstants, near_band), 16);
         assert_eq!(std::mem::offset_of!(DistantConstants, falloff), 20);
         assert_eq!(std::mem::offset_of!(DistantConstants, downsample), 24);
+        assert_eq!(std::mem::offset_of!(DistantConstants, surfel_mask_reach), 28);
         assert_eq!(std::mem::size_of::<DistantConstants>(), 32);
         assert_eq!(std::mem::offset_of!(UpsampleConstants, plane_tolerance), 4);
         assert_eq!(std::mem::size_of::<UpsampleConstants>(), 8);

@@ -67,13 +67,20 @@ pub const MAX_SURFELS: usize = 65_536;
 /// Surfel levels per object: level L has cells of 2^L × the spacing and reaches from where
 /// the full cells of level L − 1 stop out to its own reach, with a hand-over
 /// (`glsl/include/distant_occlusion.glsl`). The reach is d_far for the summed accumulations
-/// and half of it under the union of occluders (`SURFEL_MASK_REACH` in
-/// `glsl/include/distant_constants.glsl`, about 4.5 cells), where four levels carry a wall's
-/// occlusion 36 r_far across a room or a courtyard, as three levels at the whole d_far did.
+/// and [`SURFEL_MASK_REACH`] of it under the union of occluders (about 4.5 cells), where four
+/// levels carry a wall's occlusion 36 r_far across a room or a courtyard, as three levels at
+/// the whole d_far did.
 /// Chosen on the suite (README, "Surfel reach"): combined MAE 0.0301 → 0.0303 on the tuning
 /// cases and 0.0284 → 0.0288 held out, for 2.3× fewer distant fragments; a quarter reach
 /// with five levels measured 0.0359 / 0.0389.
 pub const SURFEL_LEVELS: u32 = 4;
+
+/// A surfel's reach under the union of occluders, as a fraction of its d_far (the distant
+/// pass's push constant `surfel_mask_reach`). There a surfel is a planar patch whose blocked
+/// directions are exact at any distance, so the reach is a level of detail, chosen with
+/// [`SURFEL_LEVELS`]: a shorter reach with one more level keeps the whole reach and cuts each
+/// level's billboard area by the square of the fraction.
+pub const SURFEL_MASK_REACH: f32 = 0.5;
 
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
