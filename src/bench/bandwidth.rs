@@ -189,10 +189,17 @@ impl FrameShape<'_> {
                                 * SPHERE,
                         bytes_written: pixels * accumulator,
                     },
-                    DistantMode::Scatter | DistantMode::Off => Traffic {
-                        bytes_read: self.spheres * 4 * SPHERE + fragments * (ND_TEXEL + accumulator),
-                        bytes_written: pixels * accumulator + fragments * accumulator,
-                    },
+                    // At reduced resolution the billboards' depth test reads each block's
+                    // receiver depth, which a full-screen step writes first.
+                    DistantMode::Scatter | DistantMode::Off => {
+                        let reduced = if self.params.distant_resolution.factor() > 1 { pixels } else { 0 };
+                        Traffic {
+                            bytes_read: self.spheres * 4 * SPHERE
+                                + fragments * (ND_TEXEL + accumulator)
+                                + reduced * ND_TEXEL,
+                            bytes_written: pixels * accumulator + fragments * accumulator + reduced * DEPTH,
+                        }
+                    }
                 }
             }
             PassId::DistantResolve => {

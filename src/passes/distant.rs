@@ -96,10 +96,10 @@ pub struct DistantPass {
     gather_mask_or: Option<GraphicsPipeline>,
     resolve: GraphicsPipeline,
     resolve_bindings: DescriptorBindings,
-    /// Reduced resolution: the billboards without the depth test (the front layer's depth is
-    /// full resolution), and the upsample with one set per source (`ao_distant`, `_raw`).
-    scatter_reduced: GraphicsPipeline,
-    scatter_mask_reduced: Option<GraphicsPipeline>,
+    /// Reduced resolution: each block's receiver depth into `depth_reduced` (what the
+    /// billboards test against there), and the upsample with one set per source
+    /// (`ao_distant`, `_raw`).
+    reduced_depth: GraphicsPipeline,
     upsample: GraphicsPipeline,
     upsample_from_distant: DescriptorBindings,
     upsample_from_raw: DescriptorBindings,
@@ -220,7 +220,7 @@ impl DistantPass {
         )?;
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];
-        let desc = |name, vertex, fragment, topology, format, blend, depth| GraphicsPipelineDesc {
+        let desc = |name, vertex, fragment, topology, formats, blend, depth| GraphicsPipelineDesc {
             name,
             vertex,
             fragment,
@@ -230,7 +230,7 @@ impl DistantPass {
             vertex_attributes: &[],
             topology,
             cull_mode: vk::CullModeFlags::NONE,
-            color_formats: std::slice::from_ref(format),
+            color_formats: formats,
             blend,
             write_masks: &[],
             depth,
@@ -240,8 +240,8 @@ impl DistantPass {
         // rejected by the early depth test, before any fragment shading.
         let billboard_depth =
             DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::GREATER_OR_EQUAL, write: false };
-        // Each scatter pipeline twice: with the depth test (full resolution) and without it
-        // (reduced resolution, where the front layer's depth does not match the target).
+        // At full resolution they test against the front layer's depth buffer, at reduced
+        // resolution against `depth_reduced`, the depth of the receiver each block evaluates.
         let sum_scatter = |name, depth| {
             GraphicsPipeline::new(
                 device,
@@ -250,7 +250,7 @@ impl DistantPass {
                     &shaders::DISTANT_SCATTER_VERT,
                     &shaders::DISTANT_SCATTER_FRAG,
                     vk::PrimitiveTopology::TRIANGLE_STRIP,
-                    &AO_DISTANT_FORMAT,
+                    &[AO_DISTANT_FORMAT],
                     Blend::Additive,
                     depth,
                 ),
@@ -268,7 +268,7 @@ impl DistantPass {
                             &shaders::DISTANT_SCATTER_MASK_VERT,
                             &shaders::DISTANT_SCATTER_MASK_FRAG,
                             vk::PrimitiveTopology::TRIANGLE_STRIP,
-                            &AO_DISTANT_MASK_FORMAT,
+                            &[AO_DISTANT_MASK_FORMAT],
                             Blend::LogicOr,
                             depth,
                         ),
@@ -278,8 +278,18 @@ impl DistantPass {
         };
         let scatter = sum_scatter("distant scatter", Some(billboard_depth))?;
         let scatter_mask = mask_scatter("distant scatter (bitmask)", Some(billboard_depth))?;
-        let scatter_reduced = sum_scatter("distant scatter (reduced resolution)", None)?;
-        let scatter_mask_reduced = mask_scatter("distant scatter (bitmask, reduced resolution)", None)?;
+        let reduced_depth = GraphicsPipeline::new(
+            device,
+            &desc(
+                "distant receiver depth (reduced resolution)",
+                &shaders::FULLSCREEN_VERT,
+                &shaders::DISTANT_REDUCED_DEPTH_FRAG,
+                vk::PrimitiveTopology::TRIANGLE_LIST,
+                &[],
+                Blend::Replace,
+                Some(DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::ALWAYS, write: true }),
+            ),
+        )?;
         let upsample_set = |name: &str, source: &Image| -> Result<DescriptorBindings> {
             let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
             let fragment = vk::ShaderStageFlags::FRAGMENT;
@@ -329,7 +339,7 @@ impl DistantPass {
                     &shaders::FULLSCREEN_VERT,
                     &shaders::DISTANT_GATHER_MASK_FRAG,
                     vk::PrimitiveTopology::TRIANGLE_LIST,
-                    &AO_DISTANT_MASK_FORMAT,
+                    &[AO_DISTANT_MASK_FORMAT],
                     blend,
                     None,
                 ),
@@ -348,7 +358,7 @@ impl DistantPass {
                 &shaders::FULLSCREEN_VERT,
                 &shaders::DISTANT_GATHER_FRAG,
                 vk::PrimitiveTopology::TRIANGLE_LIST,
-                &AO_DISTANT_FORMAT,
+                &[AO_DISTANT_FORMAT],
                 Blend::Replace,
                 None,
             ),
@@ -362,8 +372,7 @@ impl DistantPass {
             gather_mask_or,
             resolve,
             resolve_bindings,
-            scatter_reduced,
-            scatter_mask_reduced,
+            reduced_depth,
             upsample,
             upsample_from_distant,
             upsample_from_raw,
@@ -465,11 +474,7 @@ impl DistantPass {
             (false, false) => &targets.ao_distant,
             (false, true) => &targets.ao_distant_raw,
         };
-        let (scatter, scatter_mask) = if reduced {
-            (&self.scatter_reduced, self.scatter_mask_reduced.as_ref())
-        } else {
-            (&self.scatter, self.scatter_mask.as_ref())
-        };
+        let (scatter, scatter_mask) = (&self.scatter, self.scatter_mask.as_ref());
         // Where the mask already holds the image-space samples, it is kept and ORed into.
         let start = if inputs.extend_mask { Start::Keep } else { Start::Clear(zero) };
         let (draw, target, start) = match (inputs.mode, bitmask) {
@@ -486,9 +491,66 @@ impl DistantPass {
                 (pipeline.map_or(Draw::Nothing, Draw::Fullscreen), accumulator, start)
             }
         };
-        // Reduced resolution tests no depth (the front layer's depth is full resolution).
-        let depth = (!reduced).then_some(&targets.depth_front);
+        // The billboards' early depth test needs the depth of the receivers they shade: the
+        // front layer's at full resolution; at reduced resolution each block's receiver, which
+        // the rasteriser cannot know, so a full-screen pass writes it first.
+        let depth = match draw {
+            Draw::Billboards(_) if reduced => {
+                self.record_reduced_depth(cmd, &sets, &constants, targets);
+                Some(&targets.depth_reduced)
+            }
+            Draw::Billboards(_) => Some(&targets.depth_front),
+            Draw::Fullscreen(_) | Draw::Nothing => None,
+        };
         self.record_raster(cmd, &sets, &constants, draw, target, start, depth, targets.visible);
+    }
+
+    /// Reduced resolution: the depth of the receiver each block evaluates into
+    /// `depth_reduced` (1, the far plane, where it has none), over the blocks of the picture,
+    /// so that the billboards' depth test rejects background and receivers beyond a sphere of
+    /// influence before any fragment shading, as at full resolution. Without it every
+    /// billboard fragment was shaded (on lavapipe a rejected fragment costs the whole shader).
+    fn record_reduced_depth(
+        &self,
+        cmd: vk::CommandBuffer,
+        sets: &[vk::DescriptorSet],
+        constants: &DistantConstants,
+        targets: &FrameTargets,
+    ) {
+        let device = &*self.device;
+        let depth = &targets.depth_reduced;
+        transition(device, cmd, &[image_barrier(depth, Use::DISCARD, Use::DEPTH_ATTACHMENT)]);
+        let attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(depth.view)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .store_op(vk::AttachmentStoreOp::STORE);
+        let area = reduced_region(targets.visible, constants.downsample);
+        let rendering =
+            vk::RenderingInfo::default().render_area(area).layer_count(1).depth_attachment(&attachment);
+        // SAFETY: cmd is recording; the pipeline, sets and image outlive the submission.
+        unsafe {
+            device.raw.cmd_begin_rendering(cmd, &rendering);
+            device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.reduced_depth.raw);
+            set_scaled_viewport(device, cmd, targets.extent, constants.downsample, targets.visible);
+            device.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.reduced_depth.layout,
+                0,
+                sets,
+                &[],
+            );
+            device.raw.cmd_push_constants(
+                cmd,
+                self.reduced_depth.layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytemuck::bytes_of(constants),
+            );
+            device.raw.cmd_draw(cmd, 3, 1, 0, 0);
+            device.raw.cmd_end_rendering(cmd);
+        }
     }
 
     /// The union of occluders: `ao_distant_mask` → occlusion (popcount / K) into `output`

@@ -10,6 +10,7 @@
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
+//! | depth_reduced | D32_SFLOAT  | 1 (¼ size) | distant (reduced resolution: each block's receiver) | distant (early depth test) |
 //! | ao_local    | R16_SFLOAT    | 2    | denoise (or image_space, denoise off) | combine, readback |
 //! | ao_local_raw | R16_SFLOAT   | 2    | image_space (denoise on) | denoise, readback   |
 //! | ao_denoise_tmp | R16_SFLOAT | 2    | denoise (first direction) | denoise            |
@@ -60,6 +61,10 @@ pub struct FrameTargets {
     pub albedo: Image,
     pub depth_front: Image,
     pub depth_back: Image,
+    /// The distant pass at reduced resolution: the depth of the receiver each block evaluates,
+    /// for its billboards' depth test. Half the frame's size on each side (enough for a factor
+    /// of 2 or 4: the pass rasterises into the top-left of its targets).
+    pub depth_reduced: Image,
     /// The local term as combined: denoised, or the raw term when denoising is off.
     pub ao_local: Image,
     /// The image-space pass's own output when the denoise pass runs after it.
@@ -114,6 +119,13 @@ impl FrameTargets {
                 extent,
                 vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             )?,
+            depth_reduced: Image::new_2d(
+                device,
+                "depth_reduced",
+                DEPTH_FORMAT,
+                vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) },
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            )?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_local_raw: Image::new_2d(device, "ao_local_raw", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_denoise_tmp: Image::new_2d(device, "ao_denoise_tmp", AO_LOCAL_FORMAT, extent, sampled)?,
@@ -147,6 +159,7 @@ impl FrameTargets {
             &self.albedo,
             &self.depth_front,
             &self.depth_back,
+            &self.depth_reduced,
             &self.ao_local,
             &self.ao_local_raw,
             &self.ao_denoise_tmp,
