@@ -303,7 +303,8 @@ pub struct AoOptions {
     /// Method of the local term: paper (the image-space pass, §4) or gtao (horizon-based).
     #[arg(long, value_enum)]
     pub local: Option<LocalMethod>,
-    /// GTAO: surfaces are as thick as the ND-buffer's two layers say (layers) or infinitely (none).
+    /// GTAO: surfaces are as thick as the ND-buffer's two layers say (layers) or infinitely (none)
+    /// (default: layers beside a distant term on occluders, none for the local term alone).
     #[arg(long, value_enum)]
     pub gtao_thickness: Option<GtaoThickness>,
     /// Far samples of the local term read the ND-buffer pyramid (nd_mips pass): on or off.
@@ -331,10 +332,12 @@ pub struct AoOptions {
     /// How the local and distant terms are merged into ao.exr (default max; the paper adds).
     #[arg(long, value_enum)]
     pub combine: Option<CombineMode>,
-    /// How the distant pass sums spheres: multiply (default: independent occluders) or add (the paper).
+    /// How the distant pass merges occluders: bitmask (default: their union), multiply (independent
+    /// occluders) or add (the paper).
     #[arg(long, value_enum)]
     pub distant_accumulation: Option<DistantAccumulation>,
-    /// Leave distant spheres whose surface is nearer than this to the image-space pass (world units; default r_far; 0 keeps all).
+    /// Leave distant spheres whose surface is nearer than this to the image-space pass (world units;
+    /// default 0, none, under the union of occluders; r_far for add and multiply; 0 keeps all).
     #[arg(long)]
     pub distant_near: Option<f32>,
     /// Width of the near split's hand-over below --distant-near (world units; default: a
@@ -345,7 +348,8 @@ pub struct AoOptions {
     #[arg(long, value_parser = parse_on_off)]
     pub falloff: Option<bool>,
     /// Distant pass resolution: full, half or quarter (one receiver per 2×2 / 4×4 block,
-    /// then an edge-aware upsample).
+    /// then an edge-aware upsample; default quarter for meshes, full for molecules and
+    /// `--combine union`).
     #[arg(long, value_enum)]
     pub distant_resolution: Option<DistantResolution>,
     /// Frame rendered around the picture on every side, as a fraction of the image height, so
