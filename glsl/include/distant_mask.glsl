@@ -47,17 +47,25 @@ bool in_occupied_quarter(vec2 uv, uvec4 cell) {
     return (cell.y & (1u << uint(quarter.y * 4.0 + quarter.x))) != 0u;
 }
 
-uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, uvec4 cell, float d_far) {
-    vec3 to_centre = surfel.xyz - p;
-    float d2 = dot(to_centre, to_centre);
-    float in_front = -dot(m.xyz, to_centre);
+// Where a surfel's patch can block anything at p, the cone bounding it: false beyond its
+// reach, behind or in the plane of its patch, or (a coarser level) within the finer level's
+// reach. Else the vector to its centre, its squared distance, p's height in front of its
+// plane, and the patch's bounding radius².
+bool surfel_reaches(vec3 p, vec4 surfel, vec4 m, vec4 rect, float d_far, out vec3 to_centre, out float d2,
+                    out float in_front, out float bound2) {
+    to_centre = surfel.xyz - p;
+    d2 = dot(to_centre, to_centre);
+    in_front = -dot(m.xyz, to_centre);
     vec2 corner = abs(rect.xy) + rect.zw;
-    if (d2 >= d_far * d_far || in_front <= 1e-3 * sqrt(d2)) return uvec4(0u);
-    float bound2 = dot(corner, corner);
+    bound2 = dot(corner, corner);
+    if (d2 >= d_far * d_far || in_front <= 1e-3 * sqrt(d2)) return false;
     float start = surfel_inner_reach(m, rect, d_far);
-    if (start > 0.0 && d2 < start * start) return uvec4(0u);
-    // Candidates: the directions inside the patch's bounding cone (all of them, close to it).
-    uvec4 candidates = d2 > bound2 ? cone_mask(f, to_centre * inversesqrt(d2), bound2 / d2) : uvec4(0xffffffffu);
+    return !(start > 0.0 && d2 < start * start);
+}
+
+// Of the `candidates` (the directions inside the patch's bounding cone), those whose ray
+// meets the patch, tested exactly per direction.
+uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_front, vec4 m, vec4 rect, uvec4 cell) {
     // The (u, v) axes: after m's dominant axis in cyclic order, ties to the earlier axis.
     vec3 a = abs(m.xyz);
     int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
@@ -94,15 +102,36 @@ uvec4 surfel_patch_mask(vec3 p, MaskFrame f, vec4 surfel, vec4 m, vec4 rect, uve
 // The bits one sphere (or surfel, unit normal m ≠ 0: its patch) blocks. A sphere's near-split
 // and falloff weight w shrinks its cone to sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
+// Both kinds go through one cone_mask (a sphere's cone, or the cone bounding a patch): a
+// rasteriser that runs both sides of a branch (lavapipe does) then evaluates it once.
 uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far, float near,
                           float band, uint falloff) {
+    bool surfel = dot(m.xyz, m.xyz) > 0.0;
     vec3 to_centre;
+    float d2;
+    float in_front;
+    float bound2;
     float inv_d;
     float weight;
     float r2;
-    if (dot(m.xyz, m.xyz) > 0.0) return surfel_patch_mask(p, f, sphere, m, rect, cell, d_far);
-    if (!distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return uvec4(0u);
-    return cone_mask(f, to_centre * inv_d, weight * r2 * inv_d * inv_d);
+    bool counts;
+    vec3 axis;
+    float sin_alpha2;
+    if (surfel) {
+        counts = surfel_reaches(p, sphere, m, rect, d_far, to_centre, d2, in_front, bound2);
+        axis = to_centre * inversesqrt(d2);
+        sin_alpha2 = bound2 / d2;
+    } else {
+        counts = distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2);
+        axis = to_centre * inv_d;
+        sin_alpha2 = weight * r2 * inv_d * inv_d;
+    }
+    if (!counts) return uvec4(0u);
+    uvec4 cone = cone_mask(f, axis, sin_alpha2);
+    if (!surfel) return cone;
+    // Candidates: the directions inside the patch's bounding cone (all of them, close to it).
+    uvec4 candidates = d2 > bound2 ? cone : uvec4(0xffffffffu);
+    return surfel_patch_hits(candidates, f, to_centre, in_front, m, rect, cell);
 }
 
 #endif
