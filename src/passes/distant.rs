@@ -602,8 +602,8 @@ impl DistantPass {
     }
 
     /// Records into the accumulator over the blocks of `visible`: cleared or kept (`start`),
-    /// then the billboards (depth-tested against the front layer), a full-screen gather, or
-    /// nothing.
+    /// then the billboards (depth-tested against `receiver_depth`: the front layer's, or at
+    /// reduced resolution `depth_reduced`), a full-screen gather, or nothing.
     #[allow(clippy::too_many_arguments)]
     fn record_raster(
         &self,
@@ -613,7 +613,7 @@ impl DistantPass {
         draw: Draw<'_>,
         target: &Image,
         start: Start,
-        front_depth: Option<&Image>,
+        receiver_depth: Option<&Image>,
         visible: vk::Rect2D,
     ) {
         let device = &*self.device;
@@ -627,12 +627,12 @@ impl DistantPass {
         let full = target.extent;
         let area = reduced_region(visible, downsample);
         let mut barriers = vec![image_barrier(target, from, Use::COLOR_ATTACHMENT)];
-        if let Some(depth) = front_depth {
+        if let Some(depth) = receiver_depth {
             barriers.push(image_barrier(depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ));
         }
         transition(device, cmd, &barriers);
         let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(front_depth.map_or(vk::ImageView::null(), |d| d.view))
+            .image_view(receiver_depth.map_or(vk::ImageView::null(), |d| d.view))
             .image_layout(vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::LOAD)
             .store_op(vk::AttachmentStoreOp::NONE);
@@ -644,10 +644,10 @@ impl DistantPass {
             .clear_value(vk::ClearValue { color: clear })];
         let rendering =
             vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
-        // Billboards test against the front layer's depth; a full-screen gather needs none
+        // Billboards test against the receivers' depth; a full-screen gather needs none
         // (its pipeline has no depth state).
         let rendering = match draw {
-            Draw::Billboards(_) if front_depth.is_some() => rendering.depth_attachment(&depth_attachment),
+            Draw::Billboards(_) if receiver_depth.is_some() => rendering.depth_attachment(&depth_attachment),
             Draw::Billboards(_) => rendering,
             Draw::Fullscreen(_) | Draw::Nothing => rendering,
         };
