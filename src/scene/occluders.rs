@@ -1,6 +1,7 @@
 //! A scene as the CLI names it (`--scene`, `--ground`) loaded together with its distant
 //! occluders: a molecule's atoms, a sphere set per mesh object, or the spheres of a file.
 
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use super::{builtin_scene, builtin_scene_names, load_obj, Scene, Sphere, SphereMotion};
@@ -287,13 +288,18 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         if wanted {
             let mut surfels = Vec::new();
             let mut inner = Vec::new();
-            for level in 0..SURFEL_LEVELS {
+            // The levels are independent: built in parallel, kept in level order.
+            let levels: Vec<Vec<super::Surfel>> = (0..SURFEL_LEVELS)
+                .into_par_iter()
+                .map(|level| super::surface_surfels(mesh, spacing * (1u32 << level) as f32))
+                .collect();
+            for (level, level_surfels) in levels.into_iter().enumerate() {
                 let level_spacing = spacing * (1u32 << level) as f32;
                 // Level L takes over where a full cell of level L − 1 stops reaching: its
                 // reach starts at that surfel's d_far, r_{L−1}/√ε, with r = spacing/√π.
                 let finer_radius =
                     if level == 0 { 0.0 } else { 0.5 * level_spacing / std::f32::consts::PI.sqrt() };
-                for surfel in super::surface_surfels(mesh, level_spacing) {
+                for surfel in level_surfels {
                     inner.push((finer_radius / surfel.sphere.radius).min(1.0));
                     surfels.push(surfel);
                 }

@@ -204,11 +204,25 @@ pub fn surface_area(mesh: &Mesh) -> f32 {
         .sum()
 }
 
-/// Surfels of `mesh` on a grid of side `spacing` (world units). Each triangle is split into
-/// points a cell or less apart, so large triangles spread over the cells they cross.
-pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
-    let mut cells: HashMap<([i32; 3], u8), Cell> = HashMap::new();
-    let cell_of = |p: Vec3| (p / spacing).floor().as_ivec3().to_array();
+/// How far (as a fraction of the cell's side) a piece of surface may lie off its cell's mean
+/// plane before it makes a surfel of its own (a layer). Two parallel faces in one cell (a box
+/// in front of another, the treads of a stair, a CAD part's stacked plates) otherwise merge
+/// into one patch on a plane between them: in front of the farther face, it blocks most of
+/// its receivers' sky. Chosen on the evaluation suite (README, "Surfel layers").
+pub const SURFEL_LAYER_TOLERANCE: f32 = 0.25;
+
+/// A piece of a triangle at most half a cell across: what a cell accumulates.
+struct Piece {
+    corners: [Vec3; 3],
+    centroid: Vec3,
+    area: f32,
+    normal: Vec3,
+    bucket: u8,
+}
+
+/// Every triangle of `mesh` split into n² pieces with edges at most half of `spacing`, so
+/// every cell a triangle crosses gets its share of the area (degenerate triangles skipped).
+fn for_each_piece(mesh: &Mesh, spacing: f32, mut visit: impl FnMut(&Piece)) {
     for t in mesh.indices.chunks_exact(3) {
         let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize]);
         let cross = (b - a).cross(c - a);
@@ -219,9 +233,6 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
         }
         let normal = cross / (2.0 * area);
         let bucket = normal_bucket(normal);
-        let axes = bucket_axes(bucket);
-        // n² sub-triangles of edges at most half a cell: every cell the triangle crosses gets
-        // its share of the area, and the bounds of the sub-triangles it holds.
         let longest = (b - a).length().max((c - b).length()).max((a - c).length());
         let n = ((2.0 * longest / spacing).ceil() as usize).clamp(1, 256);
         let share = area / (n * n) as f32;
@@ -230,40 +241,64 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
             for j in 0..n - i {
                 let (i, j) = (i as f32, j as f32);
                 // The upward sub-triangle and (where present) the downward one beside it.
-                let mut corners = vec![[at(i, j), at(i + 1.0, j), at(i, j + 1.0)]];
-                if i + j + 1.0 < n as f32 {
-                    corners.push([at(i + 1.0, j), at(i, j + 1.0), at(i + 1.0, j + 1.0)]);
-                }
-                for corners in corners {
-                    let p = (corners[0] + corners[1] + corners[2]) / 3.0;
-                    let key = cell_of(p);
-                    let cell = cells.entry((key, bucket)).or_default();
-                    cell.area += share;
-                    cell.weighted_position += p * share;
-                    cell.weighted_normal += normal * share;
-                    // Clipped to the cell: a sub-triangle may reach a little into the next.
-                    let cell_lo = Vec3::from(axes.map(|axis| key[axis] as f32)) * spacing;
-                    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-                    for corner in corners {
-                        let local =
-                            Vec3::from(axes.map(|axis| corner[axis])).clamp(cell_lo, cell_lo + spacing);
-                        lo = lo.min(local);
-                        hi = hi.max(local);
-                    }
-                    cell.lo = cell.lo.min(lo);
-                    cell.hi = cell.hi.max(hi);
-                    // The quarters of the cell face its bounds touch.
-                    let quarter = |x: f32| ((x / (0.25 * spacing)).floor() as i32).clamp(0, 3) as u32;
-                    let (lo, hi) = ((lo - cell_lo).truncate(), (hi - cell_lo).truncate());
-                    for row in quarter(lo.y)..=quarter(hi.y) {
-                        for column in quarter(lo.x)..=quarter(hi.x) {
-                            cell.occupancy |= 1 << (row * 4 + column);
-                        }
-                    }
+                let upward = [at(i, j), at(i + 1.0, j), at(i, j + 1.0)];
+                let downward = [at(i + 1.0, j), at(i, j + 1.0), at(i + 1.0, j + 1.0)];
+                let pieces = if i + j + 1.0 < n as f32 { &[upward, downward][..] } else { &[upward][..] };
+                for &corners in pieces {
+                    let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
+                    visit(&Piece { corners, centroid, area: share, normal, bucket });
                 }
             }
         }
     }
+}
+
+/// Surfels of `mesh` on a grid of side `spacing` (world units). Each triangle is split into
+/// points a cell or less apart, so large triangles spread over the cells they cross. The
+/// pieces of a cell that face about the same way make one surfel per layer: a first pass
+/// finds each cell's mean plane, a second sorts the pieces by their distance off it in steps
+/// of [`SURFEL_LAYER_TOLERANCE`] × `spacing` (a flat or gently curved patch stays one layer).
+pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
+    let cell_of = |p: Vec3| (p / spacing).floor().as_ivec3().to_array();
+    let mut planes: HashMap<([i32; 3], u8), (f32, Vec3, Vec3)> = HashMap::new();
+    for_each_piece(mesh, spacing, |piece| {
+        let plane =
+            planes.entry((cell_of(piece.centroid), piece.bucket)).or_insert((0.0, Vec3::ZERO, Vec3::ZERO));
+        plane.0 += piece.area;
+        plane.1 += piece.centroid * piece.area;
+        plane.2 += piece.normal * piece.area;
+    });
+    let step = SURFEL_LAYER_TOLERANCE * spacing;
+    let mut cells: HashMap<([i32; 3], u8, i32), Cell> = HashMap::new();
+    for_each_piece(mesh, spacing, |piece| {
+        let key = cell_of(piece.centroid);
+        let (area, weighted_position, weighted_normal) = planes[&(key, piece.bucket)];
+        let off_plane = (piece.centroid - weighted_position / area).dot(weighted_normal.normalize_or_zero());
+        let layer = (off_plane / step).round() as i32;
+        let axes = bucket_axes(piece.bucket);
+        let cell = cells.entry((key, piece.bucket, layer)).or_default();
+        cell.area += piece.area;
+        cell.weighted_position += piece.centroid * piece.area;
+        cell.weighted_normal += piece.normal * piece.area;
+        // Clipped to the cell: a sub-triangle may reach a little into the next.
+        let cell_lo = Vec3::from(axes.map(|axis| key[axis] as f32)) * spacing;
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for corner in piece.corners {
+            let local = Vec3::from(axes.map(|axis| corner[axis])).clamp(cell_lo, cell_lo + spacing);
+            lo = lo.min(local);
+            hi = hi.max(local);
+        }
+        cell.lo = cell.lo.min(lo);
+        cell.hi = cell.hi.max(hi);
+        // The quarters of the cell face its bounds touch.
+        let quarter = |x: f32| ((x / (0.25 * spacing)).floor() as i32).clamp(0, 3) as u32;
+        let (lo, hi) = ((lo - cell_lo).truncate(), (hi - cell_lo).truncate());
+        for row in quarter(lo.y)..=quarter(hi.y) {
+            for column in quarter(lo.x)..=quarter(hi.x) {
+                cell.occupancy |= 1 << (row * 4 + column);
+            }
+        }
+    });
     let mut keys: Vec<_> = cells.keys().copied().collect();
     keys.sort_unstable();
     keys.into_iter()
@@ -273,9 +308,10 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
             (projected > 0.0).then(|| {
                 let centre = cell.weighted_position / cell.area;
                 let facing = cell.weighted_normal / projected;
-                let axes = bucket_axes(key.1);
+                let (cell_key, bucket, _) = key;
+                let axes = bucket_axes(bucket);
                 let patch = if patch_axes(facing) == (axes[0], axes[1]) {
-                    let cell_corner = Vec2::new(key.0[axes[0]] as f32, key.0[axes[1]] as f32) * spacing;
+                    let cell_corner = Vec2::new(cell_key[axes[0]] as f32, cell_key[axes[1]] as f32) * spacing;
                     let rect = patch_rectangle(cell, cell_corner, spacing, centre, facing, axes, projected);
                     let corner = cell_corner - Vec2::new(centre[axes[0]], centre[axes[1]]);
                     SurfelPatch::in_cell(rect, spacing, corner, cell.occupancy)
@@ -404,5 +440,34 @@ mod tests {
         let ups = surfels.iter().filter(|s| s.facing.y > 0.99).count();
         let downs = surfels.iter().filter(|s| s.facing.y < -0.99).count();
         assert_eq!((ups, downs), (1, 1));
+    }
+
+    /// Two parallel plates in one cell, facing the same way (a step, a box in front of
+    /// another): one surfel each, on its own plane, not one on a plane between them, which
+    /// would stand in front of the lower plate and block its receivers' sky.
+    #[test]
+    fn parallel_plates_in_a_cell_keep_their_own_planes() {
+        let spacing = 2.0;
+        let gap = 0.6 * spacing;
+        // Both within the cell x, z in 0..2, y in 0..2, facing +y.
+        let mut plates = super::super::ground_plane("low", Vec3::new(1.0, 0.2, 1.0), 0.5, 1, Vec3::ONE);
+        let high = super::super::ground_plane("high", Vec3::new(1.0, 0.2 + gap, 1.0), 0.5, 1, Vec3::ONE);
+        let offset = plates.positions.len() as u32;
+        plates.positions.extend(high.positions.iter().copied());
+        plates.normals.extend(high.normals.iter().copied());
+        plates.indices.extend(high.indices.iter().map(|i| i + offset));
+        let surfels = surface_surfels(&plates, spacing);
+        let mut heights: Vec<f32> = surfels.iter().map(|s| s.sphere.center().y).collect();
+        heights.sort_by(f32::total_cmp);
+        assert_eq!(heights.len(), 2, "{surfels:?}");
+        assert!((heights[0] - 0.2).abs() < 1e-4 && (heights[1] - 0.2 - gap).abs() < 1e-4, "{heights:?}");
+        // A tilted plate spans most of the cell along its dominant axis but lies on one
+        // plane: one surfel (layers follow the distance off the plane, not the axis).
+        let mut tilted = super::super::ground_plane("tilted", Vec3::new(1.0, 0.0, 1.0), 0.9, 4, Vec3::ONE);
+        for p in &mut tilted.positions {
+            p.y = 0.05 + 0.9 * (p.x - 0.1);
+        }
+        let surfels = surface_surfels(&tilted, spacing);
+        assert_eq!(surfels.len(), 1, "{surfels:?}");
     }
 }
