@@ -109,6 +109,26 @@ fn every_pass_is_timed_in_order() {
             if device.info.pipeline_statistics {
                 assert!(pass.fragment_invocations.unwrap() > 0, "{} ran no fragments", pass.name);
             }
+            // Samples written can only be fewer than the shader ran for (depth test, discards).
+            if let (Some(samples), Some(invocations)) = (pass.samples_passed, pass.fragment_invocations) {
+                assert!(
+                    samples <= invocations,
+                    "{}: {samples} samples from {invocations} fragments",
+                    pass.name
+                );
+            }
+        }
+        if device.info.occlusion_query_precise {
+            let samples = |name: &str| {
+                stats.passes.iter().find(|p| p.name.name() == name).unwrap().samples_passed.unwrap()
+            };
+            // A full-screen pass writes every pixel of the picture once.
+            assert_eq!(samples("combine"), 64 * 48);
+            // The distant pass at quarter resolution: its depth step writes each of the 16 × 12
+            // blocks once, then the sphere at most once per block, and some: it sits on the plane.
+            let blocks = 16 * 12;
+            let distant = samples("distant");
+            assert!(distant > blocks && distant <= 2 * blocks, "distant wrote {distant} samples");
         }
     }
     drop(renderer);

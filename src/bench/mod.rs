@@ -31,6 +31,8 @@ pub struct PassReport {
     pub min_ms: f64,
     /// From the last frame (the count does not change between frames of one configuration).
     pub fragment_invocations: Option<u64>,
+    /// Samples written (that passed the depth test and were not discarded), last frame.
+    pub samples_passed: Option<u64>,
     /// ND-buffer taps of a local pass over the frame (`image_space`, `gtao`, `fetch_probe`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub taps: Option<u64>,
@@ -81,21 +83,22 @@ pub fn run_frames(
 /// Per-pass statistics over frames, keyed by pass id, in the order passes first appear: a
 /// pass that only some frames run (`vertex_update`) must not shift the samples of the others.
 pub fn summarise_passes(frames: &[Vec<PassTiming>]) -> Vec<PassReport> {
-    let mut per_pass: Vec<(PassId, Vec<f64>, Option<u64>)> = Vec::new();
+    let mut per_pass: Vec<(PassId, Vec<f64>, Option<u64>, Option<u64>)> = Vec::new();
     for pass in frames.iter().flatten() {
         let index = match per_pass.iter().position(|(id, ..)| *id == pass.name) {
             Some(index) => index,
             None => {
-                per_pass.push((pass.name, Vec::new(), None));
+                per_pass.push((pass.name, Vec::new(), None, None));
                 per_pass.len() - 1
             }
         };
         per_pass[index].1.push(pass.gpu_ms);
         per_pass[index].2 = pass.fragment_invocations;
+        per_pass[index].3 = pass.samples_passed;
     }
     per_pass
         .into_iter()
-        .map(|(name, samples, fragments)| {
+        .map(|(name, samples, fragments, written)| {
             let s = Summary::of(&samples).expect("a pass has at least one sample");
             PassReport {
                 name,
@@ -104,6 +107,7 @@ pub fn summarise_passes(frames: &[Vec<PassTiming>]) -> Vec<PassReport> {
                 p95_ms: s.p95,
                 min_ms: s.min,
                 fragment_invocations: fragments,
+                samples_passed: written,
                 taps: None,
                 bytes_read: 0,
                 bytes_written: 0,
@@ -118,7 +122,7 @@ mod tests {
     use super::*;
 
     fn timing(name: PassId, gpu_ms: f64) -> PassTiming {
-        PassTiming { name, gpu_ms, fragment_invocations: None }
+        PassTiming { name, gpu_ms, fragment_invocations: None, samples_passed: None }
     }
 
     #[test]

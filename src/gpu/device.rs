@@ -38,6 +38,8 @@ pub struct DeviceInfo {
     pub timestamp_period_ns: f32,
     pub timestamp_valid_bits: u32,
     pub pipeline_statistics: bool,
+    /// Exact occlusion-query counts (`occlusionQueryPrecise`): the samples each pass wrote.
+    pub occlusion_query_precise: bool,
     /// Framebuffer logic ops: the union of occluders (`--distant-accumulation bitmask`) ORs
     /// visibility bitmasks with them.
     pub logic_op: bool,
@@ -57,6 +59,7 @@ impl DeviceInfo {
             timestamp_period_ns: 0.0,
             timestamp_valid_bits: 0,
             pipeline_statistics: false,
+            occlusion_query_precise: false,
             logic_op: false,
             device_local_bytes: 0,
             max_image_dimension_2d: 0,
@@ -159,6 +162,7 @@ impl Device {
         unsafe { raw_instance.get_physical_device_features2(physical, &mut features2) };
         let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
         let logic_op = features2.features.logic_op == vk::TRUE;
+        let occlusion_query_precise = features2.features.occlusion_query_precise == vk::TRUE;
         // The front ND pass writes half of the ND texel and all of albedo: per-attachment write
         // masks need independentBlend (universal on desktop GPUs and in lavapipe).
         if features2.features.independent_blend != vk::TRUE {
@@ -230,6 +234,7 @@ impl Device {
             vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
         let enable10 = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(pipeline_statistics)
+            .occlusion_query_precise(occlusion_query_precise)
             .logic_op(logic_op)
             .independent_blend(true);
         let mut device_extensions = Vec::new();
@@ -280,6 +285,7 @@ impl Device {
             timestamp_period_ns: props.limits.timestamp_period,
             timestamp_valid_bits,
             pipeline_statistics,
+            occlusion_query_precise,
             logic_op,
             device_local_bytes,
             max_image_dimension_2d: props.limits.max_image_dimension2_d,

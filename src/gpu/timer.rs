@@ -1,5 +1,11 @@
-//! Per-pass GPU timing: a timestamp pair and (when the device supports it) a pipeline-statistics
-//! query counting fragment-shader invocations, around each named pass.
+//! Per-pass GPU timing: a timestamp pair and (when the device supports them) a
+//! pipeline-statistics query counting fragment-shader invocations and a precise occlusion
+//! query counting the samples written, around each named pass.
+//!
+//! The two counts differ by what the depth test and the shaders' discards reject: lavapipe
+//! counts a fragment's invocation before its early depth test, so for the distant pass's
+//! billboards the invocations are what was rasterised, the samples what reached the
+//! accumulator.
 //!
 //! Timestamps are written at `ALL_COMMANDS`, so a pass's interval starts after the previous
 //! pass has drained and ends when its own work is complete: the intervals measure each pass on its
@@ -20,12 +26,17 @@ pub struct PassTiming {
     pub gpu_ms: f64,
     /// `None` when the device has no pipeline-statistics queries.
     pub fragment_invocations: Option<u64>,
+    /// Samples that passed every per-fragment test and were not discarded (an occlusion
+    /// query); `None` when the device has no precise occlusion queries.
+    #[serde(default)]
+    pub samples_passed: Option<u64>,
 }
 
 pub struct GpuTimer {
     device: Arc<Device>,
     timestamps: vk::QueryPool,
     statistics: Option<vk::QueryPool>,
+    samples: Option<vk::QueryPool>,
     capacity: u32,
     passes: Vec<PassId>,
     open: bool,
@@ -42,6 +53,7 @@ impl GpuTimer {
             device: device.clone(),
             timestamps,
             statistics: None,
+            samples: None,
             capacity,
             passes: Vec::new(),
             open: false,
@@ -57,6 +69,15 @@ impl GpuTimer {
             device.set_name(pool, "pass fragment invocations");
             timer.statistics = Some(pool);
         }
+        if device.info.occlusion_query_precise {
+            let samples_info =
+                vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::OCCLUSION).query_count(capacity);
+            // SAFETY: as for the timestamp pool.
+            let pool =
+                unsafe { device.raw.create_query_pool(&samples_info, None) }.vk("vkCreateQueryPool")?;
+            device.set_name(pool, "pass samples passed");
+            timer.samples = Some(pool);
+        }
         Ok(timer)
     }
 
@@ -65,7 +86,7 @@ impl GpuTimer {
         // SAFETY: cmd is recording and outside any render pass instance.
         unsafe {
             self.device.raw.cmd_reset_query_pool(cmd, self.timestamps, 0, self.capacity * 2);
-            if let Some(pool) = self.statistics {
+            for pool in [self.statistics, self.samples].into_iter().flatten() {
                 self.device.raw.cmd_reset_query_pool(cmd, pool, 0, self.capacity);
             }
         }
@@ -103,6 +124,9 @@ impl GpuTimer {
             if let Some(pool) = self.statistics {
                 self.device.raw.cmd_begin_query(cmd, pool, index, vk::QueryControlFlags::empty());
             }
+            if let Some(pool) = self.samples {
+                self.device.raw.cmd_begin_query(cmd, pool, index, vk::QueryControlFlags::PRECISE);
+            }
         }
         Ok(())
     }
@@ -112,7 +136,7 @@ impl GpuTimer {
         let index = self.passes.len() as u32 - 1;
         // SAFETY: closes the queries opened in begin_pass on the same command buffer.
         unsafe {
-            if let Some(pool) = self.statistics {
+            for pool in [self.statistics, self.samples].into_iter().flatten() {
                 self.device.raw.cmd_end_query(cmd, pool, index);
             }
             self.device.raw.cmd_write_timestamp2(
@@ -152,6 +176,18 @@ impl GpuTimer {
             }
             invocations = counts.into_iter().map(Some).collect();
         }
+        let mut samples = vec![None; count];
+        if let Some(pool) = self.samples {
+            let mut counts = vec![0u64; count];
+            // SAFETY: as above.
+            unsafe {
+                self.device
+                    .raw
+                    .get_query_pool_results(pool, 0, &mut counts, vk::QueryResultFlags::TYPE_64)
+                    .vk("vkGetQueryPoolResults (occlusion)")?;
+            }
+            samples = counts.into_iter().map(Some).collect();
+        }
         let period = self.device.info.timestamp_period_ns as f64;
         let valid_bits = self.device.info.timestamp_valid_bits;
         Ok(self
@@ -162,6 +198,7 @@ impl GpuTimer {
                 name: *pass,
                 gpu_ms: ticks_to_ms(ticks[2 * i], ticks[2 * i + 1], valid_bits, period),
                 fragment_invocations: invocations[i],
+                samples_passed: samples[i],
             })
             .collect())
     }
@@ -180,7 +217,7 @@ impl Drop for GpuTimer {
         // SAFETY: the owning renderer waits for the device before dropping the timer.
         unsafe {
             self.device.raw.destroy_query_pool(self.timestamps, None);
-            if let Some(pool) = self.statistics {
+            for pool in [self.statistics, self.samples].into_iter().flatten() {
                 self.device.raw.destroy_query_pool(pool, None);
             }
         }

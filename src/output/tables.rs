@@ -7,10 +7,19 @@ use crate::pass_id::PassId;
 
 /// The per-pass timing table printed by `vkao render`.
 pub fn timing_table(device_name: &str, passes: &[PassTiming]) -> String {
-    let mut table = format!("device: {device_name}\n{:<12} {:>10} {:>14}\n", "pass", "gpu ms", "fragments");
+    let mut table = format!(
+        "device: {device_name}\n{:<12} {:>10} {:>14} {:>14}\n",
+        "pass", "gpu ms", "fragments", "samples"
+    );
+    let count = |n: Option<u64>| n.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
     for pass in passes {
-        let fragments = pass.fragment_invocations.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
-        table += &format!("{:<12} {:>10.3} {:>14}\n", pass.name.name(), pass.gpu_ms, fragments);
+        table += &format!(
+            "{:<12} {:>10.3} {:>14} {:>14}\n",
+            pass.name.name(),
+            pass.gpu_ms,
+            count(pass.fragment_invocations),
+            count(pass.samples_passed)
+        );
     }
     let total: f64 = passes.iter().map(|p| p.gpu_ms).sum();
     table += &format!("{:<12} {:>10.3}\n", "total", total);
@@ -21,7 +30,7 @@ pub fn timing_table(device_name: &str, passes: &[PassTiming]) -> String {
 /// ends, fields quoted when they hold a comma, quote or line break, quotes doubled), with the
 /// same lowercase names as the JSON.
 pub fn bench_csv(report: &BenchJson) -> String {
-    const HEADER: [&str; 18] = [
+    const HEADER: [&str; 19] = [
         "device",
         "scene",
         "sweep",
@@ -40,6 +49,7 @@ pub fn bench_csv(report: &BenchJson) -> String {
         "bytes_read",
         "bytes_written",
         "gb_per_s",
+        "samples_passed",
     ];
     let mut out = csv_row(HEADER.iter().map(|h| h.to_string()));
     for run in &report.runs {
@@ -64,6 +74,7 @@ pub fn bench_csv(report: &BenchJson) -> String {
                 p.bytes_read.to_string(),
                 p.bytes_written.to_string(),
                 format!("{:.3}", p.gb_per_s),
+                p.samples_passed.map(|n| n.to_string()).unwrap_or_default(),
             ]);
         }
     }
@@ -119,20 +130,31 @@ pub fn bench_table(report: &BenchJson) -> String {
             out += &format!("sweep {sweep}\n");
         }
         out += &format!(
-            "{:<13} {:>10} {:>10} {:>10} {:>10} {:>14} {:>12} {:>10} {:>9}\n",
-            "pass", "median ms", "p5 ms", "p95 ms", "min ms", "fragments", "ND taps", "MB moved", "GB/s"
+            "{:<13} {:>10} {:>10} {:>10} {:>10} {:>14} {:>14} {:>12} {:>10} {:>9}\n",
+            "pass",
+            "median ms",
+            "p5 ms",
+            "p95 ms",
+            "min ms",
+            "fragments",
+            "samples",
+            "ND taps",
+            "MB moved",
+            "GB/s"
         );
         for p in &run.passes {
             let fragments = p.fragment_invocations.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
             let taps = p.taps.map(|n| n.to_string()).unwrap_or_default();
+            let samples = p.samples_passed.map(|n| n.to_string()).unwrap_or_else(|| "n/a".into());
             out += &format!(
-                "{:<13} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14} {:>12} {:>10.1} {:>9.2}\n",
+                "{:<13} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>14} {:>14} {:>12} {:>10.1} {:>9.2}\n",
                 p.name.name(),
                 p.median_ms,
                 p.p5_ms,
                 p.p95_ms,
                 p.min_ms,
                 fragments,
+                samples,
                 taps,
                 (p.bytes_read + p.bytes_written) as f64 / 1e6,
                 p.gb_per_s

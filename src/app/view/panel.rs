@@ -158,8 +158,18 @@ mod tests {
         let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
         let mut timings = RollingTimings::default();
         let passes = [
-            PassTiming { name: PassId::NdFront, gpu_ms: 1.5, fragment_invocations: None },
-            PassTiming { name: PassId::Combine, gpu_ms: 0.5, fragment_invocations: None },
+            PassTiming {
+                name: PassId::NdFront,
+                gpu_ms: 1.5,
+                fragment_invocations: None,
+                samples_passed: None,
+            },
+            PassTiming {
+                name: PassId::Combine,
+                gpu_ms: 0.5,
+                fragment_invocations: None,
+                samples_passed: None,
+            },
         ];
         timings.push_frame(&passes, 10.0);
         let inputs = PanelInputs {

@@ -65,7 +65,7 @@ mod tests {
     use super::*;
 
     fn timing(pass: PassId, gpu_ms: f64) -> PassTiming {
-        PassTiming { name: pass, gpu_ms, fragment_invocations: None }
+        PassTiming { name: pass, gpu_ms, fragment_invocations: None, samples_passed: None }
     }
 
     #[test]
