@@ -12,5 +12,5 @@ void main() {
     v_sphere = vec4(c, sphere.w);
     vec4 m = facing[gl_InstanceIndex];
     v_facing = vec4(mat3(frame.view) * m.xyz, m.w);
-    gl_Position = billboard_position(vec4(c, sphere.w * params.inv_sqrt_epsilon));
+    gl_Position = billboard_position(vec4(c, sphere.w * params.inv_sqrt_epsilon), v_facing.xyz);
 }

@@ -15,5 +15,5 @@ void main() {
     v_rect = patches[gl_InstanceIndex].rect;
     v_cell = patches[gl_InstanceIndex].cell;
     vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
-    gl_Position = billboard_position(vec4(c, mask_reach(sphere, v_world_facing)));
+    gl_Position = billboard_position(vec4(c, mask_reach(sphere, v_world_facing)), mat3(frame.view) * v_world_facing.xyz);
 }

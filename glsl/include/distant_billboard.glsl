@@ -19,9 +19,34 @@ vec2 tangent_slopes(float u, float w, float R) {
     return vec2((u * t - R * w) / (w * t + R * u), (u * t + R * w) / (w * t - R * u));
 }
 
+// A surfel (view-space unit normal m ≠ 0) reaches only receivers in front of its patch: the
+// half of its sphere of influence on m's side, within the box c + [−d, d]·t + [−d, d]·b +
+// [0, d]·m. Where the box lies wholly in front of the near plane, its projected corners bound
+// that half on screen (the rectangle is intersected with the sphere's), so the receivers
+// behind a wall's surfels (the floor beyond it, the wall's other side) are not rasterised.
+void clip_to_half_space(vec3 c, float d_far, vec3 m, inout vec2 lo, inout vec2 hi) {
+    if (dot(m, m) == 0.0) return;
+    vec3 t = normalize(abs(m.x) < 0.9 ? cross(m, vec3(1.0, 0.0, 0.0)) : cross(m, vec3(0.0, 1.0, 0.0)));
+    vec3 b = cross(m, t);
+    vec2 box_lo = vec2(1e30);
+    vec2 box_hi = vec2(-1e30);
+    for (int i = 0; i < 8; ++i) {
+        vec3 corner = c + d_far * ((float(i & 1) * 2.0 - 1.0) * t + (float((i >> 1) & 1) * 2.0 - 1.0) * b + float(i >> 2) * m);
+        float depth = -corner.z;
+        if (depth <= frame.clip.x) return;  // crosses the near plane: keep the sphere's bound
+        // ndc = view xy / (depth · unproject.xy) − unproject.zw (see frame.unproject).
+        vec2 ndc = corner.xy / (depth * frame.unproject.xy) - frame.unproject.zw;
+        box_lo = min(box_lo, ndc);
+        box_hi = max(box_hi, ndc);
+    }
+    lo = max(lo, box_lo);
+    hi = min(hi, box_hi);
+}
+
 // Clip position of this vertex of the billboard bounding `reach` (view-space centre, radius:
-// the occluder's sphere of influence, d_far around its centre).
-vec4 billboard_position(vec4 reach) {
+// the occluder's sphere of influence, d_far around its centre) and, for a surfel, the half of
+// it in front of its patch (`half_normal`: its view-space unit normal, zero for a sphere).
+vec4 billboard_position(vec4 reach, vec3 half_normal) {
     vec3 c = reach.xyz;
     float d_far = reach.w;
     vec2 lo = vec2(-1.0);
@@ -36,6 +61,8 @@ vec4 billboard_position(vec4 reach) {
         lo = clamp(vec2(min(x.x, x.y), min(y.x, y.y)), vec2(-1.0), vec2(1.0));
         hi = clamp(vec2(max(x.x, x.y), max(y.x, y.y)), vec2(-1.0), vec2(1.0));
     }
+    clip_to_half_space(c, d_far, half_normal, lo, hi);
+    hi = max(hi, lo);  // an empty intersection collapses the quad
     // Depth of the influence sphere's far side: the pipeline's GREATER_OR_EQUAL test against the
     // front layer's depth keeps only receivers in front of it (never background, cleared to
     // 1), so clamp below 1. An influence sphere wholly in front of the near plane reaches no
