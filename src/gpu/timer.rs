@@ -150,6 +150,26 @@ impl GpuTimer {
         self.open = false;
     }
 
+    /// One count per pass from `pool` (`None` each where the device has no such queries).
+    /// `call` names the query in an error (`vkGetQueryPoolResults (...)`).
+    fn read_counts(
+        &self,
+        pool: Option<vk::QueryPool>,
+        count: usize,
+        call: &'static str,
+    ) -> Result<Vec<Option<u64>>> {
+        let Some(pool) = pool else { return Ok(vec![None; count]) };
+        let mut counts = vec![0u64; count];
+        // SAFETY: queries 0..count were begun and ended in the waited-on submission.
+        unsafe {
+            self.device
+                .raw
+                .get_query_pool_results(pool, 0, &mut counts, vk::QueryResultFlags::TYPE_64)
+                .vk(call)?;
+        }
+        Ok(counts.into_iter().map(Some).collect())
+    }
+
     /// Results of the last frame, in pass order. Call only after the frame's fence signalled.
     pub fn read(&self) -> Result<Vec<PassTiming>> {
         let count = self.passes.len();
@@ -164,30 +184,9 @@ impl GpuTimer {
                 .get_query_pool_results(self.timestamps, 0, &mut ticks, vk::QueryResultFlags::TYPE_64)
                 .vk("vkGetQueryPoolResults (timestamps)")?;
         }
-        let mut invocations = vec![None; count];
-        if let Some(pool) = self.statistics {
-            let mut counts = vec![0u64; count];
-            // SAFETY: queries 0..count were begun and ended in the waited-on submission.
-            unsafe {
-                self.device
-                    .raw
-                    .get_query_pool_results(pool, 0, &mut counts, vk::QueryResultFlags::TYPE_64)
-                    .vk("vkGetQueryPoolResults (pipeline statistics)")?;
-            }
-            invocations = counts.into_iter().map(Some).collect();
-        }
-        let mut samples = vec![None; count];
-        if let Some(pool) = self.samples {
-            let mut counts = vec![0u64; count];
-            // SAFETY: as above.
-            unsafe {
-                self.device
-                    .raw
-                    .get_query_pool_results(pool, 0, &mut counts, vk::QueryResultFlags::TYPE_64)
-                    .vk("vkGetQueryPoolResults (occlusion)")?;
-            }
-            samples = counts.into_iter().map(Some).collect();
-        }
+        let invocations =
+            self.read_counts(self.statistics, count, "vkGetQueryPoolResults (pipeline statistics)")?;
+        let samples = self.read_counts(self.samples, count, "vkGetQueryPoolResults (occlusion)")?;
         let period = self.device.info.timestamp_period_ns as f64;
         let valid_bits = self.device.info.timestamp_valid_bits;
         Ok(self
