@@ -83,31 +83,36 @@ pub fn run_frames(
 /// Per-pass statistics over frames, keyed by pass id, in the order passes first appear: a
 /// pass that only some frames run (`vertex_update`) must not shift the samples of the others.
 pub fn summarise_passes(frames: &[Vec<PassTiming>]) -> Vec<PassReport> {
-    let mut per_pass: Vec<(PassId, Vec<f64>, Option<u64>, Option<u64>)> = Vec::new();
+    /// One pass's times over the frames, and its counts from the last frame that ran it.
+    struct Collected {
+        name: PassId,
+        times_ms: Vec<f64>,
+        last: PassTiming,
+    }
+    let mut per_pass: Vec<Collected> = Vec::new();
     for pass in frames.iter().flatten() {
-        let index = match per_pass.iter().position(|(id, ..)| *id == pass.name) {
-            Some(index) => index,
-            None => {
-                per_pass.push((pass.name, Vec::new(), None, None));
-                per_pass.len() - 1
+        match per_pass.iter_mut().find(|c| c.name == pass.name) {
+            Some(collected) => {
+                collected.times_ms.push(pass.gpu_ms);
+                collected.last = pass.clone();
             }
-        };
-        per_pass[index].1.push(pass.gpu_ms);
-        per_pass[index].2 = pass.fragment_invocations;
-        per_pass[index].3 = pass.samples_passed;
+            None => {
+                per_pass.push(Collected { name: pass.name, times_ms: vec![pass.gpu_ms], last: pass.clone() })
+            }
+        }
     }
     per_pass
         .into_iter()
-        .map(|(name, samples, fragments, written)| {
-            let s = Summary::of(&samples).expect("a pass has at least one sample");
+        .map(|collected| {
+            let s = Summary::of(&collected.times_ms).expect("a pass has at least one sample");
             PassReport {
-                name,
+                name: collected.name,
                 median_ms: s.median,
                 p5_ms: s.p5,
                 p95_ms: s.p95,
                 min_ms: s.min,
-                fragment_invocations: fragments,
-                samples_passed: written,
+                fragment_invocations: collected.last.fragment_invocations,
+                samples_passed: collected.last.samples_passed,
                 taps: None,
                 bytes_read: 0,
                 bytes_written: 0,
