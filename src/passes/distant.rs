@@ -242,7 +242,7 @@ impl DistantPass {
             DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::GREATER_OR_EQUAL, write: false };
         // At full resolution they test against the front layer's depth buffer, at reduced
         // resolution against `depth_reduced`, the depth of the receiver each block evaluates.
-        let sum_scatter = |name, depth| {
+        let sum_scatter = |name| {
             GraphicsPipeline::new(
                 device,
                 &desc(
@@ -252,11 +252,11 @@ impl DistantPass {
                     vk::PrimitiveTopology::TRIANGLE_STRIP,
                     &[AO_DISTANT_FORMAT],
                     Blend::Additive,
-                    depth,
+                    Some(billboard_depth),
                 ),
             )
         };
-        let mask_scatter = |name, depth| {
+        let mask_scatter = |name| {
             device
                 .info
                 .logic_op
@@ -270,14 +270,14 @@ impl DistantPass {
                             vk::PrimitiveTopology::TRIANGLE_STRIP,
                             &[AO_DISTANT_MASK_FORMAT],
                             Blend::LogicOr,
-                            depth,
+                            Some(billboard_depth),
                         ),
                     )
                 })
                 .transpose()
         };
-        let scatter = sum_scatter("distant scatter", Some(billboard_depth))?;
-        let scatter_mask = mask_scatter("distant scatter (bitmask)", Some(billboard_depth))?;
+        let scatter = sum_scatter("distant scatter")?;
+        let scatter_mask = mask_scatter("distant scatter (bitmask)")?;
         let reduced_depth = GraphicsPipeline::new(
             device,
             &desc(
@@ -474,15 +474,14 @@ impl DistantPass {
             (false, false) => &targets.ao_distant,
             (false, true) => &targets.ao_distant_raw,
         };
-        let (scatter, scatter_mask) = (&self.scatter, self.scatter_mask.as_ref());
         // Where the mask already holds the image-space samples, it is kept and ORed into.
         let start = if inputs.extend_mask { Start::Keep } else { Start::Clear(zero) };
         let (draw, target, start) = match (inputs.mode, bitmask) {
             // Off: the sum is cleared, so ao_distant reads as open.
             (DistantMode::Off, _) => (Draw::Nothing, &targets.ao_distant, Start::Clear(zero_float)),
-            (DistantMode::Scatter, false) => (Draw::Billboards(scatter), accumulator, start),
+            (DistantMode::Scatter, false) => (Draw::Billboards(&self.scatter), accumulator, start),
             (DistantMode::Scatter, true) => {
-                (scatter_mask.map_or(Draw::Nothing, Draw::Billboards), accumulator, start)
+                (self.scatter_mask.as_ref().map_or(Draw::Nothing, Draw::Billboards), accumulator, start)
             }
             (DistantMode::Gather, false) => (Draw::Fullscreen(&self.gather), accumulator, start),
             (DistantMode::Gather, true) => {
@@ -645,12 +644,9 @@ impl DistantPass {
         let rendering =
             vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
         // Billboards test against the receivers' depth; a full-screen gather needs none
-        // (its pipeline has no depth state).
-        let rendering = match draw {
-            Draw::Billboards(_) if receiver_depth.is_some() => rendering.depth_attachment(&depth_attachment),
-            Draw::Billboards(_) => rendering,
-            Draw::Fullscreen(_) | Draw::Nothing => rendering,
-        };
+        // (its pipeline has no depth state, and `record` passes none for it).
+        let rendering =
+            if receiver_depth.is_some() { rendering.depth_attachment(&depth_attachment) } else { rendering };
         let (pipeline, vertices, instances) = match draw {
             Draw::Billboards(pipeline) => (Some(pipeline), 4, self.sphere_count),
             Draw::Fullscreen(pipeline) => (Some(pipeline), 3, 1),
