@@ -18,16 +18,10 @@ void main() {
     if (nd_depth(receiver) <= 0.0) discard;
     vec3 p = distant_mask_receiver(pixel, receiver);
     float d_far = mask_reach(v_world_sphere, v_world_facing);
-    // Most fragments of a billboard lie outside its sphere of influence: reject them before
-    // decoding the normal and building the direction frame.
-    vec3 to_centre = v_world_sphere.xyz - p;
-    if (dot(to_centre, to_centre) >= d_far * d_far) discard;
-    // A surfel occludes nothing behind its patch or in its plane (see occluder_radius2).
-    if (dot(v_world_facing.xyz, to_centre) >= 0.0 && dot(v_world_facing.xyz, v_world_facing.xyz) > 0.0) discard;
-    // A coarser level's surfel counts only beyond the finer level's reach: most of its
-    // billboard's fragments lie within it on a scene of a few r_far.
-    float inner = surfel_inner_reach(v_world_facing, v_rect, d_far);
-    if (inner > 0.0 && dot(to_centre, to_centre) < inner * inner) discard;
+    // Most fragments of a billboard lie outside its occluder's reach (beyond it, behind a
+    // surfel's patch, or within a finer level's reach): reject them before decoding the normal
+    // and building the direction frame.
+    if (!occluder_may_reach(p, v_world_sphere, v_world_facing, v_rect, d_far)) discard;
     out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, v_cell, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

@@ -63,6 +63,18 @@ bool surfel_reaches(vec3 p, vec4 surfel, vec4 m, vec4 rect, float d_far, out vec
     return !(start > 0.0 && d2 < start * start);
 }
 
+// Whether an occluder can block anything at p at all: the tests its mask starts with (within
+// reach; for a surfel also in front of its patch and beyond the finer level's reach), so the
+// scatter pass can discard on them before building the receiver's direction frame.
+bool occluder_may_reach(vec3 p, vec4 sphere, vec4 m, vec4 rect, float d_far) {
+    vec3 to_centre = sphere.xyz - p;
+    if (dot(m.xyz, m.xyz) == 0.0) return dot(to_centre, to_centre) < d_far * d_far;
+    float d2;
+    float in_front;
+    float bound2;
+    return surfel_reaches(p, sphere, m, rect, d_far, to_centre, d2, in_front, bound2);
+}
+
 // Of the `candidates` (the directions inside the patch's bounding cone), those whose ray
 // meets the patch, tested exactly per direction.
 uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_front, vec4 m, vec4 rect, uvec4 cell) {
