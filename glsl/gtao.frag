@@ -41,6 +41,12 @@ layout(location = 0) out float out_accessibility;
 
 const float PI = 3.14159265358979;
 const uint SECTORS = 32u;
+// Taps sit at 1 + (radius − 1)·t^e pixels, t = (j + jitter)/steps: the first always one pixel
+// out (a contact crease is seldom wider), the rest spread nearly evenly out to r_far. Chosen on
+// the evaluation suite's tuning cases among e = 1, 1.25, 1.5, 2 (quadratic, clamped to one
+// pixel, as before) and 3: nearer taps (larger e) miss the wider occluders of close-ups and
+// rooms, even ones miss contact creases.
+const float TAP_SPACING_EXPONENT = 1.25;
 
 float gradient_noise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
@@ -117,7 +123,7 @@ void main() {
             bool has_previous = false;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
-                float offset_px = max(1.0, radius_px * t * t);
+                float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * pow(t, TAP_SPACING_EXPONENT);
                 ivec2 q = pixel + ivec2(round(dir2 * offset_px * float(side)));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
                 // A tap stands for the stretch of slice up to the previous one.
