@@ -184,7 +184,7 @@ pub struct ReferenceArgs {
     pub scene: String,
     #[command(flatten)]
     pub camera: CameraOptions,
-    /// Put the scene on a ground plane, as `render --ground` does.
+    /// Put the scene on a ground plane, as `render --ground` does (along `--up`).
     #[arg(long)]
     pub ground: bool,
     /// Hemisphere rays per pixel (cosine-weighted, stratified).
@@ -233,7 +233,7 @@ pub struct FrameArgs {
     /// `default` (embedded scene), another built-in (`sphere`, `sphere-on-plane`), or a path to an .obj or .pdb file.
     #[arg(long, default_value = "default")]
     pub scene: String,
-    /// Put the scene on a ground plane touching its lowest point.
+    /// Put the scene on a ground plane touching its lowest point (along `--up`, default +y).
     #[arg(long)]
     pub ground: bool,
     #[command(flatten)]
@@ -258,7 +258,8 @@ pub struct CameraOptions {
     /// Point looked at: x,y,z (default: the scene's centre)
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub target: Option<Vec3>,
-    /// Up direction: x,y,z (default 0,1,0)
+    /// Up direction: x,y,z (default 0,1,0); also the way the automatic framing looks down and
+    /// the way `--ground` faces (0,0,1 for a z-up CAD part)
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub up: Option<Vec3>,
     /// Vertical field of view in degrees (default 45).
@@ -401,7 +402,8 @@ impl AoOptions {
         }
     }
 
-    pub fn occluder_args(&self, ground: bool) -> OccluderArgs {
+    /// `ground`: the up direction of the ground plane (`--ground` with `--up`), if any.
+    pub fn occluder_args(&self, ground: Option<Vec3>) -> OccluderArgs {
         OccluderArgs {
             ground,
             spheres_per_object: self.spheres,
@@ -445,6 +447,11 @@ pub struct Resolved {
 }
 
 impl CameraOptions {
+    /// The ground plane's up direction when `ground` is asked for: `--up`, default +y.
+    pub fn ground_up(&self, ground: bool) -> Option<Vec3> {
+        ground.then(|| self.up.unwrap_or(Vec3::Y))
+    }
+
     pub fn to_camera_args(&self) -> CameraArgs {
         CameraArgs {
             eye: self.eye,
@@ -458,8 +465,14 @@ impl CameraOptions {
 }
 
 impl FrameArgs {
+    /// The ground plane's up direction: `--up` (default +y) under `--ground`, else none.
+    pub fn ground_up(&self) -> Option<Vec3> {
+        self.camera.ground_up(self.ground)
+    }
+
     pub fn resolve(self) -> crate::Result<Resolved> {
-        let (scene, occluders) = load_scene_with_occluders(&self.scene, &self.ao.occluder_args(self.ground))?;
+        let (scene, occluders) =
+            load_scene_with_occluders(&self.scene, &self.ao.occluder_args(self.ground_up()))?;
         let camera = app::resolve_camera(&self.camera.to_camera_args(), &scene)?;
         let overrides = self.ao.overrides();
         let params = AoParams::resolve(&overrides, &scene, &occluders)?;

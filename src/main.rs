@@ -130,7 +130,8 @@ fn run(cli: Cli) -> vkao::Result<()> {
             Ok(())
         }
         Command::Reference(args) => {
-            let occluder_args = OccluderArgs { ground: args.ground, ..Default::default() };
+            let occluder_args =
+                OccluderArgs { ground: args.camera.ground_up(args.ground), ..Default::default() };
             let (scene, occluders) = load_scene_with_occluders(&args.scene, &occluder_args)?;
             let camera = app::resolve_camera(&args.camera.to_camera_args(), &scene)?;
             let settings = vkao::reference::ReferenceSettings {
@@ -244,7 +245,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 return Err(vkao::Error::invalid("--frames", "must be at least 1"));
             }
             let scene_spec = args.frame.scene.clone();
-            let occluder_args = args.frame.ao.occluder_args(args.frame.ground);
+            let occluder_args = args.frame.ao.occluder_args(args.frame.ground_up());
             let Resolved { scene, occluders, camera, overrides, device, .. } = args.frame.resolve()?;
             let job = BenchJob {
                 scene_spec,

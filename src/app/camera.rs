@@ -52,14 +52,15 @@ pub fn resolve_camera(args: &CameraArgs, scene: &Scene) -> Result<Camera> {
     let (width, height) = args.size.unwrap_or(DEFAULT_SIZE);
     let fov = args.fov_y_deg.unwrap_or(DEFAULT_FOV_Y_DEG);
     let bounds = scene.bounds();
-    if args.eye.is_none() && args.target.is_none() && args.up.is_none() {
-        return Camera::framing(&bounds, width, height, fov);
+    let up = args.up.unwrap_or(Vec3::Y);
+    if args.eye.is_none() && args.target.is_none() {
+        return Camera::framing_up(&bounds, width, height, fov, up);
     }
     let target = args.target.unwrap_or_else(|| bounds.center());
     let eye = match args.eye {
         Some(eye) => eye,
-        None => Camera::framing(&bounds, width, height, fov)?.eye,
+        None => Camera::framing_up(&bounds, width, height, fov, up)?.eye,
     };
     let (near, far) = Camera::planes_for(&bounds, eye);
-    Camera::look_at(eye, target, args.up.unwrap_or(Vec3::Y), fov, near, far, width, height)
+    Camera::look_at(eye, target, up, fov, near, far, width, height)
 }

@@ -120,18 +120,25 @@ impl Camera {
         (near, far)
     }
 
-    /// A camera that frames `bounds` from above and in front (a 3/4 view): the closest
+    /// A camera that frames `bounds` from above and in front (a 3/4 view, +y up): the closest
     /// distance along that direction at which all eight corners of the box are inside the view
     /// (with a 4% margin), so the scene fills the frame rather than its bounding sphere.
     pub fn framing(bounds: &Aabb, width: u32, height: u32, fov_y_deg: f32) -> Result<Self> {
+        Self::framing_up(bounds, width, height, fov_y_deg, Vec3::Y)
+    }
+
+    /// [`Camera::framing`] for a scene whose up direction is `up` (a z-up CAD part is seen
+    /// from above and in front of its own ground, not from its side).
+    pub fn framing_up(bounds: &Aabb, width: u32, height: u32, fov_y_deg: f32, up: Vec3) -> Result<Self> {
         check_size(width, height)?;
         check_fov(fov_y_deg)?;
+        let (side, world_up, front) = up_frame(up)?;
         let aspect = width as f32 / height as f32;
         let tan_y = (0.5 * fov_y_deg.to_radians()).tan();
         let tan_x = tan_y * aspect;
         let target = bounds.center();
-        let toward_eye = Vec3::new(0.55, 0.5, 1.0).normalize();
-        let right = Vec3::Y.cross(toward_eye).normalize();
+        let toward_eye = (0.55 * side + 0.5 * world_up + 1.0 * front).normalize();
+        let right = world_up.cross(toward_eye).normalize();
         let up = toward_eye.cross(right);
         let mut distance: f32 = 1e-4 * bounds.diagonal().max(1e-6);
         for i in 0..8 {
@@ -146,7 +153,7 @@ impl Camera {
         }
         let eye = target + toward_eye * distance * 1.04;
         let (near, far) = Self::planes_for(bounds, eye);
-        Self::look_at(eye, target, Vec3::Y, fov_y_deg, near, far, width, height)
+        Self::look_at(eye, target, world_up, fov_y_deg, near, far, width, height)
     }
 
     /// Reads `{ "width", "height", "view": [16], "proj": [16] }` (column-major); the
@@ -240,6 +247,18 @@ impl Camera {
     }
 }
 
+/// A right-handed frame (side, up, front) around the unit `up`, with side × up = front: for
+/// +y up exactly (x, y, z), so the y-up framing is unchanged; for +z up (x, z, −y).
+pub fn up_frame(up: Vec3) -> Result<(Vec3, Vec3, Vec3)> {
+    if !up.is_finite() || up.length() == 0.0 {
+        return Err(Error::invalid("--up", format!("{up} is not a direction")));
+    }
+    let up = up.normalize();
+    let reference = if up.x.abs() < 0.9 { Vec3::X } else { Vec3::Z };
+    let side = (reference - reference.dot(up) * up).normalize();
+    Ok((side, up, side.cross(up)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,6 +325,30 @@ mod tests {
         assert!(!ok(Vec3::Z, Vec3::ZERO, Vec3::Y, 60.0, 100_000));
         assert!(Camera::from_json_str("{}").is_err());
         assert!(Camera::from_json_str("not json").is_err());
+    }
+
+    #[test]
+    fn framing_with_z_up_looks_down_on_the_scene() {
+        let bounds = Aabb { min: Vec3::new(-2.0, -1.0, 0.0), max: Vec3::new(3.0, 1.0, 2.0) };
+        let y_up = Camera::framing(&bounds, 200, 100, 40.0).unwrap();
+        assert_eq!(Camera::framing_up(&bounds, 200, 100, 40.0, Vec3::Y).unwrap().view, y_up.view);
+        let cam = Camera::framing_up(&bounds, 200, 100, 40.0, Vec3::Z).unwrap();
+        assert!(cam.up.z > 0.8, "the picture's up leans to +z: {}", cam.up);
+        assert!(cam.eye.z > bounds.center().z, "the eye is above the scene: {}", cam.eye);
+        for i in 0..8 {
+            let corner = Vec3::new(
+                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
+                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
+                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
+            );
+            let (col, row, _) = cam.project(corner);
+            assert!((0.0..=200.0).contains(&col) && (0.0..=100.0).contains(&row), "{corner}");
+        }
+        // Up in the picture is +z: the top of the box projects above its bottom.
+        let (_, top, _) = cam.project(Vec3::new(0.0, 0.0, 2.0));
+        let (_, bottom, _) = cam.project(Vec3::ZERO);
+        assert!(top < bottom);
+        assert!(Camera::framing_up(&bounds, 200, 100, 40.0, Vec3::ZERO).is_err());
     }
 
     #[test]

@@ -109,6 +109,83 @@ impl Mesh {
         self.normals = sums.into_iter().map(|sum| sum.try_normalize().unwrap_or(Vec3::Y)).collect();
     }
 
+    /// Normals for a mesh whose file gives none: area-weighted averages as in
+    /// [`Mesh::compute_smooth_normals`], but at each corner only over the adjacent faces within
+    /// `crease_degrees` of that corner's own face. A vertex on a sharp edge (a box's corner, a
+    /// CAD part's rim) is split into one vertex per side, so each face keeps its own normal
+    /// there; without the split a slab's narrow side face inherits its large neighbours'
+    /// normals, pointing up at its top and down at its bottom, and both the shading and the
+    /// AO built around those normals are wrong across it. A vertex whose faces all lie within
+    /// the angle keeps its index and gets exactly the smooth normal; the copies of split
+    /// vertices are appended after the original vertices. Degenerate and out-of-range
+    /// triangles are skipped as in `compute_smooth_normals`.
+    pub fn compute_creased_normals(&mut self, crease_degrees: f32) {
+        self.compute_smooth_normals();
+        let cos_crease = crease_degrees.to_radians().cos();
+        let count = self.positions.len();
+        // Per triangle: its area-weighted normal (None if degenerate or out of range).
+        let weighted: Vec<Option<Vec3>> = self
+            .indices
+            .chunks_exact(3)
+            .map(|t| {
+                let corner = |i: usize| self.positions.get(t[i] as usize).copied();
+                let (a, b, c) = (corner(0)?, corner(1)?, corner(2)?);
+                let normal = (b - a).cross(c - a);
+                (normal.is_finite() && normal.length_squared() > 0.0).then_some(normal)
+            })
+            .collect();
+        let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); count];
+        for (triangle, normal) in weighted.iter().enumerate() {
+            if normal.is_some() {
+                for &vertex in &self.indices[3 * triangle..3 * triangle + 3] {
+                    adjacent[vertex as usize].push(triangle);
+                }
+            }
+        }
+        // The normal each vertex keeps at its own index: the first corner's (set on first use).
+        let mut kept: Vec<Option<Vec3>> = vec![None; count];
+        let mut copies: std::collections::HashMap<(u32, [u32; 3]), u32> = std::collections::HashMap::new();
+        for triangle in 0..weighted.len() {
+            let Some(own) = weighted[triangle] else { continue };
+            let own_unit = own.normalize();
+            for slot in 3 * triangle..3 * triangle + 3 {
+                let vertex = self.indices[slot];
+                let faces = &adjacent[vertex as usize];
+                let smooth = faces
+                    .iter()
+                    .all(|&other| weighted[other].is_some_and(|n| n.normalize().dot(own_unit) >= cos_crease));
+                let normal = if smooth {
+                    self.normals[vertex as usize]
+                } else {
+                    let sum: Vec3 = faces
+                        .iter()
+                        .filter_map(|&other| weighted[other])
+                        .filter(|n| n.normalize().dot(own_unit) >= cos_crease)
+                        .sum();
+                    sum.try_normalize().unwrap_or(own_unit)
+                };
+                match kept[vertex as usize] {
+                    None => kept[vertex as usize] = Some(normal),
+                    Some(first) if first == normal => {}
+                    Some(_) => {
+                        let key = (vertex, normal.to_array().map(f32::to_bits));
+                        let copy = *copies.entry(key).or_insert_with(|| {
+                            self.positions.push(self.positions[vertex as usize]);
+                            self.normals.push(normal);
+                            (self.positions.len() - 1) as u32
+                        });
+                        self.indices[slot] = copy;
+                    }
+                }
+            }
+        }
+        for (vertex, normal) in kept.into_iter().enumerate() {
+            if let Some(normal) = normal {
+                self.normals[vertex] = normal;
+            }
+        }
+    }
+
     /// Checks the invariants the renderer relies on; see [`SceneError`] for each failure.
     pub fn validate(&self) -> Result<(), SceneError> {
         if self.indices.len() % 3 != 0 {
@@ -264,6 +341,60 @@ mod tests {
         };
         mesh.compute_smooth_normals();
         assert_eq!(mesh.normals, vec![Vec3::Y; 4]);
+    }
+
+    /// A unit cube of 8 shared vertices and 12 outward triangles.
+    fn shared_vertex_cube() -> Mesh {
+        let positions =
+            (0..8).map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, (i >> 2) as f32)).collect();
+        #[rustfmt::skip]
+        let indices = vec![
+            0, 2, 1, 1, 2, 3, // -z
+            4, 5, 6, 5, 7, 6, // +z
+            0, 1, 4, 1, 5, 4, // -y
+            2, 6, 3, 3, 6, 7, // +y
+            0, 4, 2, 2, 4, 6, // -x
+            1, 3, 5, 3, 7, 5, // +x
+        ];
+        Mesh { name: "cube".into(), positions, normals: Vec::new(), indices, albedo: Vec3::ONE }
+    }
+
+    #[test]
+    fn creased_normals_give_each_face_of_a_box_its_own_normal() {
+        let mut cube = shared_vertex_cube();
+        cube.compute_creased_normals(45.0);
+        // Every corner of every triangle carries its face's normal: 3 normals per corner.
+        assert_eq!(cube.positions.len(), 24);
+        assert_eq!(cube.normals.len(), 24);
+        for triangle in cube.indices.chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|i| cube.positions[triangle[i] as usize]);
+            let face = (b - a).cross(c - a).normalize();
+            for &vertex in triangle {
+                assert!((cube.normals[vertex as usize] - face).length() < 1e-6, "{face}");
+            }
+        }
+        // The copies sit where their originals do: the surface is unchanged.
+        let mut corners: Vec<[u32; 3]> =
+            cube.positions.iter().map(|p| p.to_array().map(f32::to_bits)).collect();
+        corners.sort_unstable();
+        corners.dedup();
+        assert_eq!(corners.len(), 8);
+    }
+
+    #[test]
+    fn creased_normals_leave_a_smooth_surface_as_smoothing_does() {
+        let sphere = crate::scene::uv_sphere("s", Vec3::ZERO, 1.0, 16, 32, Vec3::ONE);
+        let (mut smooth, mut creased) = (sphere.clone(), sphere);
+        smooth.compute_smooth_normals();
+        creased.compute_creased_normals(45.0);
+        assert_eq!(creased.positions, smooth.positions);
+        assert_eq!(creased.indices, smooth.indices);
+        assert_eq!(creased.normals, smooth.normals);
+        // Above the box's 90° edges nothing is split: the smooth normals, bit for bit.
+        let (mut smooth, mut wide) = (shared_vertex_cube(), shared_vertex_cube());
+        smooth.compute_smooth_normals();
+        wide.compute_creased_normals(100.0);
+        assert_eq!((wide.positions, wide.normals), (smooth.positions, smooth.normals));
     }
 
     #[test]

@@ -21,6 +21,13 @@ pub const MAX_OBJ_TRIANGLES: usize = 100_000_000;
 /// grey that shows occlusion clearly without clipping.
 pub const DEFAULT_ALBEDO: Vec3 = Vec3::splat(0.8);
 
+/// Faces meeting at more than this angle keep separate normals where the file gives none.
+/// The evaluation suite's faceted meshes (CAD parts, the shelving pod, the teddy's hulls, the
+/// table) measured the same at 30°, 45° and 60° (their sharp edges are near 90°, their
+/// tessellated curves well under 30°), and better than smoothing across every edge (180°):
+/// combined MAE tuning 0.0265 -> 0.0262, held out 0.0258 -> 0.0249 (the table 0.026 -> 0.016).
+pub const CREASE_DEGREES: f32 = 45.0;
+
 const LOAD_OPTIONS: tobj::LoadOptions =
     tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
 
@@ -141,14 +148,17 @@ fn convert_model(model: tobj::Model, materials: &[tobj::Material]) -> Mesh {
     let file_normals = triples(&mesh.normals);
     let mut converted =
         Mesh { name: model.name, positions, normals: Vec::new(), indices: mesh.indices, albedo };
-    converted.compute_smooth_normals();
     if file_normals.len() == converted.positions.len() {
         // Keep the author's normals (they may encode intended creases) wherever usable.
+        converted.compute_smooth_normals();
         for (computed, from_file) in converted.normals.iter_mut().zip(file_normals) {
             if let Some(unit) = from_file.try_normalize() {
                 *computed = unit;
             }
         }
+    } else {
+        // Faceted files (CAD, boxes) rarely carry normals: smooth within the crease angle only.
+        converted.compute_creased_normals(CREASE_DEGREES);
     }
     converted
 }

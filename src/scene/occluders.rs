@@ -29,8 +29,8 @@ pub fn load_scene(spec: &str) -> Result<Scene> {
 /// Where the distant pass's spheres come from.
 #[derive(Debug, Clone, Default)]
 pub struct OccluderArgs {
-    /// Put the scene on a ground plane (`--ground`).
-    pub ground: bool,
+    /// Put the scene on a ground plane facing this up direction (`--ground`, `--up`).
+    pub ground: Option<glam::Vec3>,
     /// Spheres per mesh object (Lloyd clustering); default: derived from each object.
     pub spheres_per_object: Option<usize>,
     /// A file of `x y z r` lines instead.
@@ -170,13 +170,35 @@ impl Occluders {
     }
 }
 
-/// Adds a ground plane under `scene` (touching its lowest point), three times as wide as the
-/// scene, so that any model can be shown standing on the ground (contact occlusion).
-pub fn add_ground(scene: &mut Scene) {
+/// Adds a ground plane under `scene` facing `up` (touching its lowest point along `up`),
+/// three times as wide as the scene, so that any model can be shown standing on the ground
+/// (contact occlusion): +y for most meshes, +z for CAD parts.
+pub fn add_ground(scene: &mut Scene, up: glam::Vec3) -> Result<()> {
+    let (_, up, _) = super::camera::up_frame(up)?;
     let bounds = scene.bounds();
     let extent = (bounds.max - bounds.min).max_element().max(1e-3);
-    let centre = glam::Vec3::new(bounds.center().x, bounds.min.y, bounds.center().z);
-    scene.objects.push(super::ground_plane("ground", centre, 1.5 * extent, 32, glam::Vec3::splat(0.8)));
+    let mut ground = if up == glam::Vec3::Y {
+        let centre = glam::Vec3::new(bounds.center().x, bounds.min.y, bounds.center().z);
+        super::ground_plane("ground", centre, 1.5 * extent, 32, glam::Vec3::splat(0.8))
+    } else {
+        // The y-up plane built at the origin, turned onto `up`, then moved under the scene.
+        let lowest = scene
+            .objects
+            .iter()
+            .flat_map(|mesh| mesh.positions.iter())
+            .map(|p| p.dot(up))
+            .fold(f32::INFINITY, f32::min);
+        let centre = bounds.center() + (lowest - bounds.center().dot(up)) * up;
+        let turn = glam::Quat::from_rotation_arc(glam::Vec3::Y, up);
+        let mut plane =
+            super::ground_plane("ground", glam::Vec3::ZERO, 1.5 * extent, 32, glam::Vec3::splat(0.8));
+        plane.positions.iter_mut().for_each(|p| *p = centre + turn * *p);
+        plane.normals.iter_mut().for_each(|n| *n = up);
+        plane
+    };
+    ground.name = "ground".to_string();
+    scene.objects.push(ground);
+    Ok(())
 }
 
 /// The built-in molecule (`--scene globule`): a synthetic protein-like globule of 417 atoms
@@ -208,8 +230,8 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         };
         let mesh = super::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
         let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
-        if args.ground {
-            add_ground(&mut scene);
+        if let Some(up) = args.ground {
+            add_ground(&mut scene, up)?;
         }
         let occluders = match &args.spheres_file {
             Some(path) => Occluders::from_file(path)?,
@@ -223,8 +245,8 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         return Ok((scene, occluders));
     }
     let mut scene = load_scene(spec)?;
-    if args.ground {
-        add_ground(&mut scene);
+    if let Some(up) = args.ground {
+        add_ground(&mut scene, up)?;
     }
     if let Some(path) = &args.spheres_file {
         return Ok((scene, Occluders::from_file(path)?));
@@ -329,6 +351,39 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ground_faces_the_up_direction_under_the_lowest_point() {
+        let sphere = || Scene {
+            source: "test".into(),
+            objects: vec![crate::scene::uv_sphere(
+                "s",
+                glam::Vec3::new(1.0, 2.0, 3.0),
+                0.5,
+                8,
+                16,
+                glam::Vec3::ONE,
+            )],
+        };
+        for up in [glam::Vec3::Y, glam::Vec3::Z, glam::Vec3::new(1.0, 1.0, 0.0)] {
+            let mut scene = sphere();
+            add_ground(&mut scene, up).unwrap();
+            let (ground, unit) = (&scene.objects[1], up.normalize());
+            let lowest = scene.objects[0].positions.iter().map(|p| p.dot(unit)).fold(f32::INFINITY, f32::min);
+            for p in &ground.positions {
+                assert!((p.dot(unit) - lowest).abs() < 1e-4, "{up}: a ground vertex off the plane");
+            }
+            assert!(ground.normals.iter().all(|n| (*n - unit).length() < 1e-6));
+            // Wound to face up, and centred under the object.
+            let [a, b, c] = [0, 1, 2].map(|i| ground.positions[ground.indices[i] as usize]);
+            assert!((b - a).cross(c - a).dot(unit) > 0.0, "{up}: wound facing down");
+            let centre = ground.positions.iter().sum::<glam::Vec3>() / ground.positions.len() as f32;
+            let offset = centre - glam::Vec3::new(1.0, 2.0, 3.0);
+            assert!((offset - offset.dot(unit) * unit).length() < 1e-4, "{up}: off centre by {offset}");
+        }
+        assert!(add_ground(&mut sphere(), glam::Vec3::ZERO).is_err());
+        assert!(add_ground(&mut sphere(), glam::Vec3::NAN).is_err());
+    }
 
     #[test]
     fn mesh_objects_get_surfels_and_a_scene_wide_cap_holds() {

@@ -55,14 +55,29 @@ struct CachedReference {
 }
 
 fn fnv1a(text: &str) -> u64 {
-    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    fnv1a_bytes(0xcbf2_9ce4_8422_2325, text.bytes())
 }
 
-/// Everything a reference depends on, hashed: scene (and the file's size and modification
-/// time), matrices, size, rays, cap.
+fn fnv1a_bytes(seed: u64, bytes: impl Iterator<Item = u8>) -> u64 {
+    bytes.fold(seed, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The scene as traced: every object's positions, normals and indices (the normals are
+/// generated where a file has none, so the file alone does not determine them).
+fn scene_digest(scene: &Scene) -> u64 {
+    scene.objects.iter().fold(0xcbf2_9ce4_8422_2325, |hash, mesh| {
+        let floats = mesh.positions.iter().chain(&mesh.normals).flat_map(|v| v.to_array());
+        let hash = fnv1a_bytes(hash, floats.flat_map(|f| f.to_bits().to_le_bytes()));
+        fnv1a_bytes(hash, mesh.indices.iter().flat_map(|i| i.to_le_bytes()))
+    })
+}
+
+/// Everything a reference depends on, hashed: scene (its geometry and normals, and the file's
+/// size and modification time), matrices, size, rays, cap.
 fn reference_key(
     case: &EvalCase,
     file: Option<&Path>,
+    scene: &Scene,
     camera: &Camera,
     rays: u32,
     r_far: Option<f32>,
@@ -75,9 +90,10 @@ fn reference_key(
         m.to_cols_array().iter().map(|v| v.to_bits().to_string()).collect::<Vec<_>>().join(",")
     };
     let key = format!(
-        "v1|{:?}|{}|{file_stamp:?}|{}x{}|{}|{}|{rays}|{:?}",
+        "v2|{:?}|{}|{file_stamp:?}|{:016x}|{}x{}|{}|{}|{rays}|{:?}",
         case.scene,
         case.ground,
+        scene_digest(scene),
         camera.width,
         camera.height,
         bits(&camera.view),
@@ -97,7 +113,7 @@ fn reference_image(
     r_far: Option<f32>,
 ) -> Result<CachedReference> {
     let cached = job.cache.as_ref().map(|dir| {
-        let key = reference_key(case, file, camera, job.rays, r_far);
+        let key = reference_key(case, file, scene, camera, job.rays, r_far);
         dir.join(format!("{key}.exr"))
     });
     if let Some(path) = cached.as_ref().filter(|p| p.is_file()) {
@@ -152,7 +168,7 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
     let (scene, occluders) = load_scene_with_occluders(
         &spec,
         &OccluderArgs {
-            ground: case.ground,
+            ground: case.ground_up(),
             spheres_per_object: job
                 .spheres_per_object
                 .filter(|_| !spec.ends_with(".pdb") && spec != crate::scene::BUILTIN_MOLECULE),

@@ -37,6 +37,17 @@ pub struct EvalCase {
     pub held_out: bool,
 }
 
+impl EvalCase {
+    /// The ground plane's up direction, if the case has one: the camera's up.
+    pub fn ground_up(&self) -> Option<Vec3> {
+        let up = match self.view {
+            CaseView::Framed => Vec3::Y,
+            CaseView::LookAt { up, .. } => up,
+        };
+        self.ground.then_some(up)
+    }
+}
+
 const fn look_at(eye: [f32; 3], target: [f32; 3], up: [f32; 3]) -> CaseView {
     CaseView::LookAt {
         eye: Vec3::from_array(eye),
@@ -126,6 +137,9 @@ pub fn model_cases() -> Vec<EvalCase> {
             look_at([0.55, -0.9, 0.5], [0.0, 0.0, -0.03], Z),
             true,
         ),
+        // A z-up table of five boxes on its own ground (`--ground --up 0,0,1`): thin legs
+        // under a slab, the classic contact-shadow case. Never tuned on.
+        model("table", "suite/table.obj", true, look_at([1.3, -1.5, 1.1], [0.0, 0.0, 0.3], Z), true),
         model("kiva-shelf", "suite/kiva_shelf.obj", true, look_at([1.6, 1.9, 2.2], [0.0, 1.0, 0.0], Y), true),
         model("duck", "suite/duck_on_ground.obj", false, look_at([1.4, 1.7, 2.2], [-0.1, 0.7, 0.0], Y), true),
         model(
