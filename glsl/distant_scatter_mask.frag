@@ -21,7 +21,7 @@ void main() {
     // Most fragments of a billboard lie outside its occluder's reach (beyond it, behind a
     // surfel's patch, or within a finer level's reach): reject them before decoding the normal
     // and building the direction frame.
-    if (!occluder_may_reach(p, v_world_sphere, v_world_facing, v_rect, d_far)) discard;
+    if (!occluder_may_reach(p, v_world_sphere, v_world_facing, v_rect, v_cell, d_far)) discard;
     out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, v_cell, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

@@ -15,5 +15,8 @@ void main() {
     v_rect = patches[gl_InstanceIndex].rect;
     v_cell = patches[gl_InstanceIndex].cell;
     vec3 c = (frame.view * vec4(sphere.xyz, 1.0)).xyz;
-    gl_Position = billboard_position(vec4(c, mask_reach(sphere, v_world_facing)), mat3(frame.view) * v_world_facing.xyz);
+    // A two-sided patch (an open sheet's) reaches to both sides: no half-space bound.
+    bool two_sided = (v_cell.y & VKAO_SURFEL_TWO_SIDED) != 0u;
+    vec3 half_normal = two_sided ? vec3(0.0) : mat3(frame.view) * v_world_facing.xyz;
+    gl_Position = billboard_position(vec4(c, mask_reach(sphere, v_world_facing)), half_normal);
 }

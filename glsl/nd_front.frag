@@ -1,5 +1,8 @@
 #version 460
-// Front layer: nearest front faces (back faces culled). Also writes albedo for the combine pass.
+// Front layer: the nearest surface, whichever way it faces. For closed meshes that is always a
+// front face; an open sheet (a single-sided wall, a folded card) or a part wound inside out is
+// also seen from behind, as the reference tracer sees it, with its normal turned toward the
+// camera. Also writes albedo for the combine pass.
 #include "nd_layer.glsl"
 
 layout(push_constant) uniform Draw {
@@ -9,6 +12,6 @@ layout(push_constant) uniform Draw {
 layout(location = 1) out vec4 out_albedo;
 
 void main() {
-    out_nd = uvec4(nd_texel(), 0u, 0u);
+    out_nd = uvec4(nd_texel_oriented(gl_FrontFacing ? 1.0 : -1.0), 0u, 0u);
     out_albedo = vec4(draw.albedo.rgb, 1.0);
 }

@@ -164,8 +164,11 @@ pub fn sphere_mask(f: &MaskFrame, p: Vec3, sphere: Vec4) -> Mask {
 /// The bits a surfel's planar patch blocks for a receiver at `p` (the GLSL
 /// `surfel_patch_mask` at the finest level, no reach limit), tested per direction over all
 /// of them: `surfel` is its centre, `m` its unit normal toward its front, `patch` its shape.
+/// A two-sided patch (an open sheet's) blocks from behind as from the front.
 pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, patch: &SurfelPatch) -> Mask {
     let to_centre = surfel - p;
+    let behind = -m.dot(to_centre) < 0.0;
+    let m = if patch.is_two_sided() && behind { -m } else { m };
     let in_front = -m.dot(to_centre);
     let mut mask = [0u32; 4];
     if in_front <= 1e-3 * to_centre.length() {

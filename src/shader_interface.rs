@@ -65,6 +65,11 @@ shader_constants! {
     /// Sectors per ring (azimuth strata); two rings per 32-bit word.
     MASK_SECTORS = 16;
 
+    /// A surfel patch's `cell.y`: its 4 × 4 occupancy mask (all quarters set: the whole
+    /// rectangle counts), and above it the flag of a patch that blocks from both sides.
+    SURFEL_FULL_OCCUPANCY = 0xffff;
+    SURFEL_TWO_SIDED = 0x1_0000;
+
     /// Set 0 of every pass: the frame uniforms.
     SET_FRAME = 0;
     /// Set 1: the pass's own inputs.

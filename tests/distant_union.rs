@@ -519,3 +519,74 @@ fn surfel_levels_carry_a_wall_across_a_courtyard() {
         assert!((gpu - traced).abs() < 0.2 * traced + 0.01, "at {d}: distant {gpu} vs reference {traced}");
     }
 }
+
+/// An open sheet blocks from both sides: a wall of one quad (facing +x, 10 high, 40 wide)
+/// stands on a floor that runs on under it to both sides. The floor 3 in front of it and 3
+/// behind it gets the same distant occlusion, and both follow the ray-traced reference (which,
+/// like the front ND layer, sees a sheet from either side). One-sided patches left the floor
+/// behind the wall with none.
+#[test]
+fn an_open_sheet_occludes_both_of_its_sides() {
+    if !common::gpu_available() {
+        return;
+    }
+    let obj = "o wall\nv 0 0 -20\nv 0 0 20\nv 0 10 20\nv 0 10 -20\nvn 1 0 0\nf 1//1 3//1 2//1\nf 1//1 4//1 3//1\n\
+               o floor\nv -8 0 -2\nv 8 0 -2\nv 8 0 2\nv -8 0 2\nvn 0 1 0\nf 5//2 8//2 7//2\nf 5//2 7//2 6//2\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sheet_wall.obj");
+    std::fs::write(&path, obj).unwrap();
+    let r_far = 1.0;
+    let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
+    let (scene, occluders) = vkao::scene::load_scene_with_occluders(path.to_str().unwrap(), &args).unwrap();
+    assert!(occluders.patches.iter().any(|p| p.is_two_sided()), "the wall has no volume: two-sided");
+    // Looking down along the wall, so both sides of it are in the picture.
+    let camera = Camera::look_at(
+        Vec3::new(0.5, 12.0, 14.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::Y,
+        45.0,
+        0.5,
+        100.0,
+        240,
+        160,
+    )
+    .unwrap();
+    let overrides = vkao::params::AoOverrides {
+        r_far: Some(r_far),
+        terms: Some(vkao::params::AoTerms { local: false, distant: true }),
+        ..Default::default()
+    };
+    let params = AoParams::resolve(&overrides, &scene, &occluders).unwrap();
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(&camera).unwrap();
+    let ao = renderer.read_ao_combined().unwrap();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let reference = vkao::reference::render_reference(
+        &vkao::reference::ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &vkao::reference::ReferenceSettings { rays: 512, ..Default::default() },
+    )
+    .unwrap();
+    let around = |image: &vkao::float_image::FloatImage, x: f32| -> f32 {
+        let (col, row, _) = camera.project(Vec3::new(x, 0.0, 0.0));
+        let (col, row) = (col as i32, row as i32);
+        let mut sum = 0.0;
+        for dy in -2..=2 {
+            for dx in -2..=2 {
+                sum += 1.0 - image.at((col + dx) as u32, (row + dy) as u32);
+            }
+        }
+        sum / 25.0
+    };
+    let (front, behind) = (around(&ao, 3.0), around(&ao, -3.0));
+    let (traced_front, traced_behind) =
+        (around(&reference.accessibility, 3.0), around(&reference.accessibility, -3.0));
+    println!("distant occlusion 3 in front {front:.4}, 3 behind {behind:.4}; reference {traced_front:.4}, {traced_behind:.4}");
+    assert!(traced_behind > 0.1, "the reference sees the wall from behind ({traced_behind})");
+    for (gpu, traced) in [(front, traced_front), (behind, traced_behind)] {
+        assert!((gpu - traced).abs() < 0.2 * traced + 0.01, "distant {gpu} vs reference {traced}");
+    }
+}

@@ -41,21 +41,25 @@ float surfel_inner_reach(vec4 m, vec4 rect, float d_far) {
 // Whether `uv` (relative to the surfel's centre) lies in a quarter of its cell that its
 // triangles touch (`SurfelPatch::contains` in scene/surfels.rs).
 bool in_occupied_quarter(vec2 uv, uvec4 cell) {
-    if (cell.y == 0xffffu) return true;
+    if ((cell.y & VKAO_SURFEL_FULL_OCCUPANCY) == VKAO_SURFEL_FULL_OCCUPANCY) return true;
     vec2 corner = vec2(uintBitsToFloat(cell.z), uintBitsToFloat(cell.w));
     vec2 quarter = clamp(floor((uv - corner) / (0.25 * uintBitsToFloat(cell.x))), vec2(0.0), vec2(3.0));
     return (cell.y & (1u << uint(quarter.y * 4.0 + quarter.x))) != 0u;
 }
 
 // Where a surfel's patch can block anything at p, the cone bounding it: false beyond its
-// reach, behind or in the plane of its patch, or (a coarser level) within the finer level's
-// reach. Else the vector to its centre, its squared distance, p's height in front of its
-// plane, and the patch's bounding radius².
-bool surfel_reaches(vec3 p, vec4 surfel, vec4 m, vec4 rect, float d_far, out vec3 to_centre, out float d2,
-                    out float in_front, out float bound2) {
+// reach, behind (unless two-sided: then m is turned toward p) or in the plane of its patch,
+// or (a coarser level) within the finer level's reach. Else the vector to its centre, its
+// squared distance, p's height in front of its plane, and the patch's bounding radius².
+bool surfel_reaches(vec3 p, vec4 surfel, inout vec4 m, vec4 rect, uvec4 cell, float d_far, out vec3 to_centre,
+                    out float d2, out float in_front, out float bound2) {
     to_centre = surfel.xyz - p;
     d2 = dot(to_centre, to_centre);
     in_front = -dot(m.xyz, to_centre);
+    if ((cell.y & VKAO_SURFEL_TWO_SIDED) != 0u && in_front < 0.0) {
+        m.xyz = -m.xyz;
+        in_front = -in_front;
+    }
     vec2 corner = abs(rect.xy) + rect.zw;
     bound2 = dot(corner, corner);
     if (d2 >= d_far * d_far || in_front <= 1e-3 * sqrt(d2)) return false;
@@ -66,13 +70,13 @@ bool surfel_reaches(vec3 p, vec4 surfel, vec4 m, vec4 rect, float d_far, out vec
 // Whether an occluder can block anything at p at all: the tests its mask starts with (within
 // reach; for a surfel also in front of its patch and beyond the finer level's reach), so the
 // scatter pass can discard on them before building the receiver's direction frame.
-bool occluder_may_reach(vec3 p, vec4 sphere, vec4 m, vec4 rect, float d_far) {
+bool occluder_may_reach(vec3 p, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far) {
     vec3 to_centre = sphere.xyz - p;
     if (dot(m.xyz, m.xyz) == 0.0) return dot(to_centre, to_centre) < d_far * d_far;
     float d2;
     float in_front;
     float bound2;
-    return surfel_reaches(p, sphere, m, rect, d_far, to_centre, d2, in_front, bound2);
+    return surfel_reaches(p, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
 }
 
 // Of the `candidates` (the directions inside the patch's bounding cone), those whose ray
@@ -130,7 +134,7 @@ uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, u
     vec3 axis;
     float sin_alpha2;
     if (surfel) {
-        counts = surfel_reaches(p, sphere, m, rect, d_far, to_centre, d2, in_front, bound2);
+        counts = surfel_reaches(p, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
         axis = to_centre * inversesqrt(d2);
         sin_alpha2 = bound2 / d2;
     } else {

@@ -11,10 +11,13 @@ layout(location = 0) out uvec4 out_nd;
 
 // The interpolated normal is renormalised; a degenerate one (zero-area or bad input normals)
 // falls back to facing the camera rather than producing NaNs downstream.
-uvec2 nd_texel() {
+// `side` is +1, or −1 to turn the normal around (a face seen from behind).
+uvec2 nd_texel_oriented(float side) {
     float len = length(v_view_normal);
-    vec3 n = len > 1e-12 ? v_view_normal / len : vec3(0.0, 0.0, 1.0);
+    vec3 n = len > 1e-12 ? side * v_view_normal / len : vec3(0.0, 0.0, 1.0);
     return nd_pack(n, v_view_depth);
 }
+
+uvec2 nd_texel() { return nd_texel_oriented(1.0); }
 
 #endif

@@ -1,8 +1,9 @@
 //! ND-buffer (paper §4.1): two layers of view-space normal and linear depth per pixel.
 //!
-//! The front layer rasterises with back faces culled and keeps the nearest front face; the back
+//! The front layer keeps the nearest surface whichever way it faces (for closed meshes always a
+//! front face; an open sheet seen from behind turns its normal toward the camera); the back
 //! layer culls front faces and keeps the nearest back face, i.e. the hidden far side of the
-//! first occluder along each ray. The image-space AO pass samples both, so the occluder behind a
+//! first occluder along each ray (for a sheet seen from behind: the sheet itself). The image-space AO pass samples both, so the occluder behind a
 //! visible surface is not missed. The front pass also writes albedo for the deferred combine.
 //!
 //! Both layers share one `R32G32B32A32_UINT` image: the front pass clears it and writes .xy,
@@ -76,7 +77,7 @@ impl NdBufferPass {
             &desc(
                 "nd_front",
                 &shaders::ND_FRONT_FRAG,
-                vk::CullModeFlags::BACK,
+                vk::CullModeFlags::NONE,
                 &[ND_FORMAT, ALBEDO_FORMAT],
                 &front_masks,
             ),

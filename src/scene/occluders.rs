@@ -170,6 +170,20 @@ impl Occluders {
     }
 }
 
+/// Whether any part of the scene's bounding box lies behind the plane of `surfel` (by more
+/// than a ten-thousandth of the box's diagonal): where none does, no receiver can be behind it.
+fn scene_reaches_behind(bounds: &super::Aabb, surfel: &super::Surfel) -> bool {
+    let tolerance = 1e-4 * bounds.diagonal();
+    (0..8).any(|i| {
+        let corner = glam::Vec3::new(
+            if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
+            if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
+            if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
+        );
+        surfel.facing.dot(corner - surfel.sphere.center()) < -tolerance
+    })
+}
+
 /// Adds a ground plane under `scene` facing `up` (touching its lowest point along `up`),
 /// three times as wide as the scene, so that any model can be shown standing on the ground
 /// (contact occlusion): +y for most meshes, +z for CAD parts.
@@ -270,6 +284,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     // The levels add a quarter, a sixteenth, ... of the finest level's count.
     let levels_sum: f32 = (0..SURFEL_LEVELS).map(|level| 0.25f32.powi(level as i32)).sum();
     let spacing = spacing.max((2.0 * levels_sum * area / MAX_SURFELS as f32).sqrt());
+    let bounds = scene.bounds();
     let mut spheres = Vec::new();
     let mut facing = Vec::new();
     let mut patches = Vec::new();
@@ -332,7 +347,21 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
             surfel_count += surfels.len();
             spheres.extend_from_slice(&rest);
             facing.extend(surfels.iter().zip(&inner).map(|(s, w)| s.facing.extend(*w)));
-            patches.extend(surfels.iter().map(|s| s.patch));
+            // A closed surface's patches block from their front only: a receiver behind one
+            // faces the solid's other side, whose own patches block it (and its own merged
+            // coarse patch must not). An open sheet has no other side: under the union its
+            // patches block from both (the inside of a folded card, the room behind a wall
+            // of one sheet) wherever the scene reaches behind them, which a ground plane's
+            // do not (its billboards then keep their half-space bound). The additive and
+            // multiplicative modes keep every patch one-sided.
+            let open = record.skipped.is_some();
+            patches.extend(surfels.iter().map(|s| {
+                if open && scene_reaches_behind(&bounds, s) {
+                    s.patch.two_sided()
+                } else {
+                    s.patch
+                }
+            }));
             motions.push(SphereMotion::Field { object, rest });
         }
         objects.push(record);

@@ -14,8 +14,18 @@ use super::{ground_plane, uv_sphere, Mesh, Scene};
 
 /// The built-ins: the showcase, two analytic test scenes, and the evaluation suite's scenes
 /// (`super::suite`).
-const NAMES: &[&str] =
-    &["default", "sphere", "sphere-on-plane", "slots", "poles", "stairs", "room", "courtyard", "blocks"];
+const NAMES: &[&str] = &[
+    "default",
+    "sphere",
+    "sphere-on-plane",
+    "slots",
+    "poles",
+    "stairs",
+    "room",
+    "courtyard",
+    "blocks",
+    "cards",
+];
 
 /// Names accepted by [`builtin_scene`].
 pub fn builtin_scene_names() -> &'static [&'static str] {

@@ -5,7 +5,8 @@
 //! built-in `--scene` names, so `render` and `reference` can be run on them by hand.
 //!
 //! Every solid is a closed box (counter-clockwise outside, unit outward normals) standing on a
-//! ground plane at y = 0; units are metres, y up.
+//! ground plane at y = 0; units are metres, y up. `cards` alone is open: single-sided sheets
+//! seen from both sides.
 
 use glam::Vec3;
 
@@ -13,7 +14,7 @@ use super::primitives::{add_box, empty_mesh};
 use super::{ground_plane, uv_sphere, Mesh, Scene};
 
 /// Names accepted by [`suite_scene`].
-pub const SUITE_SCENE_NAMES: &[&str] = &["slots", "poles", "stairs", "room", "courtyard", "blocks"];
+pub const SUITE_SCENE_NAMES: &[&str] = &["slots", "poles", "stairs", "room", "courtyard", "blocks", "cards"];
 
 /// A suite scene by name.
 pub fn suite_scene(name: &str) -> Option<Scene> {
@@ -24,6 +25,7 @@ pub fn suite_scene(name: &str) -> Option<Scene> {
         "room" => room(),
         "courtyard" => courtyard(),
         "blocks" => blocks(),
+        "cards" => cards(),
         _ => return None,
     };
     Some(Scene { source: name.to_string(), objects })
@@ -158,6 +160,62 @@ fn blocks() -> Vec<Mesh> {
         ground(5.0),
         boxes("blocks", Vec3::new(0.75, 0.7, 0.6), &stack),
         uv_sphere("ball", Vec3::new(-0.9, 0.3, 0.5), 0.3, 48, 96, Vec3::new(0.7, 0.7, 0.75)),
+    ]
+}
+
+/// One single-sided quad (corners counter-clockwise seen from its front), its face normal at
+/// every corner.
+fn sheet(name: &str, albedo: Vec3, corners: [Vec3; 4]) -> Mesh {
+    let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
+    Mesh {
+        name: name.into(),
+        positions: corners.to_vec(),
+        normals: vec![normal; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        albedo,
+    }
+}
+
+/// Open geometry: a folded card standing like a tent (two single-sided sheets, fronts
+/// outward, open at both ends) and a partition of one sheet turned away from the usual
+/// camera. The inside of the card and the partition's back are seen from behind: the front ND
+/// layer must show them, and their distant patches must block from both sides.
+fn cards() -> Vec<Mesh> {
+    let paper = Vec3::new(0.85, 0.85, 0.8);
+    let (ridge, foot) = (Vec3::new(0.0, 0.8, 0.0), 0.5);
+    vec![
+        ground(4.0),
+        sheet(
+            "card front",
+            paper,
+            [
+                Vec3::new(-1.0, 0.0, foot),
+                Vec3::new(1.0, 0.0, foot),
+                Vec3::new(1.0, ridge.y, 0.0),
+                Vec3::new(-1.0, ridge.y, 0.0),
+            ],
+        ),
+        sheet(
+            "card back",
+            paper,
+            [
+                Vec3::new(1.0, 0.0, -foot),
+                Vec3::new(-1.0, 0.0, -foot),
+                Vec3::new(-1.0, ridge.y, 0.0),
+                Vec3::new(1.0, ridge.y, 0.0),
+            ],
+        ),
+        // Faces −x, away from a camera on the +x side.
+        sheet(
+            "partition",
+            Vec3::new(0.7, 0.75, 0.8),
+            [
+                Vec3::new(-1.6, 0.0, -1.2),
+                Vec3::new(-1.6, 0.0, 1.2),
+                Vec3::new(-1.6, 0.9, 1.2),
+                Vec3::new(-1.6, 0.9, -1.2),
+            ],
+        ),
     ]
 }
 

@@ -50,7 +50,11 @@ pub struct SurfelPatch {
 }
 
 /// Every quarter of the cell.
-pub const FULL_OCCUPANCY: u32 = 0xffff;
+pub const FULL_OCCUPANCY: u32 = crate::shader_interface::SURFEL_FULL_OCCUPANCY;
+
+/// Bit of `cell[1]` above the occupancy mask: the patch blocks from both sides (a surfel of an
+/// open sheet, which has no other face to block a receiver behind it).
+pub const TWO_SIDED: u32 = crate::shader_interface::SURFEL_TWO_SIDED;
 
 impl SurfelPatch {
     /// A rectangle with no cell mask (all of it counts).
@@ -72,7 +76,17 @@ impl SurfelPatch {
     }
 
     pub fn occupancy(&self) -> u32 {
-        self.cell[1]
+        self.cell[1] & FULL_OCCUPANCY
+    }
+
+    /// The same patch, blocking receivers on both of its sides ([`TWO_SIDED`]).
+    pub fn two_sided(mut self) -> Self {
+        self.cell[1] |= TWO_SIDED;
+        self
+    }
+
+    pub fn is_two_sided(&self) -> bool {
+        self.cell[1] & TWO_SIDED != 0
     }
 
     /// Whether the point at `uv` (relative to the surfel's centre, along [`patch_axes`]) lies

@@ -102,6 +102,8 @@ pub fn repo_cases() -> Vec<EvalCase> {
             r_far: Some(2.0),
             held_out: true,
         },
+        // Open sheets seen from behind: the inside of a folded card, a partition's back.
+        builtin("cards", look_at([1.8, 1.3, 2.0], [-0.2, 0.3, 0.0], Y), None, true),
         // The built-in molecule (synthetic): overlapping atoms, crevices, hidden atoms.
         EvalCase {
             name: "globule",
