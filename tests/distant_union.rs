@@ -437,6 +437,62 @@ fn surfel_cell_masks_leave_empty_quarters_open() {
     assert!((0.4..0.6).contains(&ratio), "half the quarters block about half: {ratio}");
 }
 
+/// An OBJ scene written to a temporary folder, loaded with surfels `r_far` apart.
+fn obj_scene(text: &str, r_far: f32) -> (tempfile::TempDir, Scene, vkao::scene::Occluders) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.obj");
+    std::fs::write(&path, text).unwrap();
+    let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
+    let (scene, occluders) = vkao::scene::load_scene_with_occluders(path.to_str().unwrap(), &args).unwrap();
+    assert!(occluders.surfels > 0);
+    (dir, scene, occluders)
+}
+
+/// The distant term alone with the defaults (the union), and the ray-traced reference of the
+/// same frame capped at `cap`: both as accessibility images.
+fn distant_term_and_reference(
+    scene: &Scene,
+    occluders: &vkao::scene::Occluders,
+    camera: &Camera,
+    r_far: f32,
+    cap: Option<f32>,
+) -> (vkao::float_image::FloatImage, vkao::float_image::FloatImage) {
+    let overrides = vkao::params::AoOverrides {
+        r_far: Some(r_far),
+        terms: Some(vkao::params::AoTerms { local: false, distant: true }),
+        ..Default::default()
+    };
+    let params = AoParams::resolve(&overrides, scene, occluders).unwrap();
+    assert_eq!(params.distant_accumulation, DistantAccumulation::Bitmask);
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(camera).unwrap();
+    let ao = renderer.read_ao_combined().unwrap();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let reference = vkao::reference::render_reference(
+        &vkao::reference::ReferenceGeometry::Mesh(scene),
+        camera,
+        &vkao::reference::ReferenceSettings { rays: 512, r_far: cap, ..Default::default() },
+    )
+    .unwrap();
+    (ao, reference.accessibility)
+}
+
+/// Mean occlusion over the 5 × 5 pixels around where `point` projects.
+fn occlusion_around(image: &vkao::float_image::FloatImage, camera: &Camera, point: Vec3) -> f32 {
+    let (col, row, _) = camera.project(point);
+    let (col, row) = (col as i32, row as i32);
+    let mut sum = 0.0;
+    for dy in -2..=2 {
+        for dx in -2..=2 {
+            sum += 1.0 - image.at((col + dx) as u32, (row + dy) as u32);
+        }
+    }
+    sum / 25.0
+}
+
 /// A wall's surfel levels carry its occlusion across a courtyard: on a floor strip in front of
 /// a wall 20 high (r_far 1, so surfel cells of 1, 2, 4 and 8), the distant term alone at 3, 8,
 /// 15 and 25 from the wall follows the ray-traced reference capped at the levels' whole reach.
@@ -450,9 +506,6 @@ fn surfel_levels_carry_a_wall_across_a_courtyard() {
     // The wall faces +x at x = 0 (120 wide, 20 high); the floor strip runs from it to x = 30.
     let obj = "o wall\nv 0 0 -60\nv 0 0 60\nv 0 20 60\nv 0 20 -60\nvn 1 0 0\nf 1//1 3//1 2//1\nf 1//1 4//1 3//1\n\
                o floor\nv 0 0 -2\nv 30 0 -2\nv 30 0 2\nv 0 0 2\nvn 0 1 0\nf 5//2 8//2 7//2\nf 5//2 7//2 6//2\n";
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("courtyard_wall.obj");
-    std::fs::write(&path, obj).unwrap();
     let r_far = 1.0;
     // The union's whole reach: where the coarsest level's full cells (8 × 8) stop, a fraction
     // (half) of their d_far. The reference is capped there: beyond it nothing occludes, by
@@ -460,9 +513,7 @@ fn surfel_levels_carry_a_wall_across_a_courtyard() {
     use vkao::scene::occluders::{SURFEL_LEVELS, SURFEL_MASK_REACH};
     let coarsest_radius = (1u32 << (SURFEL_LEVELS - 1)) as f32 * r_far / std::f32::consts::PI.sqrt();
     let reach = SURFEL_MASK_REACH * coarsest_radius / vkao::params::DEFAULT_EPSILON.sqrt();
-    let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
-    let (scene, occluders) = vkao::scene::load_scene_with_occluders(path.to_str().unwrap(), &args).unwrap();
-    assert!(occluders.surfels > 0);
+    let (_dir, scene, occluders) = obj_scene(obj, r_far);
     let camera = Camera::look_at(
         Vec3::new(15.0, 14.0, 22.0),
         Vec3::new(14.0, 0.0, 0.0),
@@ -474,41 +525,13 @@ fn surfel_levels_carry_a_wall_across_a_courtyard() {
         160,
     )
     .unwrap();
-    let overrides = vkao::params::AoOverrides {
-        r_far: Some(r_far),
-        terms: Some(vkao::params::AoTerms { local: false, distant: true }),
-        ..Default::default()
-    };
-    let params = AoParams::resolve(&overrides, &scene, &occluders).unwrap();
-    assert_eq!(params.distant_accumulation, DistantAccumulation::Bitmask);
-    let device = common::validated_device();
-    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
-    renderer.render(&camera).unwrap();
-    let ao = renderer.read_ao_combined().unwrap();
-    drop(renderer);
-    common::assert_validation_clean(&device);
-    let reference = vkao::reference::render_reference(
-        &vkao::reference::ReferenceGeometry::Mesh(&scene),
-        &camera,
-        &vkao::reference::ReferenceSettings { rays: 512, r_far: Some(reach), ..Default::default() },
-    )
-    .unwrap();
-    // Mean occlusion over the 5 × 5 pixels around the floor point at distance d from the wall.
-    let around = |image: &vkao::float_image::FloatImage, d: f32| -> f32 {
-        let (col, row, _) = camera.project(Vec3::new(d, 0.0, 0.0));
-        let (col, row) = (col as i32, row as i32);
-        let mut sum = 0.0;
-        for dy in -2..=2 {
-            for dx in -2..=2 {
-                sum += 1.0 - image.at((col + dx) as u32, (row + dy) as u32);
-            }
-        }
-        sum / 25.0
-    };
+    let (ao, reference) = distant_term_and_reference(&scene, &occluders, &camera, r_far, Some(reach));
     assert!(reach > 30.0, "the levels reach {reach}");
     for d in [3.0f32, 8.0, 15.0, 25.0] {
-        let (gpu, traced) = (around(&ao, d), around(&reference.accessibility, d));
+        // Around the floor point at distance d from the wall.
+        let floor = Vec3::new(d, 0.0, 0.0);
+        let (gpu, traced) =
+            (occlusion_around(&ao, &camera, floor), occlusion_around(&reference, &camera, floor));
         // An infinitely wide wall: ½(1 − d/√(d² + h²)).
         let infinite = 0.5 * (1.0 - d / (d * d + 400.0).sqrt());
         println!(
@@ -532,61 +555,20 @@ fn an_open_sheet_occludes_both_of_its_sides() {
     }
     let obj = "o wall\nv 0 0 -20\nv 0 0 20\nv 0 10 20\nv 0 10 -20\nvn 1 0 0\nf 1//1 3//1 2//1\nf 1//1 4//1 3//1\n\
                o floor\nv -8 0 -2\nv 8 0 -2\nv 8 0 2\nv -8 0 2\nvn 0 1 0\nf 5//2 8//2 7//2\nf 5//2 7//2 6//2\n";
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("sheet_wall.obj");
-    std::fs::write(&path, obj).unwrap();
     let r_far = 1.0;
-    let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
-    let (scene, occluders) = vkao::scene::load_scene_with_occluders(path.to_str().unwrap(), &args).unwrap();
+    let (_dir, scene, occluders) = obj_scene(obj, r_far);
     assert!(occluders.patches.iter().any(|p| p.is_two_sided()), "the wall has no volume: two-sided");
     // Looking down along the wall, so both sides of it are in the picture.
-    let camera = Camera::look_at(
-        Vec3::new(0.5, 12.0, 14.0),
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::Y,
-        45.0,
-        0.5,
-        100.0,
-        240,
-        160,
-    )
-    .unwrap();
-    let overrides = vkao::params::AoOverrides {
-        r_far: Some(r_far),
-        terms: Some(vkao::params::AoTerms { local: false, distant: true }),
-        ..Default::default()
-    };
-    let params = AoParams::resolve(&overrides, &scene, &occluders).unwrap();
-    let device = common::validated_device();
-    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
-    renderer.render(&camera).unwrap();
-    let ao = renderer.read_ao_combined().unwrap();
-    drop(renderer);
-    common::assert_validation_clean(&device);
-    let reference = vkao::reference::render_reference(
-        &vkao::reference::ReferenceGeometry::Mesh(&scene),
-        &camera,
-        &vkao::reference::ReferenceSettings { rays: 512, ..Default::default() },
-    )
-    .unwrap();
-    let around = |image: &vkao::float_image::FloatImage, x: f32| -> f32 {
-        let (col, row, _) = camera.project(Vec3::new(x, 0.0, 0.0));
-        let (col, row) = (col as i32, row as i32);
-        let mut sum = 0.0;
-        for dy in -2..=2 {
-            for dx in -2..=2 {
-                sum += 1.0 - image.at((col + dx) as u32, (row + dy) as u32);
-            }
-        }
-        sum / 25.0
-    };
-    let (front, behind) = (around(&ao, 3.0), around(&ao, -3.0));
-    let (traced_front, traced_behind) =
-        (around(&reference.accessibility, 3.0), around(&reference.accessibility, -3.0));
-    println!("distant occlusion 3 in front {front:.4}, 3 behind {behind:.4}; reference {traced_front:.4}, {traced_behind:.4}");
-    assert!(traced_behind > 0.1, "the reference sees the wall from behind ({traced_behind})");
-    for (gpu, traced) in [(front, traced_front), (behind, traced_behind)] {
+    let camera =
+        Camera::look_at(Vec3::new(0.5, 12.0, 14.0), Vec3::ZERO, Vec3::Y, 45.0, 0.5, 100.0, 240, 160).unwrap();
+    let (ao, reference) = distant_term_and_reference(&scene, &occluders, &camera, r_far, None);
+    let (in_front, behind) = (Vec3::new(3.0, 0.0, 0.0), Vec3::new(-3.0, 0.0, 0.0));
+    let (front, back) = (occlusion_around(&ao, &camera, in_front), occlusion_around(&ao, &camera, behind));
+    let (traced_front, traced_back) =
+        (occlusion_around(&reference, &camera, in_front), occlusion_around(&reference, &camera, behind));
+    println!("distant occlusion 3 in front {front:.4}, 3 behind {back:.4}; reference {traced_front:.4}, {traced_back:.4}");
+    assert!(traced_back > 0.1, "the reference sees the wall from behind ({traced_back})");
+    for (gpu, traced) in [(front, traced_front), (back, traced_back)] {
         assert!((gpu - traced).abs() < 0.2 * traced + 0.01, "distant {gpu} vs reference {traced}");
     }
 }
