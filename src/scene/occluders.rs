@@ -83,6 +83,16 @@ pub const SURFEL_LEVELS: u32 = 4;
 /// level's billboard area by the square of the fraction.
 pub const SURFEL_MASK_REACH: f32 = 0.5;
 
+/// How much nearer than a full finer cell's reach a coarser surfel level may take over, where
+/// the finer level's surfels in its cell are partly covered cells that reach less (a fraction
+/// of the full cell's reach). Nearer, a coarse patch (one plane for a curved or stepped
+/// surface) stands in front of receivers that the finer level gets right. Chosen on the
+/// suite's tuning cases, combined MAE: 1 (the full cell's reach, before) 0.0262, 0.75
+/// 0.0247, 0.5 0.0245, 0 (the smallest finer surfel's reach wherever it is) 0.0325; 0.5 and
+/// 0.75 tie there, and the more conservative 0.75 is kept (held out: 0.0242, 0.0238, 0.0263,
+/// 0.0315).
+pub const SURFEL_HANDOVER_FLOOR: f32 = 0.75;
+
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Occluders {
@@ -168,6 +178,35 @@ impl Occluders {
             motions: Vec::new(),
         }
     }
+}
+
+/// The grid cell of side `spacing` a surfel's centre lies in, and which of the six axis
+/// directions it faces most.
+fn cell_and_facing(surfel: &super::Surfel, spacing: f32) -> ([i32; 3], u8) {
+    let cell = (surfel.sphere.center() / spacing).floor().as_ivec3().to_array();
+    let n = surfel.facing;
+    let axis = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
+        0
+    } else if n.y.abs() >= n.z.abs() {
+        1
+    } else {
+        2
+    };
+    (cell, 2 * axis + (n[axis as usize] < 0.0) as u8)
+}
+
+/// Per cell of side `spacing` (a coarser level's) and facing: the smallest radius among the
+/// finer level's surfels there.
+fn smallest_radius_per_cell(
+    finer: &[super::Surfel],
+    spacing: f32,
+) -> std::collections::HashMap<([i32; 3], u8), f32> {
+    let mut smallest = std::collections::HashMap::new();
+    for surfel in finer {
+        let radius = smallest.entry(cell_and_facing(surfel, spacing)).or_insert(f32::INFINITY);
+        *radius = radius.min(surfel.sphere.radius);
+    }
+    smallest
 }
 
 /// Whether any part of the scene's bounding box lies behind the plane of `surfel` (by more
@@ -262,8 +301,15 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
     if let Some(up) = args.ground {
         add_ground(&mut scene, up)?;
     }
+    let occluders = mesh_occluders(&scene, args)?;
+    Ok((scene, occluders))
+}
+
+/// The distant occluders of a mesh scene: `args.spheres_file`'s, or fitted spheres and surfels
+/// per object.
+pub fn mesh_occluders(scene: &Scene, args: &OccluderArgs) -> Result<Occluders> {
     if let Some(path) = &args.spheres_file {
-        return Ok((scene, Occluders::from_file(path)?));
+        return Occluders::from_file(path);
     }
     if args.spheres_per_object == Some(0)
         || args.spheres_per_object.is_some_and(|k| k > MAX_SPHERES_PER_OBJECT)
@@ -330,15 +376,29 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
                 .into_par_iter()
                 .map(|level| super::surface_surfels(mesh, spacing * (1u32 << level) as f32))
                 .collect();
-            for (level, level_surfels) in levels.into_iter().enumerate() {
+            for (level, level_surfels) in levels.iter().enumerate() {
                 let level_spacing = spacing * (1u32 << level) as f32;
-                // Level L takes over where a full cell of level L − 1 stops reaching: its
-                // reach starts at that surfel's d_far, r_{L−1}/√ε, with r = spacing/√π.
-                let finer_radius =
+                // Level L takes over where the surfels of level L − 1 in its cell stop
+                // reaching: its reach starts at the d_far of the smallest of them (r/√ε; a
+                // full cell's r is spacing/√π), but no nearer than SURFEL_HANDOVER_FLOOR of a
+                // full cell's. A partly covered cell (a wall's edge, one of a cell's layers)
+                // reaches less than a full one, and a hand-over at the full cell's reach left
+                // a ring of directions that no level covered.
+                let full_finer_radius =
                     if level == 0 { 0.0 } else { 0.5 * level_spacing / std::f32::consts::PI.sqrt() };
+                let smallest_finer = if level == 0 {
+                    std::collections::HashMap::new()
+                } else {
+                    smallest_radius_per_cell(&levels[level - 1], level_spacing)
+                };
                 for surfel in level_surfels {
+                    let finer_radius = smallest_finer
+                        .get(&cell_and_facing(surfel, level_spacing))
+                        .map_or(full_finer_radius, |r: &f32| {
+                            r.clamp(SURFEL_HANDOVER_FLOOR * full_finer_radius, full_finer_radius)
+                        });
                     inner.push((finer_radius / surfel.sphere.radius).min(1.0));
-                    surfels.push(surfel);
+                    surfels.push(*surfel);
                 }
             }
             let rest: Vec<Sphere> = surfels.iter().map(|s| s.sphere).collect();
@@ -374,7 +434,7 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         occluders.facing = facing;
         occluders.patches = patches;
     }
-    Ok((scene, occluders))
+    Ok(occluders)
 }
 
 #[cfg(test)]
@@ -414,6 +474,45 @@ mod tests {
         assert!(add_ground(&mut sphere(), glam::Vec3::NAN).is_err());
     }
 
+    /// A plate whose edges cut the grid's cells: a coarser level takes over nearer over the
+    /// edges, whose finer cells are partly covered and reach less, than over the middle, and
+    /// never nearer than the floor.
+    #[test]
+    fn coarser_surfels_take_over_where_partial_finer_cells_stop() {
+        let plate =
+            crate::scene::ground_plane("plate", glam::Vec3::new(0.3, 0.0, 0.3), 1.1, 8, glam::Vec3::ONE);
+        let scene = Scene { source: "test".into(), objects: vec![plate] };
+        let spacing = 0.25;
+        let args = OccluderArgs { surfel_spacing: Some(spacing), ..Default::default() };
+        let occluders = mesh_occluders(&scene, &args).unwrap();
+        // A full cell's radius at level L (its side spacing·2^L, its area that squared).
+        let full_radius = |level: u32| spacing * (1u32 << level) as f32 / std::f32::consts::PI.sqrt();
+        let (mut edge, mut middle) = (Vec::new(), Vec::new());
+        for (sphere, facing) in occluders.spheres.iter().zip(&occluders.facing) {
+            if facing.w == 0.0 {
+                continue;
+            }
+            // Where it takes over, as a fraction of the finer level's full cell's reach.
+            let start = facing.w * sphere.radius;
+            let level =
+                (1..SURFEL_LEVELS).find(|&l| start <= full_radius(l - 1) * 1.0001).expect("a coarser level");
+            let fraction = start / full_radius(level - 1);
+            assert!(fraction >= SURFEL_HANDOVER_FLOOR * 0.9999, "level {level} starts at {fraction}");
+            // Level 1: its cells on the plate's edges are partly covered, the others whole.
+            if level == 1 && sphere.radius < 0.8 * full_radius(1) {
+                edge.push(fraction);
+            } else if level == 1 && sphere.radius > 0.95 * full_radius(1) {
+                middle.push(fraction);
+            }
+        }
+        // (A whole cell can hold a finer sliver, a piece of a triangle whose centroid fell in
+        // it, and then starts at the floor too: most whole cells do not.)
+        middle.sort_by(f32::total_cmp);
+        let largest_edge = edge.iter().copied().fold(0.0, f32::max);
+        assert!(!edge.is_empty() && !middle.is_empty());
+        assert!(largest_edge < 0.85 && middle[middle.len() / 2] > 0.9, "edges {edge:?}, middle {middle:?}");
+    }
+
     #[test]
     fn mesh_objects_get_surfels_and_a_scene_wide_cap_holds() {
         let args = OccluderArgs::default();
@@ -451,8 +550,9 @@ mod tests {
         assert!(!finest.is_empty() && !coarser.is_empty());
         assert!(coarser.len() < finest.len(), "coarser cells are fewer");
         assert!(coarser.iter().all(|(_, f)| f.w <= 1.0));
-        // A full level-1 cell (radius spacing·2/√π) starts reaching at half its own d_far:
-        // where a full level-0 cell (radius spacing/√π) stops.
+        // A full level-1 cell (radius spacing·2/√π) starts reaching at most at half its own
+        // d_far, where a full level-0 cell (radius spacing/√π) stops, and no nearer than
+        // SURFEL_HANDOVER_FLOOR of that (nearer where its level-0 cells are partial).
         let full_level1 = 2.0 * occluders.surfel_spacing / std::f32::consts::PI.sqrt();
         let (sphere, facing) = coarser
             .iter()
@@ -463,6 +563,9 @@ mod tests {
             "{} vs {full_level1}",
             sphere.radius
         );
-        assert!((facing.w * sphere.radius - 0.5 * full_level1).abs() < 1e-5);
+        let start = facing.w * sphere.radius;
+        assert!(
+            start <= 0.5 * full_level1 + 1e-5 && start >= SURFEL_HANDOVER_FLOOR * 0.5 * full_level1 - 1e-5
+        );
     }
 }
