@@ -1,8 +1,8 @@
 #version 460
 // Front layer: the nearest surface, whichever way it faces. For closed meshes that is always a
-// front face; an open sheet (a single-sided wall, a folded card) or a part wound inside out is
-// also seen from behind, as the reference tracer sees it, with its normal turned toward the
-// camera. Also writes albedo for the combine pass.
+// front face (they are drawn with back faces culled); an open sheet (a single-sided wall, a
+// folded card) is drawn without culling and is also seen from behind, as the reference tracer
+// sees it, with its normal turned toward the camera. Also writes albedo for the combine pass.
 #include "nd_layer.glsl"
 
 layout(push_constant) uniform Draw {

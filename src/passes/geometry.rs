@@ -48,6 +48,9 @@ pub struct DrawRange {
     pub index_count: u32,
     pub vertex_offset: i32,
     pub albedo: [f32; 4],
+    /// An open surface, which the camera may see from behind: drawn into the front layer
+    /// without back-face culling (a closed one is culled: it is only ever seen from outside).
+    pub two_sided: bool,
 }
 
 pub struct SceneGeometry {
@@ -92,6 +95,7 @@ impl SceneGeometry {
                 index_count: object.indices.len() as u32,
                 vertex_offset: vertices.len() as i32,
                 albedo: object.albedo.extend(1.0).to_array(),
+                two_sided: !object.is_closed(),
             });
             vertices.extend(object.positions.iter().zip(&object.normals).map(|(p, n)| Vertex::new(*p, *n)));
             indices.extend_from_slice(&object.indices);

@@ -1,7 +1,8 @@
 //! ND-buffer (paper §4.1): two layers of view-space normal and linear depth per pixel.
 //!
-//! The front layer keeps the nearest surface whichever way it faces (for closed meshes always a
-//! front face; an open sheet seen from behind turns its normal toward the camera); the back
+//! The front layer keeps the nearest surface whichever way it faces: closed meshes are drawn
+//! with back faces culled (the nearest surface is always a front face), open ones without
+//! (an open sheet seen from behind turns its normal toward the camera); the back
 //! layer culls front faces and keeps the nearest back face, i.e. the hidden far side of the
 //! first occluder along each ray (for a sheet seen from behind: the sheet itself). The image-space AO pass samples both, so the occluder behind a
 //! visible surface is not missed. The front pass also writes albedo for the deferred combine.
@@ -44,7 +45,10 @@ pub struct NdInputs<'a> {
 
 pub struct NdBufferPass {
     device: Arc<Device>,
+    /// Closed surfaces: back faces culled (they are only ever seen from outside).
     front: GraphicsPipeline,
+    /// Open surfaces: both facings, a back face's normal turned toward the camera.
+    front_two_sided: GraphicsPipeline,
     back: GraphicsPipeline,
 }
 
@@ -72,21 +76,19 @@ impl NdBufferPass {
         let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
         let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
         let front_masks = [front_half, vk::ColorComponentFlags::RGBA];
-        let front = GraphicsPipeline::new(
-            device,
-            &desc(
-                "nd_front",
-                &shaders::ND_FRONT_FRAG,
-                vk::CullModeFlags::NONE,
-                &[ND_FORMAT, ALBEDO_FORMAT],
-                &front_masks,
-            ),
-        )?;
+        let front_pipeline = |name, cull_mode| {
+            GraphicsPipeline::new(
+                device,
+                &desc(name, &shaders::ND_FRONT_FRAG, cull_mode, &[ND_FORMAT, ALBEDO_FORMAT], &front_masks),
+            )
+        };
+        let front = front_pipeline("nd_front", vk::CullModeFlags::BACK)?;
+        let front_two_sided = front_pipeline("nd_front (two-sided)", vk::CullModeFlags::NONE)?;
         let back = GraphicsPipeline::new(
             device,
             &desc("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[ND_FORMAT], &[back_half]),
         )?;
-        Ok(NdBufferPass { device: device.clone(), front, back })
+        Ok(NdBufferPass { device: device.clone(), front, front_two_sided, back })
     }
 
     pub fn record(&self, cmd: vk::CommandBuffer, layer: NdLayer, inputs: &NdInputs<'_>) {
@@ -160,7 +162,15 @@ impl NdBufferPass {
             );
             device.raw.cmd_bind_vertex_buffers(cmd, 0, &[geometry.vertices.raw], &[0]);
             device.raw.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
+            let mut bound = pipeline;
             for draw in &geometry.draws {
+                // The front layer draws open surfaces without culling (same layout, same sets).
+                let wanted =
+                    if layer == NdLayer::Front && draw.two_sided { &self.front_two_sided } else { pipeline };
+                if !std::ptr::eq(wanted, bound) {
+                    device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, wanted.raw);
+                    bound = wanted;
+                }
                 device.raw.cmd_push_constants(
                     cmd,
                     pipeline.layout,

@@ -186,6 +186,32 @@ impl Mesh {
         }
     }
 
+    /// Whether the surface is closed: every edge, matched by its end points' positions (split
+    /// vertices share them), is shared by an even number of triangles. An open sheet (a ground
+    /// plane, a wall of one quad, a CAD part's unclosed shell) has edges of one triangle.
+    pub fn is_closed(&self) -> bool {
+        use rayon::prelude::*;
+        let key = |p: Vec3| p.to_array().map(f32::to_bits);
+        // One 64-bit hash per undirected edge (collisions would need two different edges to
+        // agree in 64 bits, and could only make an open mesh look closed).
+        let mix = |h: u64, x: u32| (h ^ x as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29);
+        let mut edges: Vec<u64> = self
+            .indices
+            .par_chunks_exact(3)
+            .flat_map_iter(|t| {
+                let corner = |i: usize| self.positions.get(t[i] as usize).map(|p| key(*p));
+                let corners = [corner(0), corner(1), corner(2)];
+                (0..3).filter_map(move |i| {
+                    let (a, b) = (corners[i]?, corners[(i + 1) % 3]?);
+                    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+                    Some(lo.iter().chain(&hi).fold(0xcbf2_9ce4_8422_2325, |h, x| mix(h, *x)))
+                })
+            })
+            .collect();
+        edges.par_sort_unstable();
+        edges.chunk_by(|a, b| a == b).all(|run| run.len() % 2 == 0)
+    }
+
     /// Checks the invariants the renderer relies on; see [`SceneError`] for each failure.
     pub fn validate(&self) -> Result<(), SceneError> {
         if self.indices.len() % 3 != 0 {
@@ -379,6 +405,20 @@ mod tests {
         corners.sort_unstable();
         corners.dedup();
         assert_eq!(corners.len(), 8);
+    }
+
+    #[test]
+    fn a_box_is_closed_and_a_sheet_or_a_box_with_a_face_missing_is_not() {
+        let mut cube = shared_vertex_cube();
+        assert!(cube.is_closed());
+        // Split vertices share positions: still closed.
+        cube.compute_creased_normals(45.0);
+        assert!(cube.is_closed());
+        let mut open = shared_vertex_cube();
+        open.indices.truncate(30);
+        assert!(!open.is_closed());
+        assert!(!crate::scene::ground_plane("g", Vec3::ZERO, 1.0, 4, Vec3::ONE).is_closed());
+        assert!(crate::scene::uv_sphere("s", Vec3::ZERO, 1.0, 8, 16, Vec3::ONE).is_closed());
     }
 
     #[test]
