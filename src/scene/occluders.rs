@@ -184,15 +184,7 @@ impl Occluders {
 /// directions it faces most.
 fn cell_and_facing(surfel: &super::Surfel, spacing: f32) -> ([i32; 3], u8) {
     let cell = (surfel.sphere.center() / spacing).floor().as_ivec3().to_array();
-    let n = surfel.facing;
-    let axis = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
-        0
-    } else if n.y.abs() >= n.z.abs() {
-        1
-    } else {
-        2
-    };
-    (cell, 2 * axis + (n[axis as usize] < 0.0) as u8)
+    (cell, super::surfels::normal_bucket(surfel.facing))
 }
 
 /// Per cell of side `spacing` (a coarser level's) and facing: the smallest radius among the
@@ -230,7 +222,7 @@ pub fn add_ground(scene: &mut Scene, up: glam::Vec3) -> Result<()> {
     let (_, up, _) = super::camera::up_frame(up)?;
     let bounds = scene.bounds();
     let extent = (bounds.max - bounds.min).max_element().max(1e-3);
-    let mut ground = if up == glam::Vec3::Y {
+    let ground = if up == glam::Vec3::Y {
         let centre = glam::Vec3::new(bounds.center().x, bounds.min.y, bounds.center().z);
         super::ground_plane("ground", centre, 1.5 * extent, 32, glam::Vec3::splat(0.8))
     } else {
@@ -249,7 +241,6 @@ pub fn add_ground(scene: &mut Scene, up: glam::Vec3) -> Result<()> {
         plane.normals.iter_mut().for_each(|n| *n = up);
         plane
     };
-    ground.name = "ground".to_string();
     scene.objects.push(ground);
     Ok(())
 }

@@ -149,7 +149,7 @@ impl Default for Cell {
 
 /// Which of the six axis directions a unit normal is nearest (so a thin slab's two faces, or
 /// the two sides of a fold, fall into different surfels of a cell).
-fn normal_bucket(n: Vec3) -> u8 {
+pub(crate) fn normal_bucket(n: Vec3) -> u8 {
     let axis = dominant_axis(n);
     axis as u8 * 2 + (n[axis] < 0.0) as u8
 }
