@@ -1,11 +1,13 @@
 //! ND-buffer (paper §4.1): two layers of view-space normal and linear depth per pixel.
 //!
 //! The front layer keeps the nearest surface whichever way it faces: closed meshes are drawn
-//! with back faces culled (the nearest surface is always a front face), open ones without
-//! (an open sheet seen from behind turns its normal toward the camera); the back
-//! layer culls front faces and keeps the nearest back face, i.e. the hidden far side of the
-//! first occluder along each ray (for a sheet seen from behind: the sheet itself). The image-space AO pass samples both, so the occluder behind a
-//! visible surface is not missed. The front pass also writes albedo for the deferred combine.
+//! with back faces culled (the nearest surface is always a front face), open ones without (an
+//! open sheet seen from behind turns its normal toward the camera). The back layer culls front
+//! faces and keeps the nearest back face, i.e. the hidden far side of the first occluder along
+//! each ray (for a sheet seen from behind: the sheet itself). The image-space AO pass samples
+//! both, so the occluder behind a visible surface is not missed. The front pass also writes
+//! albedo for the deferred combine. The two front pipelines share one layout definition, so
+//! the sets and push constants bound once serve both.
 //!
 //! Both layers share one `R32G32B32A32_UINT` image: the front pass clears it and writes .xy,
 //! the back pass loads it and writes .zw (colour write masks), so one fetch reads both layers.
