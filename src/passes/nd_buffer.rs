@@ -6,8 +6,8 @@
 //! faces and keeps the nearest back face, i.e. the hidden far side of the first occluder along
 //! each ray (for a sheet seen from behind: the sheet itself). The image-space AO pass samples
 //! both, so the occluder behind a visible surface is not missed. The front pass also writes
-//! albedo for the deferred combine. The two front pipelines share one layout definition, so
-//! the sets and push constants bound once serve both.
+//! albedo for the deferred combine. The two front pipelines are built with identical layouts
+//! (compatible in Vulkan's sense), so the sets and push constants bound once serve both.
 //!
 //! Both layers share one `R32G32B32A32_UINT` image: the front pass clears it and writes .xy,
 //! the back pass loads it and writes .zw (colour write masks), so one fetch reads both layers.
