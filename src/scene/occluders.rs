@@ -180,10 +180,10 @@ impl Occluders {
     }
 }
 
-/// The grid cell of side `spacing` a surfel's centre lies in, and which of the six axis
+/// The grid cell of side `spacing` (corner at `origin`) a surfel's centre lies in, and which of the six axis
 /// directions it faces most.
-fn cell_and_facing(surfel: &super::Surfel, spacing: f32) -> ([i32; 3], u8) {
-    let cell = (surfel.sphere.center() / spacing).floor().as_ivec3().to_array();
+fn cell_and_facing(surfel: &super::Surfel, spacing: f32, origin: glam::Vec3) -> ([i32; 3], u8) {
+    let cell = ((surfel.sphere.center() - origin) / spacing).floor().as_ivec3().to_array();
     (cell, super::surfels::normal_bucket(surfel.facing))
 }
 
@@ -192,10 +192,11 @@ fn cell_and_facing(surfel: &super::Surfel, spacing: f32) -> ([i32; 3], u8) {
 fn smallest_radius_per_cell(
     finer: &[super::Surfel],
     spacing: f32,
+    origin: glam::Vec3,
 ) -> std::collections::HashMap<([i32; 3], u8), f32> {
     let mut smallest = std::collections::HashMap::new();
     for surfel in finer {
-        let radius = smallest.entry(cell_and_facing(surfel, spacing)).or_insert(f32::INFINITY);
+        let radius = smallest.entry(cell_and_facing(surfel, spacing, origin)).or_insert(f32::INFINITY);
         *radius = radius.min(surfel.sphere.radius);
     }
     smallest
@@ -365,7 +366,7 @@ pub fn mesh_occluders(scene: &Scene, args: &OccluderArgs) -> Result<Occluders> {
             // The levels are independent: built in parallel, kept in level order.
             let levels: Vec<Vec<super::Surfel>> = (0..SURFEL_LEVELS)
                 .into_par_iter()
-                .map(|level| super::surface_surfels(mesh, spacing * (1u32 << level) as f32))
+                .map(|level| super::surface_surfels(mesh, spacing * (1u32 << level) as f32, bounds.min))
                 .collect();
             for (level, level_surfels) in levels.iter().enumerate() {
                 let level_spacing = spacing * (1u32 << level) as f32;
@@ -380,11 +381,11 @@ pub fn mesh_occluders(scene: &Scene, args: &OccluderArgs) -> Result<Occluders> {
                 let smallest_finer = if level == 0 {
                     std::collections::HashMap::new()
                 } else {
-                    smallest_radius_per_cell(&levels[level - 1], level_spacing)
+                    smallest_radius_per_cell(&levels[level - 1], level_spacing, bounds.min)
                 };
                 for surfel in level_surfels {
                     let finer_radius = smallest_finer
-                        .get(&cell_and_facing(surfel, level_spacing))
+                        .get(&cell_and_facing(surfel, level_spacing, bounds.min))
                         .map_or(full_finer_radius, |r: &f32| {
                             r.clamp(SURFEL_HANDOVER_FLOOR * full_finer_radius, full_finer_radius)
                         });
@@ -470,8 +471,9 @@ mod tests {
     /// never nearer than the floor.
     #[test]
     fn coarser_surfels_take_over_where_partial_finer_cells_stop() {
+        // 2.35 wide: the grid starts at its corner, so its far finer cells are 40% covered.
         let plate =
-            crate::scene::ground_plane("plate", glam::Vec3::new(0.3, 0.0, 0.3), 1.1, 8, glam::Vec3::ONE);
+            crate::scene::ground_plane("plate", glam::Vec3::new(0.3, 0.0, 0.3), 1.175, 8, glam::Vec3::ONE);
         let scene = Scene { source: "test".into(), objects: vec![plate] };
         let spacing = 0.25;
         let args = OccluderArgs { surfel_spacing: Some(spacing), ..Default::default() };
@@ -483,8 +485,12 @@ mod tests {
             if facing.w == 0.0 {
                 continue;
             }
-            // Where it takes over, as a fraction of the finer level's full cell's reach.
+            // Where it takes over, as a fraction of the finer level's full cell's reach. (A
+            // coarse surfel smaller than that starts where its own reach would: skipped.)
             let start = facing.w * sphere.radius;
+            if start >= 0.9999 * sphere.radius {
+                continue;
+            }
             let level =
                 (1..SURFEL_LEVELS).find(|&l| start <= full_radius(l - 1) * 1.0001).expect("a coarser level");
             let fraction = start / full_radius(level - 1);

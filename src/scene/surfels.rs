@@ -272,8 +272,10 @@ fn for_each_piece(mesh: &Mesh, spacing: f32, mut visit: impl FnMut(&Piece)) {
 /// pieces of a cell that face about the same way make one surfel per layer: a first pass
 /// finds each cell's mean plane, a second sorts the pieces by their distance off it in steps
 /// of [`SURFEL_LAYER_TOLERANCE`] × `spacing` (a flat or gently curved patch stays one layer).
-pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
-    let cell_of = |p: Vec3| (p / spacing).floor().as_ivec3().to_array();
+/// The grid's corner is at `origin` (the scene's lowest corner): moving the scene moves the
+/// grid with it, so its surfels, and the distant term, do not depend on where it stands.
+pub fn surface_surfels(mesh: &Mesh, spacing: f32, origin: Vec3) -> Vec<Surfel> {
+    let cell_of = |p: Vec3| ((p - origin) / spacing).floor().as_ivec3().to_array();
     let mut planes: HashMap<([i32; 3], u8), (f32, Vec3, Vec3)> = HashMap::new();
     for_each_piece(mesh, spacing, |piece| {
         let plane =
@@ -295,7 +297,7 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
         cell.weighted_position += piece.centroid * piece.area;
         cell.weighted_normal += piece.normal * piece.area;
         // Clipped to the cell: a sub-triangle may reach a little into the next.
-        let cell_lo = Vec3::from(axes.map(|axis| key[axis] as f32)) * spacing;
+        let cell_lo = Vec3::from(axes.map(|axis| key[axis] as f32 * spacing + origin[axis]));
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for corner in piece.corners {
             let local = Vec3::from(axes.map(|axis| corner[axis])).clamp(cell_lo, cell_lo + spacing);
@@ -325,7 +327,10 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32) -> Vec<Surfel> {
                 let (cell_key, bucket, _) = key;
                 let axes = bucket_axes(bucket);
                 let patch = if patch_axes(facing) == (axes[0], axes[1]) {
-                    let cell_corner = Vec2::new(cell_key[axes[0]] as f32, cell_key[axes[1]] as f32) * spacing;
+                    let cell_corner = Vec2::new(
+                        cell_key[axes[0]] as f32 * spacing + origin[axes[0]],
+                        cell_key[axes[1]] as f32 * spacing + origin[axes[1]],
+                    );
                     let rect = patch_rectangle(cell, cell_corner, spacing, centre, facing, axes, projected);
                     let corner = cell_corner - Vec2::new(centre[axes[0]], centre[axes[1]]);
                     SurfelPatch::in_cell(rect, spacing, corner, cell.occupancy)
@@ -356,7 +361,7 @@ mod tests {
     #[test]
     fn a_square_becomes_one_surfel_per_cell_with_its_area() {
         let plane = super::super::ground_plane("floor", Vec3::ZERO, 2.0, 4, Vec3::ONE);
-        let surfels = surface_surfels(&plane, 1.0);
+        let surfels = surface_surfels(&plane, 1.0, Vec3::ZERO);
         // A 4 × 4 square on a grid of side 1: 16 cells (the plane lies on a cell boundary in y,
         // so all in one layer).
         assert_eq!(surfels.len(), 16);
@@ -385,7 +390,7 @@ mod tests {
         for p in &mut strip.positions {
             p.x = 0.3 + (p.x - 0.3) * 0.4;
         }
-        let surfels = surface_surfels(&strip, 1.0);
+        let surfels = surface_surfels(&strip, 1.0, Vec3::ZERO);
         assert_eq!(surfels.len(), 1);
         let s = surfels[0];
         assert!((s.sphere.center() - Vec3::new(0.3, 0.25, 0.5)).length() < 1e-4);
@@ -398,7 +403,7 @@ mod tests {
         // its area seen along y is less, and the tangent plane at its centroid would leave
         // the cap's height range over the full cell.
         let sphere = super::super::uv_sphere("ball", Vec3::new(0.5, -1.5, 0.5), 2.0, 64, 128, Vec3::ONE);
-        let surfels = surface_surfels(&sphere, 1.0);
+        let surfels = surface_surfels(&sphere, 1.0, Vec3::ZERO);
         let top = surfels
             .iter()
             .find(|s| {
@@ -424,7 +429,7 @@ mod tests {
         pieces.positions.extend(other.positions.iter().copied());
         pieces.normals.extend(other.normals.iter().copied());
         pieces.indices.extend(other.indices.iter().map(|i| i + offset));
-        let surfels = surface_surfels(&pieces, 1.0);
+        let surfels = surface_surfels(&pieces, 1.0, Vec3::ZERO);
         assert_eq!(surfels.len(), 1);
         let s = surfels[0];
         // (u, v) = (z, x), relative to the centroid (0.5, 0.3, 0.5).
@@ -449,7 +454,7 @@ mod tests {
         top.indices.extend(
             bottom.indices.chunks_exact(3).flat_map(|t| [t[0] + offset, t[2] + offset, t[1] + offset]),
         );
-        let surfels = surface_surfels(&top, 2.0);
+        let surfels = surface_surfels(&top, 2.0, Vec3::ZERO);
         assert_eq!(surfels.len(), 2);
         let ups = surfels.iter().filter(|s| s.facing.y > 0.99).count();
         let downs = surfels.iter().filter(|s| s.facing.y < -0.99).count();
@@ -470,7 +475,7 @@ mod tests {
         plates.positions.extend(high.positions.iter().copied());
         plates.normals.extend(high.normals.iter().copied());
         plates.indices.extend(high.indices.iter().map(|i| i + offset));
-        let surfels = surface_surfels(&plates, spacing);
+        let surfels = surface_surfels(&plates, spacing, Vec3::ZERO);
         let mut heights: Vec<f32> = surfels.iter().map(|s| s.sphere.center().y).collect();
         heights.sort_by(f32::total_cmp);
         assert_eq!(heights.len(), 2, "{surfels:?}");
@@ -481,7 +486,7 @@ mod tests {
         for p in &mut tilted.positions {
             p.y = 0.05 + 0.9 * (p.x - 0.1);
         }
-        let surfels = surface_surfels(&tilted, spacing);
+        let surfels = surface_surfels(&tilted, spacing, Vec3::ZERO);
         assert_eq!(surfels.len(), 1, "{surfels:?}");
     }
 }
