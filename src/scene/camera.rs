@@ -141,12 +141,8 @@ impl Camera {
         let right = world_up.cross(toward_eye).normalize();
         let up = toward_eye.cross(right);
         let mut distance: f32 = 1e-4 * bounds.diagonal().max(1e-6);
-        for i in 0..8 {
-            let corner = Vec3::new(
-                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
-                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
-                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
-            ) - target;
+        for corner in bounds.corners() {
+            let corner = corner - target;
             // In camera axes: the corner sits `z` toward the eye, so it is `distance - z` deep.
             let (x, y, z) = (corner.dot(right), corner.dot(up), corner.dot(toward_eye));
             distance = distance.max(z + x.abs() / tan_x).max(z + y.abs() / tan_y);
@@ -335,12 +331,7 @@ mod tests {
         let cam = Camera::framing_up(&bounds, 200, 100, 40.0, Vec3::Z).unwrap();
         assert!(cam.up.z > 0.8, "the picture's up leans to +z: {}", cam.up);
         assert!(cam.eye.z > bounds.center().z, "the eye is above the scene: {}", cam.eye);
-        for i in 0..8 {
-            let corner = Vec3::new(
-                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
-                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
-                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
-            );
+        for corner in bounds.corners() {
             let (col, row, _) = cam.project(corner);
             assert!((0.0..=200.0).contains(&col) && (0.0..=100.0).contains(&row), "{corner}");
         }
@@ -355,12 +346,7 @@ mod tests {
     fn framing_keeps_the_bounds_in_view() {
         let bounds = Aabb { min: Vec3::new(-2.0, 0.0, -1.0), max: Vec3::new(3.0, 2.0, 1.0) };
         let cam = Camera::framing(&bounds, 200, 100, 40.0).unwrap();
-        for i in 0..8 {
-            let corner = Vec3::new(
-                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
-                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
-                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
-            );
+        for corner in bounds.corners() {
             let (col, row, depth) = cam.project(corner);
             assert!(
                 (0.0..=200.0).contains(&col) && (0.0..=100.0).contains(&row),

@@ -40,6 +40,17 @@ impl Aabb {
         }
     }
 
+    /// The eight corners, corner i taking max on x, y, z where bits 0, 1, 2 of i are set.
+    pub fn corners(&self) -> [Vec3; 8] {
+        std::array::from_fn(|i| {
+            Vec3::new(
+                if i & 1 == 0 { self.min.x } else { self.max.x },
+                if i & 2 == 0 { self.min.y } else { self.max.y },
+                if i & 4 == 0 { self.min.z } else { self.max.z },
+            )
+        })
+    }
+
     /// Length of the main diagonal (the scene's scale for camera and AO radii); 0 when empty.
     pub fn diagonal(&self) -> f32 {
         if self.is_empty() {

@@ -206,14 +206,7 @@ fn smallest_radius_per_cell(
 /// than a ten-thousandth of the box's diagonal): where none does, no receiver can be behind it.
 fn scene_reaches_behind(bounds: &super::Aabb, surfel: &super::Surfel) -> bool {
     let tolerance = 1e-4 * bounds.diagonal();
-    (0..8).any(|i| {
-        let corner = glam::Vec3::new(
-            if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
-            if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
-            if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
-        );
-        surfel.facing.dot(corner - surfel.sphere.center()) < -tolerance
-    })
+    bounds.corners().iter().any(|corner| surfel.facing.dot(*corner - surfel.sphere.center()) < -tolerance)
 }
 
 /// Adds a ground plane under `scene` facing `up` (touching its lowest point along `up`),
