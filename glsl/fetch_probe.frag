@@ -7,10 +7,8 @@
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_LAYERS) uniform usampler2D nd_layers;  // .xy front, .zw back
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_PATTERN) uniform sampler2D sampling_pattern;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1) uniform usampler2D nd_mip1;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 1u) uniform usampler2D nd_mip2;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 2u) uniform usampler2D nd_mip3;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_MIP1 + 3u) uniform usampler2D nd_mip4;
+// The same image with all its levels: the pyramid (nd_pyramid.glsl).
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_IMAGE_SPACE_ND_PYRAMID) uniform usampler2D nd_pyramid;
 #include "nd_pyramid.glsl"
 
 #include "image_space_constants.glsl"

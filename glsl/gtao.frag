@@ -18,12 +18,11 @@
 // same budget as the paper's pass at max_samples = 2 · slices · steps.
 #include "frame.glsl"
 #include "nd_encoding.glsl"
+#include "sphere_occlusion.glsl"  // fast_atan2
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1) uniform usampler2D nd_mip1;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1 + 1u) uniform usampler2D nd_mip2;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1 + 2u) uniform usampler2D nd_mip3;
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_MIP1 + 3u) uniform usampler2D nd_mip4;
+// The same image with all its levels: the pyramid (nd_pyramid.glsl).
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PYRAMID) uniform usampler2D nd_pyramid;
 
 // Mirrors `GtaoConstants` in src/passes/gtao.rs.
 layout(push_constant) uniform GtaoConstants {
@@ -39,7 +38,7 @@ layout(push_constant) uniform GtaoConstants {
 
 layout(location = 0) out float out_accessibility;
 
-const float PI = 3.14159265358979;
+const float PI = VKAO_PI;
 const uint SECTORS = 32u;
 // Taps sit at 1 + (radius − 1)·t^e pixels, t = (j + jitter)/steps: the first always one pixel
 // out (a contact crease is seldom wider), the rest spread nearly evenly out to r_far. Chosen on
@@ -123,7 +122,7 @@ void main() {
             bool has_previous = false;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
-                float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * pow(t, TAP_SPACING_EXPONENT);
+                float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));
                 ivec2 q = pixel + ivec2(round(dir2 * offset_px * float(side)));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
                 // A tap stands for the stretch of slice up to the previous one.
@@ -172,11 +171,11 @@ void main() {
                     if (near_t >= far_t) continue;
                 }
                 vec3 near_point = front + along * near_t;
-                float front_angle = atan(dot(near_point, ortho), dot(near_point, v));
+                float front_angle = fast_atan2(dot(near_point, ortho), dot(near_point, v));
                 float end_angle;
                 if (measured) {
                     vec3 far_point = front + along * far_t;
-                    end_angle = atan(dot(far_point, ortho), dot(far_point, v));
+                    end_angle = fast_atan2(dot(far_point, ortho), dot(far_point, v));
                 } else {
                     end_angle = front_angle >= 0.0 ? PI : -PI;
                 }

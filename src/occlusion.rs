@@ -21,13 +21,36 @@ pub fn fast_acos(x: f32) -> f32 {
     }
 }
 
+/// Abramowitz & Stegun 4.4.49: atan(t) for t in [0, 1].
+fn fast_atan_unit(t: f32) -> f32 {
+    let t2 = t * t;
+    t * (0.999_866 + t2 * (-0.330_299_5 + t2 * (0.180_141 + t2 * (-0.085_133 + t2 * 0.020_835_1))))
+}
+
 /// Abramowitz & Stegun 4.4.49 on [0, 1], reflected above 1; |error| ≤ 1e-5 rad.
 pub fn fast_atan_nonnegative(x: f32) -> f32 {
-    let t = if x > 1.0 { 1.0 / x } else { x };
-    let t2 = t * t;
-    let a = t * (0.999_866 + t2 * (-0.330_299_5 + t2 * (0.180_141 + t2 * (-0.085_133 + t2 * 0.020_835_1))));
+    let a = fast_atan_unit(if x > 1.0 { 1.0 / x } else { x });
     if x > 1.0 {
         std::f32::consts::FRAC_PI_2 - a
+    } else {
+        a
+    }
+}
+
+/// atan2(y, x) from the same polynomial, reflected into every octant (0 at the origin), as the
+/// GTAO pass computes its taps' angles; |error| ≤ 1e-5 rad.
+pub fn fast_atan2(y: f32, x: f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let mut a = fast_atan_unit(ax.min(ay) / ax.max(ay).max(1e-30));
+    if ay > ax {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 {
+        -a
     } else {
         a
     }
@@ -152,6 +175,15 @@ mod tests {
             let y = i as f32 / 100.0;
             assert!((fast_atan_nonnegative(y) - y.atan()).abs() < 1.2e-5, "atan({y})");
         }
+        // Every octant of the circle, at radii from tiny to large.
+        for i in 0..3600 {
+            let angle = (i as f32 / 3600.0 - 0.5) * std::f32::consts::TAU;
+            for radius in [1e-6f32, 1.0, 1e4] {
+                let (y, x) = (radius * angle.sin(), radius * angle.cos());
+                assert!((fast_atan2(y, x) - y.atan2(x)).abs() < 1.2e-5, "atan2({y}, {x})");
+            }
+        }
+        assert_eq!(fast_atan2(0.0, 0.0), 0.0);
     }
 
     #[test]

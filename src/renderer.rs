@@ -3,7 +3,7 @@
 //! ```text
 //! nd_front        ─► nd_layers.xy (normal+depth), albedo              paper §4.1
 //! nd_back         ─► nd_layers.zw (normal+depth of nearest back face)
-//! nd_mips         nd_layers ─► nd_mip1..4 (`--nd-mips on`)              paper §8
+//! nd_mips         nd_layers ─► its levels 1..4 (`--nd-mips on`)         paper §8
 //! image_space     nd_layers, sampling pattern ─► ao_local(_raw)        paper §4.2
 //!   or gtao       nd_layers ─► ao_local(_raw)
 //!                 (`--combine union`: image_space also ─► ao_distant_mask)
@@ -156,14 +156,13 @@ impl Renderer {
         let geometry = SceneGeometry::upload(device, scene)?;
         let frame = FrameBindings::new(device)?;
         let targets = FrameTargets::new(device, vk::Extent2D { width, height }, border)?;
-        // The pyramid's levels are bound by the local passes whether or not a frame builds
-        // them (`--nd-mips off` reads none): they start in the sampled layout, as every pass
-        // leaves its outputs, so a frame without the nd_mips pass binds valid images.
-        // Likewise the union of occluders' targets, which only `bitmask` frames write.
-        let to_sampled: Vec<_> = targets
-            .nd_mips
-            .iter()
-            .chain([&targets.ao_distant_mask, &targets.ao_distant_raw])
+        // The union of occluders' targets are bound whether or not a frame writes them (only
+        // `bitmask` frames do): they start in the sampled layout, as every pass leaves its
+        // outputs, so any frame binds valid images. (The pyramid's levels are the ND-buffer's
+        // mip levels: the ND pass moves them all with level 0, so with `--nd-mips off` they
+        // are in the sampled layout too, and never read.)
+        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw]
+            .into_iter()
             .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
             .collect();
         let commands = CommandContext::new(device, "frame")?;

@@ -80,12 +80,12 @@ shader_constants! {
     BINDING_IMAGE_SPACE_ND_LAYERS = 0;
     BINDING_IMAGE_SPACE_PATTERN = 1;
 
-    /// Set 1 of the GTAO pass (the pyramid's levels 1..4 follow the ND-buffer).
+    /// Set 1 of the GTAO pass: the ND-buffer's level 0, and all its levels (the pyramid).
     BINDING_GTAO_ND_LAYERS = 0;
-    BINDING_GTAO_ND_MIP1 = 1;
+    BINDING_GTAO_ND_PYRAMID = 1;
 
-    /// Set 1 of the image-space pass: the pyramid's levels 1..4 after the pattern.
-    BINDING_IMAGE_SPACE_ND_MIP1 = 2;
+    /// Set 1 of the image-space pass: the ND-buffer's levels (the pyramid) after the pattern.
+    BINDING_IMAGE_SPACE_ND_PYRAMID = 2;
 
     /// Set 1 of the nd_mips pass: the level below the one written.
     BINDING_ND_MIPS_SOURCE = 0;

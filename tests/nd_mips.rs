@@ -6,7 +6,7 @@ mod common;
 
 use glam::Vec3;
 use vkao::gpu::barrier::Use;
-use vkao::gpu::readback::read_image;
+use vkao::gpu::readback::{read_image, read_image_level};
 use vkao::params::AoParams;
 use vkao::renderer::Renderer;
 use vkao::scene::builtin_scene;
@@ -60,13 +60,16 @@ fn pyramid_matches_a_cpu_reduction() {
     let mut size = (w, h);
     let covered = below.iter().filter(|t| t[0] != 0).count();
     assert!(covered > 1000, "the scene covers too little of the frame: {covered}");
-    for (k, image) in targets.nd_mips.iter().enumerate() {
-        let level_size = (image.extent.width, image.extent.height);
-        assert_eq!(level_size, ((w >> (k + 1)).max(1), (h >> (k + 1)).max(1)), "level {}", k + 1);
-        let gpu = texels(&read_image(&device, image, Use::FRAGMENT_SAMPLED).unwrap());
+    let nd = &targets.nd_layers;
+    assert_eq!(nd.levels, 1 + vkao::shader_interface::ND_MIP_LEVELS);
+    for level in 1..nd.levels {
+        let extent = nd.level_extent(level);
+        let level_size = (extent.width, extent.height);
+        assert_eq!(level_size, ((w >> level).max(1), (h >> level).max(1)), "level {level}");
+        let gpu = texels(&read_image_level(&device, nd, level, Use::FRAGMENT_SAMPLED).unwrap());
         let cpu = reduce(&below, size, level_size);
         let differing = gpu.iter().zip(&cpu).filter(|(a, b)| a != b).count();
-        assert_eq!(differing, 0, "level {}: {differing} texels differ from the CPU reduction", k + 1);
+        assert_eq!(differing, 0, "level {level}: {differing} texels differ from the CPU reduction");
         below = gpu;
         size = level_size;
     }

@@ -1,21 +1,18 @@
-// Fetches from the ND-buffer pyramid: level 0 is the ND-buffer itself, levels 1..4 the
-// `nd_mips` pass's halvings. Samples far from the receiver stand for many pixels; reading
-// them from the level whose texel matches that area neither aliases nor fetches from all over
-// the full-resolution buffer. Requires the including shader's `nd_layers` and `nd_mip1..4`.
+// Fetches from the ND-buffer pyramid: the ND-buffer's mip levels, level 0 the buffer itself,
+// levels 1..4 the `nd_mips` pass's halvings. Samples far from the receiver stand for many
+// pixels; reading them from the level whose texel matches that area neither aliases nor
+// fetches from all over the full-resolution buffer. Requires the including shader's
+// `nd_pyramid` (all levels in one view) and frame.glsl.
 #ifndef VKAO_ND_PYRAMID_GLSL
 #define VKAO_ND_PYRAMID_GLSL
 
+// One fetch whatever the level (a per-pixel lod): level k of the frame's W×H ND-buffer is
+// max(W >> k, 1) × max(H >> k, 1), and its last row and column take the pixels beyond.
 uvec4 fetch_nd_level(ivec2 pixel, int level) {
-    if (level <= 0) return texelFetch(nd_layers, pixel, 0);
-    ivec2 q = pixel >> level;
-    if (level == 1) return texelFetch(nd_mip1, min(q, textureSize(nd_mip1, 0) - 1), 0);
-    if (level == 2) return texelFetch(nd_mip2, min(q, textureSize(nd_mip2, 0) - 1), 0);
-    if (level == 3) return texelFetch(nd_mip3, min(q, textureSize(nd_mip3, 0) - 1), 0);
-    return texelFetch(nd_mip4, min(q, textureSize(nd_mip4, 0) - 1), 0);
+    ivec2 size = max(ivec2(frame.viewport.xy) >> level, ivec2(1));
+    return texelFetch(nd_pyramid, min(pixel >> level, size - 1), level);
 }
 
-// The level whose texel covers about `pixels` pixels (a sample's share of the search disc),
-// 0 when the pyramid is off.
 int nd_level_for_area(float pixels, uint use_mips) {
     if (use_mips == 0u) return 0;
     return clamp(int(floor(0.5 * log2(max(pixels, 1.0)))) - 1, 0, int(VKAO_ND_MIP_LEVELS));

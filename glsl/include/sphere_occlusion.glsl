@@ -31,11 +31,26 @@ float fast_acos(float x) {
     return x >= 0.0 ? r : VKAO_PI - r;
 }
 
-float fast_atan_nonnegative(float x) {
-    float t = x > 1.0 ? 1.0 / x : x;
+// atan(t) for t in [0, 1] (Abramowitz & Stegun 4.4.49).
+float fast_atan_unit(float t) {
     float t2 = t * t;
-    float a = t * (0.9998660 + t2 * (-0.3302995 + t2 * (0.1801410 + t2 * (-0.0851330 + t2 * 0.0208351))));
+    return t * (0.9998660 + t2 * (-0.3302995 + t2 * (0.1801410 + t2 * (-0.0851330 + t2 * 0.0208351))));
+}
+
+float fast_atan_nonnegative(float x) {
+    float a = fast_atan_unit(x > 1.0 ? 1.0 / x : x);
     return x > 1.0 ? 0.5 * VKAO_PI - a : a;
+}
+
+// atan(y, x) in [−π, π] (0 at the origin), to within 1e-5 rad: the GTAO pass takes one or
+// two per tap, and the built-in one cost an eighth of that pass on a software rasteriser.
+float fast_atan2(float y, float x) {
+    float ax = abs(x);
+    float ay = abs(y);
+    float a = fast_atan_unit(min(ax, ay) / max(max(ax, ay), 1e-30));
+    a = ay > ax ? 0.5 * VKAO_PI - a : a;
+    a = x < 0.0 ? VKAO_PI - a : a;
+    return y < 0.0 ? -a : a;
 }
 
 // Occlusion of a sphere seen from outside it, from cosθ and sin²α.

@@ -106,6 +106,17 @@ pub fn image_barrier(image: &Image, from: Use, to: Use) -> vk::ImageMemoryBarrie
     raw_image_barrier(image.raw, image.full_range(), from, to)
 }
 
+/// The same for one mip level (the ND-buffer pyramid is built level by level, each read while
+/// the next is written).
+pub fn image_level_barrier(
+    image: &Image,
+    level: u32,
+    from: Use,
+    to: Use,
+) -> vk::ImageMemoryBarrier2<'static> {
+    raw_image_barrier(image.raw, image.level_range(level), from, to)
+}
+
 /// The same for an image this crate does not own (a swapchain's).
 pub fn raw_image_barrier(
     image: vk::Image,

@@ -11,7 +11,14 @@ use crate::error::{Result, VkResultExt};
 pub struct Image {
     device: Arc<Device>,
     pub raw: vk::Image,
+    /// Level 0 (what render passes attach and most passes sample).
     pub view: vk::ImageView,
+    /// A mip-mapped image's levels 1.. one view each (to render each from the one below), and
+    /// all its levels in one view (to fetch from any level by a per-pixel lod); empty and null
+    /// for an image of one level.
+    pub level_views: Vec<vk::ImageView>,
+    pub all_levels_view: vk::ImageView,
+    pub levels: u32,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub aspect: vk::ImageAspectFlags,
@@ -28,6 +35,18 @@ impl Image {
         extent: vk::Extent2D,
         usage: vk::ImageUsageFlags,
     ) -> Result<Self> {
+        Self::new_2d_levels(device, name, format, extent, usage, 1)
+    }
+
+    /// A 2D image of `levels` mip levels (level k: `extent >> k`, at least 1).
+    pub fn new_2d_levels(
+        device: &Arc<Device>,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+        levels: u32,
+    ) -> Result<Self> {
         let aspect = if matches!(format, vk::Format::D32_SFLOAT | vk::Format::D16_UNORM) {
             vk::ImageAspectFlags::DEPTH
         } else {
@@ -37,7 +56,7 @@ impl Image {
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
             .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
-            .mip_levels(1)
+            .mip_levels(levels)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -66,6 +85,9 @@ impl Image {
             device: device.clone(),
             raw,
             view: vk::ImageView::null(),
+            level_views: Vec::new(),
+            all_levels_view: vk::ImageView::null(),
+            levels,
             format,
             extent,
             aspect,
@@ -77,16 +99,51 @@ impl Image {
         image.allocation = Some(allocation);
         bound.vk("vkBindImageMemory")?;
 
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(format)
-            .subresource_range(Self::range(aspect));
-        // SAFETY: the image is live and bound; the view is destroyed before it in Drop.
-        image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        let view_of = |first: u32, count: u32| {
+            let range = Self::range(aspect).base_mip_level(first).level_count(count);
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(raw)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(range);
+            // SAFETY: the image is live and bound; its views are destroyed before it in Drop.
+            unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")
+        };
+        image.view = view_of(0, 1)?;
         device.set_name(raw, name);
         device.set_name(image.view, &format!("{name} view"));
+        if levels > 1 {
+            for level in 1..levels {
+                let view = view_of(level, 1)?;
+                image.level_views.push(view);
+                device.set_name(view, &format!("{name} level {level} view"));
+            }
+            image.all_levels_view = view_of(0, levels)?;
+            device.set_name(image.all_levels_view, &format!("{name} all levels view"));
+        }
         Ok(image)
+    }
+
+    /// The view of one level (0: [`Self::view`]).
+    pub fn level_view(&self, level: u32) -> vk::ImageView {
+        if level == 0 {
+            self.view
+        } else {
+            self.level_views[level as usize - 1]
+        }
+    }
+
+    /// Size of one level.
+    pub fn level_extent(&self, level: u32) -> vk::Extent2D {
+        vk::Extent2D {
+            width: (self.extent.width >> level).max(1),
+            height: (self.extent.height >> level).max(1),
+        }
+    }
+
+    /// One level's subresources.
+    pub fn level_range(&self, level: u32) -> vk::ImageSubresourceRange {
+        Self::range(self.aspect).base_mip_level(level)
     }
 
     pub fn range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
@@ -98,8 +155,9 @@ impl Image {
         vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent }
     }
 
+    /// Every level.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
-        Self::range(self.aspect)
+        Self::range(self.aspect).level_count(self.levels)
     }
 
     /// Bytes of one texel (colour formats the renderer uses).
@@ -119,6 +177,9 @@ impl Drop for Image {
     fn drop(&mut self) {
         // SAFETY: owners wait for the GPU before dropping resources it may use; a null view is a no-op.
         unsafe {
+            for view in self.level_views.drain(..).chain([self.all_levels_view]) {
+                self.device.raw.destroy_image_view(view, None);
+            }
             self.device.raw.destroy_image_view(self.view, None);
             self.device.raw.destroy_image(self.raw, None);
         }

@@ -35,9 +35,16 @@ impl Readback {
     /// the renderer's view of it stays true. Must not be called while the GPU still writes the
     /// images (the renderer calls it between frames, after the frame's fence).
     pub fn read(&mut self, images: &[(&Image, Use, vk::Rect2D)]) -> Result<Vec<Vec<u8>>> {
+        let level_0: Vec<_> =
+            images.iter().map(|&(image, current, region)| (image, current, region, 0)).collect();
+        self.read_levels(&level_0)
+    }
+
+    /// [`Self::read`] of a mip level each: `(image, current use, region of that level, level)`.
+    pub fn read_levels(&mut self, images: &[(&Image, Use, vk::Rect2D, u32)]) -> Result<Vec<Vec<u8>>> {
         let offsets: Vec<u64> = images
             .iter()
-            .scan(0u64, |offset, (image, _, region)| {
+            .scan(0u64, |offset, (image, _, region, _)| {
                 let start = *offset;
                 // Buffer offsets of image copies must be multiples of the texel size; 16 is.
                 *offset += region_bytes(image, *region).div_ceil(16) * 16;
@@ -46,7 +53,7 @@ impl Readback {
             .collect();
         let total = images
             .last()
-            .map_or(0, |(image, _, region)| offsets[images.len() - 1] + region_bytes(image, *region));
+            .map_or(0, |(image, _, region, _)| offsets[images.len() - 1] + region_bytes(image, *region));
         if total == 0 {
             return Ok(vec![Vec::new(); images.len()]);
         }
@@ -64,14 +71,17 @@ impl Readback {
         self.commands.run_once(|cmd| {
             let to_copy: Vec<_> = images
                 .iter()
-                .map(|(image, current, _)| image_barrier(image, *current, Use::TRANSFER_SRC))
+                .map(|(image, current, _, _)| image_barrier(image, *current, Use::TRANSFER_SRC))
                 .collect();
             transition(device, cmd, &to_copy);
-            for ((image, _, area), offset) in images.iter().zip(&offsets) {
+            for ((image, _, area, level), offset) in images.iter().zip(&offsets) {
                 let region = vk::BufferImageCopy::default()
                     .buffer_offset(*offset)
                     .image_subresource(
-                        vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1),
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(image.aspect)
+                            .mip_level(*level)
+                            .layer_count(1),
                     )
                     .image_offset(vk::Offset3D { x: area.offset.x, y: area.offset.y, z: 0 })
                     .image_extent(vk::Extent3D {
@@ -99,7 +109,7 @@ impl Readback {
                 .dst_access_mask(vk::AccessFlags2::HOST_READ)];
             let back: Vec<_> = images
                 .iter()
-                .map(|(image, current, _)| image_barrier(image, Use::TRANSFER_SRC, *current))
+                .map(|(image, current, _, _)| image_barrier(image, Use::TRANSFER_SRC, *current))
                 .collect();
             let dependency =
                 vk::DependencyInfo::default().memory_barriers(&to_host).image_memory_barriers(&back);
@@ -110,7 +120,7 @@ impl Readback {
         Ok(images
             .iter()
             .zip(&offsets)
-            .map(|((image, _, region), offset)| {
+            .map(|((image, _, region, _), offset)| {
                 let start = *offset as usize;
                 mapped[start..start + region_bytes(image, *region) as usize].to_vec()
             })
@@ -122,4 +132,11 @@ impl Readback {
 pub fn read_image(device: &Arc<Device>, image: &Image, current: Use) -> Result<Vec<u8>> {
     let mut readback = Readback::new(device)?;
     Ok(readback.read(&[(image, current, image.rect())])?.pop().expect("one image read"))
+}
+
+/// Reads one mip level of an image (all of it).
+pub fn read_image_level(device: &Arc<Device>, image: &Image, level: u32, current: Use) -> Result<Vec<u8>> {
+    let mut readback = Readback::new(device)?;
+    let region = vk::Rect2D { offset: vk::Offset2D::default(), extent: image.level_extent(level) };
+    Ok(readback.read_levels(&[(image, current, region, level)])?.pop().expect("one level read"))
 }

@@ -35,15 +35,44 @@ pub fn record_fullscreen(
     let to_attachment: Vec<_> =
         images.iter().map(|i| image_barrier(i, Use::DISCARD, Use::COLOR_ATTACHMENT)).collect();
     transition(device, cmd, &to_attachment);
-    let (load_op, clear) = match target.clear {
+    let views: Vec<_> = images.iter().map(|image| image.view).collect();
+    let attachments =
+        FullscreenViews { views: &views, extent: images[0].extent, clear: target.clear, area: target.area };
+    draw_fullscreen(device, cmd, pipeline, sets, push_constants, attachments);
+    let to_sampled: Vec<_> =
+        images.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
+    transition(device, cmd, &to_sampled);
+}
+
+/// Colour attachments given as views, for targets that are not a whole image (one mip level).
+pub struct FullscreenViews<'a> {
+    /// In the fragment shader's output order, all of size `extent`, in the attachment layout.
+    pub views: &'a [vk::ImageView],
+    pub extent: vk::Extent2D,
+    /// As in [`FullscreenTarget`].
+    pub clear: Option<vk::ClearColorValue>,
+    pub area: vk::Rect2D,
+}
+
+/// The draw of [`record_fullscreen`], without its barriers.
+pub fn draw_fullscreen(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &GraphicsPipeline,
+    sets: &[vk::DescriptorSet],
+    push_constants: &[u8],
+    attachments: FullscreenViews<'_>,
+) {
+    let FullscreenViews { views, extent, clear, area } = attachments;
+    let (load_op, clear) = match clear {
         Some(color) => (vk::AttachmentLoadOp::CLEAR, vk::ClearValue { color }),
         None => (vk::AttachmentLoadOp::DONT_CARE, vk::ClearValue::default()),
     };
-    let attachments: Vec<_> = images
+    let attachments: Vec<_> = views
         .iter()
-        .map(|image| {
+        .map(|&view| {
             vk::RenderingAttachmentInfo::default()
-                .image_view(image.view)
+                .image_view(view)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(load_op)
                 .store_op(vk::AttachmentStoreOp::STORE)
@@ -51,12 +80,12 @@ pub fn record_fullscreen(
         })
         .collect();
     let rendering =
-        vk::RenderingInfo::default().render_area(target.area).layer_count(1).color_attachments(&attachments);
+        vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
     // SAFETY: cmd is recording; pipeline, sets and image outlive the submission.
     unsafe {
         device.raw.cmd_begin_rendering(cmd, &rendering);
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        set_viewport_and_scissor(device, cmd, images[0].extent, target.area);
+        set_viewport_and_scissor(device, cmd, extent, area);
         device.raw.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,
@@ -77,9 +106,6 @@ pub fn record_fullscreen(
         device.raw.cmd_draw(cmd, 3, 1, 0, 0);
         device.raw.cmd_end_rendering(cmd);
     }
-    let to_sampled: Vec<_> =
-        images.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
-    transition(device, cmd, &to_sampled);
 }
 
 /// The pipeline of a full-screen pass: the shared full-screen-triangle vertex shader, no vertex

@@ -16,7 +16,7 @@ use crate::gpu::{shaders, Device, Image};
 use crate::params::AoParams;
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
-use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_MIP1, ND_MIP_LEVELS};
+use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PYRAMID};
 
 /// Taps per side of a slice.
 pub const GTAO_STEPS: u32 = 6;
@@ -67,8 +67,8 @@ impl GtaoPass {
     ) -> Result<Self> {
         let (sampled, fragment) =
             (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT);
-        let mut layout = vec![(BINDING_GTAO_ND_LAYERS, sampled, fragment)];
-        layout.extend((0..ND_MIP_LEVELS).map(|k| (BINDING_GTAO_ND_MIP1 + k, sampled, fragment)));
+        let layout =
+            [(BINDING_GTAO_ND_LAYERS, sampled, fragment), (BINDING_GTAO_ND_PYRAMID, sampled, fragment)];
         let bindings = DescriptorBindings::new(device, "gtao", &layout)?;
         let sampler = Sampler::nearest_clamp(device, "gtao nearest sampler")?;
         // SAFETY: the set was just allocated; no command buffer has bound it yet.
@@ -80,9 +80,8 @@ impl GtaoPass {
                 targets.nd_layers.view,
                 &sampler,
             );
-            for (k, level) in (0u32..).zip(&targets.nd_mips) {
-                write_sampled_image(device, bindings.set, BINDING_GTAO_ND_MIP1 + k, level.view, &sampler);
-            }
+            let pyramid = targets.nd_layers.all_levels_view;
+            write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PYRAMID, pyramid, &sampler);
         }
         let pipeline = fullscreen_pipeline(
             device,

@@ -20,7 +20,7 @@ use crate::params::{AoParams, OccluderLayers};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_MASK_FORMAT, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{
-    BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_ND_MIP1, BINDING_IMAGE_SPACE_PATTERN, ND_MIP_LEVELS,
+    BINDING_IMAGE_SPACE_ND_LAYERS, BINDING_IMAGE_SPACE_ND_PYRAMID, BINDING_IMAGE_SPACE_PATTERN,
 };
 
 /// Mirrors `glsl/include/image_space_constants.glsl` (std430 scalars, 36 bytes).
@@ -97,11 +97,11 @@ impl ImageSpacePass {
     ) -> Result<Self> {
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let mut layout = vec![
+        let layout = [
             (BINDING_IMAGE_SPACE_ND_LAYERS, sampled, fragment),
             (BINDING_IMAGE_SPACE_PATTERN, sampled, fragment),
+            (BINDING_IMAGE_SPACE_ND_PYRAMID, sampled, fragment),
         ];
-        layout.extend((0..ND_MIP_LEVELS).map(|k| (BINDING_IMAGE_SPACE_ND_MIP1 + k, sampled, fragment)));
         let bindings = DescriptorBindings::new(device, "image_space", &layout)?;
         let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "image_space nearest sampler")?;
@@ -110,9 +110,8 @@ impl ImageSpacePass {
         unsafe {
             write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_LAYERS, targets.nd_layers.view, &sampler);
             write_sampled_image(device, set, BINDING_IMAGE_SPACE_PATTERN, pattern.view, &sampler);
-            for (k, level) in (0u32..).zip(&targets.nd_mips) {
-                write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_MIP1 + k, level.view, &sampler);
-            }
+            let pyramid = targets.nd_layers.all_levels_view;
+            write_sampled_image(device, set, BINDING_IMAGE_SPACE_ND_PYRAMID, pyramid, &sampler);
         }
 
         let set_layouts = [frame_layout.raw, bindings.layout.raw];

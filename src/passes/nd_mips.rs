@@ -1,13 +1,14 @@
-//! ND-buffer pyramid pass (paper §8): levels 1..=4 of the ND-buffer, each made of one of the
-//! four texels below it (on a rotated grid, preferring covered texels), so far samples of the
-//! local term can read a texel whose footprint matches the area they stand for. One
+//! ND-buffer pyramid pass (paper §8): mip levels 1..=4 of the ND-buffer, each made of one of
+//! the four texels below it (on a rotated grid, preferring covered texels), so far samples of
+//! the local term can read a texel whose footprint matches the area they stand for. One
 //! full-screen draw per level, each reading the level below. See `glsl/nd_mips.frag`.
 
 use ash::vk;
 use std::sync::Arc;
 
-use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
+use super::fullscreen::{draw_fullscreen, fullscreen_pipeline, FullscreenViews};
 use crate::error::Result;
+use crate::gpu::barrier::{image_level_barrier, transition, Use};
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device};
@@ -17,7 +18,7 @@ use crate::shader_interface::BINDING_ND_MIPS_SOURCE;
 pub struct NdMipsPass {
     device: Arc<Device>,
     pipeline: GraphicsPipeline,
-    /// One set per level: its source is the level below (the ND-buffer for level 1).
+    /// One set per level: its source is the level below (level 0, the ND-buffer, for level 1).
     levels: Vec<DescriptorBindings>,
     _sampler: Sampler,
 }
@@ -34,15 +35,14 @@ impl NdMipsPass {
             vk::ShaderStageFlags::FRAGMENT,
         )];
         let sampler = Sampler::nearest_clamp(device, "nd_mips nearest sampler")?;
-        let sources = std::iter::once(&targets.nd_layers).chain(targets.nd_mips.iter());
-        let levels = sources
-            .take(targets.nd_mips.len())
-            .enumerate()
-            .map(|(below, source)| {
+        let nd = &targets.nd_layers;
+        let levels = (0..nd.levels - 1)
+            .map(|below| {
                 let bindings = DescriptorBindings::new(device, &format!("nd_mip{}", below + 1), &layout)?;
+                let source = nd.level_view(below);
                 // SAFETY: the set was just allocated; no command buffer has bound it yet.
                 unsafe {
-                    write_sampled_image(device, bindings.set, BINDING_ND_MIPS_SOURCE, source.view, &sampler)
+                    write_sampled_image(device, bindings.set, BINDING_ND_MIPS_SOURCE, source, &sampler)
                 };
                 Ok(bindings)
             })
@@ -58,17 +58,22 @@ impl NdMipsPass {
         Ok(NdMipsPass { device: device.clone(), pipeline, levels, _sampler: sampler })
     }
 
-    /// Builds every level from the ND-buffer of this frame, level by level.
+    /// Builds every level from the ND-buffer of this frame, level by level. Each level goes
+    /// to the attachment layout alone while the one below is sampled, and is left sampled.
     pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
-        for (level, bindings) in targets.nd_mips.iter().zip(&self.levels) {
-            record_fullscreen(
+        let nd = &targets.nd_layers;
+        for (level, bindings) in (1u32..).zip(&self.levels) {
+            transition(
                 &self.device,
                 cmd,
-                &self.pipeline,
-                &[frame_set, bindings.set],
-                &[],
-                FullscreenTarget { images: &[level], clear: None, area: level.rect() },
+                &[image_level_barrier(nd, level, Use::DISCARD, Use::COLOR_ATTACHMENT)],
             );
+            let extent = nd.level_extent(level);
+            let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+            let attachments = FullscreenViews { views: &[nd.level_view(level)], extent, clear: None, area };
+            draw_fullscreen(&self.device, cmd, &self.pipeline, &[frame_set, bindings.set], &[], attachments);
+            let to_sampled = image_level_barrier(nd, level, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED);
+            transition(&self.device, cmd, &[to_sampled]);
         }
     }
 }

@@ -5,8 +5,8 @@
 //!
 //! | target      | format        | B/px | written by        | read by                    |
 //! |-------------|---------------|------|-------------------|----------------------------|
-//! | nd_layers   | R32G32B32A32_UINT | 16 | nd_front (.xy), nd_back (.zw) | image_space, distant, combine |
-//! | nd_mip1..4  | R32G32B32A32_UINT | 16/4ᵏ | nd_mips (one of 4 children per level) | image_space, gtao |
+//! | nd_layers level 0 | R32G32B32A32_UINT | 16 | nd_front (.xy), nd_back (.zw) | image_space, gtao, distant, combine |
+//! | nd_layers levels 1..4 | R32G32B32A32_UINT | 16/4ᵏ | nd_mips (one of 4 children per level) | image_space, gtao |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
@@ -54,10 +54,11 @@ pub struct FrameTargets {
     pub extent: vk::Extent2D,
     /// The picture: what the passes after the ND-buffer shade and the outputs hold.
     pub visible: vk::Rect2D,
-    /// Front layer in .xy, back layer in .zw.
+    /// Front layer in .xy, back layer in .zw. Its mip levels 1..=ND_MIP_LEVELS are the
+    /// ND-buffer pyramid (each half the size of the one below), in one image so that a shader
+    /// fetches any level with one per-pixel lod (separate images took a branch per level, and
+    /// a SIMD rasteriser runs every branch: five fetches per tap).
     pub nd_layers: Image,
-    /// The ND-buffer pyramid, levels 1..=ND_MIP_LEVELS (each half the size of the one below).
-    pub nd_mips: Vec<Image>,
     pub albedo: Image,
     pub depth_front: Image,
     pub depth_back: Image,
@@ -94,16 +95,14 @@ impl FrameTargets {
         Ok(FrameTargets {
             extent,
             visible,
-            nd_layers: Image::new_2d(device, "nd_layers", ND_FORMAT, extent, sampled)?,
-            nd_mips: (1..=ND_MIP_LEVELS)
-                .map(|level| {
-                    let size = vk::Extent2D {
-                        width: (extent.width >> level).max(1),
-                        height: (extent.height >> level).max(1),
-                    };
-                    Image::new_2d(device, &format!("nd_mip{level}"), ND_FORMAT, size, sampled)
-                })
-                .collect::<Result<Vec<_>>>()?,
+            nd_layers: Image::new_2d_levels(
+                device,
+                "nd_layers",
+                ND_FORMAT,
+                extent,
+                sampled,
+                1 + ND_MIP_LEVELS,
+            )?,
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
             depth_front: Image::new_2d(
                 device,
@@ -154,7 +153,7 @@ impl FrameTargets {
     }
 
     pub fn all(&self) -> Vec<&Image> {
-        let mut all = vec![
+        vec![
             &self.nd_layers,
             &self.albedo,
             &self.depth_front,
@@ -168,9 +167,7 @@ impl FrameTargets {
             &self.ao_distant_raw,
             &self.ao_combined,
             &self.final_color,
-        ];
-        all.extend(self.nd_mips.iter());
-        all
+        ]
     }
 
     /// Device memory of all targets, as the driver sized them (includes its padding).
