@@ -44,8 +44,7 @@ const uint SECTORS = 32u;
 // out (a contact crease is seldom wider), the rest spread nearly evenly out to r_far. Chosen on
 // the evaluation suite's tuning cases among e = 1, 1.25, 1.5, 2 (quadratic, clamped to one
 // pixel, as before) and 3: nearer taps (larger e) miss the wider occluders of close-ups and
-// rooms, even ones miss contact creases.
-const float TAP_SPACING_EXPONENT = 1.25;
+// rooms, even ones miss contact creases. e = 1.25 is written t·√√t (no pow per tap).
 
 float gradient_noise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
@@ -98,9 +97,13 @@ void main() {
     float jitter = gradient_noise(vec2(pixel) + vec2(31.0, 79.0));
     float visible = 0.0;
     float total = 0.0;
+    // Slice s looks along rotation + π·s/slices: the first direction turned by a fixed step
+    // (one cos/sin pair per pixel rather than per slice).
+    vec2 next_direction = vec2(cos(rotation), sin(rotation));
+    vec2 turn = vec2(cos(PI / float(params.slices)), sin(PI / float(params.slices)));
     for (uint s = 0u; s < params.slices; ++s) {
-        float phi = rotation + PI * float(s) / float(params.slices);
-        vec2 dir2 = vec2(cos(phi), sin(phi));
+        vec2 dir2 = next_direction;
+        next_direction = vec2(dir2.x * turn.x - dir2.y * turn.y, dir2.x * turn.y + dir2.y * turn.x);
         // The slice plane through p spanned by v and the screen direction (view space; screen
         // y points down, view y up).
         vec3 direction = vec3(dir2.x, -dir2.y, 0.0);
@@ -110,7 +113,9 @@ void main() {
         float projected_length = length(projected);
         if (projected_length < 1e-4) continue;
         // Angle of the projected normal from v, positive toward `ortho`.
-        float normal_angle = atan(dot(projected, ortho), dot(projected, v));
+        float normal_x = dot(projected, v) / projected_length;  // cos and sin of that angle
+        float normal_y = dot(projected, ortho) / projected_length;
+        float normal_angle = fast_atan2(normal_y, normal_x);
         // Valid directions: the normal's half-circle [normal_angle - π/2, normal_angle + π/2].
         float start = normal_angle - 0.5 * PI;
         uint occluded = 0u;
@@ -122,7 +127,7 @@ void main() {
             bool has_previous = false;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
-                float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));
+                float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
                 ivec2 q = pixel + ivec2(round(dir2 * offset_px * float(side)));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
                 // A tap stands for the stretch of slice up to the previous one.
@@ -143,7 +148,8 @@ void main() {
                 // taken at its measured thickness: a slice's few taps cannot tile the angular
                 // extent of a thick one, so their separate front-to-back intervals would leave
                 // gaps that a solid object does not have.
-                float ray_length = length(ray);
+                float inv_ray_length = inversesqrt(dot(ray, ray));
+                float ray_length = 1.0 / inv_ray_length;
                 bool thin = back_depth > front_depth
                     && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
                 bool beyond = front_distance2 > r_far2;
@@ -160,7 +166,7 @@ void main() {
                 // measured) ends.
                 float near_t = 0.0;
                 float far_t = (back_depth - front_depth) * ray_length;
-                vec3 along = ray / ray_length;
+                vec3 along = ray * inv_ray_length;
                 if (beyond) {
                     float half_b = dot(front, along);
                     float discriminant = half_b * half_b - (front_distance2 - r_far2);
@@ -193,7 +199,9 @@ void main() {
                 // leave gaps in a wall or a sheet. A jump (a pole, then the floor far behind it)
                 // leaves the gap open: that is the free space behind a thin object.
                 float spacing = spacing_px * front_depth / params.pixel_focal;
-                if (has_previous && distance(front, previous_point) < 3.0 * spacing + 1e-6) {
+                vec3 step = front - previous_point;
+                float join = 3.0 * spacing + 1e-6;
+                if (has_previous && dot(step, step) < join * join) {
                     occluded |= sector_bits(front_angle - start, previous_angle - start);
                 }
                 previous_point = front;
@@ -205,9 +213,7 @@ void main() {
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
         // half-circle, and subtract the occluded sectors' share: runs of set bits, each one
         // closed-form integral (no per-sector loop).
-        float cos_n = cos(normal_angle);
-        float sin_n = sin(normal_angle);
-        float slice_total = arc_integral(start, start + PI, cos_n, sin_n);
+        float slice_total = arc_integral(start, start + PI, normal_x, normal_y);
         float slice_occluded = 0.0;
         uint bits = occluded;
         while (bits != 0u) {
@@ -217,7 +223,7 @@ void main() {
             int run = shifted == 0xFFFFFFFFu ? 32 - first : findLSB(~shifted);
             float a = start + PI * float(first) / float(SECTORS);
             float b = start + PI * float(first + run) / float(SECTORS);
-            slice_occluded += arc_integral(a, b, cos_n, sin_n);
+            slice_occluded += arc_integral(a, b, normal_x, normal_y);
             bits &= run + first >= 32 ? 0u : (0xFFFFFFFFu << uint(first + run));
         }
         float slice_visible = max(slice_total - slice_occluded, 0.0);

@@ -13,9 +13,12 @@ uvec4 fetch_nd_level(ivec2 pixel, int level) {
     return texelFetch(nd_pyramid, min(pixel >> level, size - 1), level);
 }
 
+// floor(½·log2(pixels)) − 1, clamped to the pyramid: the float's exponent is floor(log2), and
+// floor(½·floor(a)) = floor(½·a). (Integer bits rather than log2: a SIMD rasteriser evaluates
+// this for every tap even with the pyramid off.)
 int nd_level_for_area(float pixels, uint use_mips) {
-    if (use_mips == 0u) return 0;
-    return clamp(int(floor(0.5 * log2(max(pixels, 1.0)))) - 1, 0, int(VKAO_ND_MIP_LEVELS));
+    int floor_log2 = (floatBitsToInt(max(pixels, 1.0)) >> 23) - 127;
+    return use_mips == 0u ? 0 : clamp((floor_log2 >> 1) - 1, 0, int(VKAO_ND_MIP_LEVELS));
 }
 
 #endif
