@@ -79,36 +79,65 @@ bool occluder_may_reach(vec3 p, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, floa
     return surfel_reaches(p, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
 }
 
+// (cos, sin) of k·2π/16, the start of sector k's azimuth (sized by MASK_SECTORS, so another
+// sector count fails to compile until the table follows).
+const vec2 SECTOR_STARTS[VKAO_MASK_SECTORS] = vec2[VKAO_MASK_SECTORS](
+    vec2(1.0, 0.0), vec2(0.92387953, 0.38268343), vec2(0.70710678, 0.70710678), vec2(0.38268343, 0.92387953),
+    vec2(0.0, 1.0), vec2(-0.38268343, 0.92387953), vec2(-0.70710678, 0.70710678), vec2(-0.92387953, 0.38268343),
+    vec2(-1.0, 0.0), vec2(-0.92387953, -0.38268343), vec2(-0.70710678, -0.70710678), vec2(-0.38268343, -0.92387953),
+    vec2(0.0, -1.0), vec2(0.38268343, -0.92387953), vec2(0.70710678, -0.70710678), vec2(0.92387953, -0.38268343));
+
 // Of the `candidates` (the directions inside the patch's bounding cone), those whose ray
-// meets the patch, tested exactly per direction.
+// meets the patch, tested exactly per direction. Ring by ring (only the rings that hold
+// candidates): the ring's polar angle and azimuth offset give one cos/sin pair, and each
+// direction's azimuth is that offset turned by its sector's start (a table), so a candidate
+// costs a few multiply-adds rather than a cos and a sin. Directions are taken in the patch's
+// own coordinates: how fast they close in on its plane (along −m) and their components along
+// its (u, v) axes.
 uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_front, vec4 m, vec4 rect, uvec4 cell) {
     // The (u, v) axes: after m's dominant axis in cyclic order, ties to the earlier axis.
     vec3 a = abs(m.xyz);
     int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
-    int u_axis = (axis + 1) % 3;
-    int v_axis = (axis + 2) % 3;
+    vec3 e_u = vec3(equal(ivec3(0, 1, 2), ivec3((axis + 1) % 3)));
+    vec3 e_v = vec3(equal(ivec3(0, 1, 2), ivec3((axis + 2) % 3)));
+    vec3 n_patch = vec3(-dot(f.n, m.xyz), dot(f.n, e_u), dot(f.n, e_v));
+    vec3 t_patch = vec3(-dot(f.t, m.xyz), dot(f.t, e_u), dot(f.t, e_v));
+    vec3 b_patch = vec3(-dot(f.b, m.xyz), dot(f.b, e_u), dot(f.b, e_v));
+    vec2 centre_uv = vec2(dot(to_centre, e_u), dot(to_centre, e_v));
     vec2 lo = rect.xy - rect.zw;
     vec2 hi = rect.xy + rect.zw;
-    uvec4 hits = uvec4(0u);
-    float sector_angle = 2.0 * VKAO_PI / float(MASK_SECTORS);
+    // The rings that hold candidates (two 16-sector rings per word).
+    int first_ring = int(MASK_RINGS);
+    int last_ring = -1;
+    for (int w = 3; w >= 0; --w) {
+        if (candidates[w] != 0u) first_ring = 2 * w + ((candidates[w] & 0xffffu) == 0u ? 1 : 0);
+    }
     for (int w = 0; w < 4; ++w) {
-        uint bits = candidates[w];
+        if (candidates[w] != 0u) last_ring = 2 * w + ((candidates[w] >> 16u) != 0u ? 1 : 0);
+    }
+    float sector_angle = 2.0 * VKAO_PI / float(MASK_SECTORS);
+    uvec4 hits = uvec4(0u);
+    for (int ring = first_ring; ring <= last_ring; ++ring) {
+        uint shift = MASK_SECTORS * uint(ring & 1);
+        uint bits = (candidates[ring >> 1] >> shift) & ((1u << MASK_SECTORS) - 1u);
+        // Direction of bit (ring, sector), as cone_mask lays them out.
+        float u = (float(ring) + f.ring_jitter) / float(MASK_RINGS);
+        float offset = fract(f.sector_jitter + float(ring) * MASK_RING_TWIST) * sector_angle;
+        vec2 turn = vec2(cos(offset), sin(offset));
+        vec3 along_n = sqrt(1.0 - u) * n_patch;
+        vec3 along_t = sqrt(u) * t_patch;
+        vec3 along_b = sqrt(u) * b_patch;
         while (bits != 0u) {
-            int bit = findLSB(bits);
+            int sector = findLSB(bits);
             bits &= bits - 1u;
-            // Direction of bit (ring, sector), as cone_mask lays them out.
-            int ring = 2 * w + (bit >= int(MASK_SECTORS) ? 1 : 0);
-            int sector = bit & int(MASK_SECTORS - 1u);
-            float u = (float(ring) + f.ring_jitter) / float(MASK_RINGS);
-            float phi = (float(sector) + fract(f.sector_jitter + float(ring) * MASK_RING_TWIST)) * sector_angle;
-            vec3 omega = sqrt(1.0 - u) * f.n + sqrt(u) * (cos(phi) * f.t + sin(phi) * f.b);
-            float toward = -dot(omega, m.xyz);
-            if (toward <= 0.0) continue;
+            vec2 start = SECTOR_STARTS[sector];
+            vec2 azimuth = vec2(start.x * turn.x - start.y * turn.y, start.y * turn.x + start.x * turn.y);
+            vec3 omega = along_n + azimuth.x * along_t + azimuth.y * along_b;  // (toward, u, v)
+            if (omega.x <= 0.0) continue;
             // Where the ray meets the patch's plane, relative to c.
-            vec3 q = omega * (in_front / toward) - to_centre;
-            vec2 uv = vec2(q[u_axis], q[v_axis]);
+            vec2 uv = omega.yz * (in_front / omega.x) - centre_uv;
             if (all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi)) && in_occupied_quarter(uv, cell)) {
-                hits[w] |= 1u << uint(bit);
+                hits[ring >> 1] |= 1u << (uint(sector) + shift);
             }
         }
     }
