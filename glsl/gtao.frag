@@ -189,10 +189,8 @@ void main() {
                 // keep its end on that side where atan wraps.
                 if (end_angle - front_angle < -PI) end_angle += 2.0 * PI;
                 if (end_angle - front_angle > PI) end_angle -= 2.0 * PI;
-                occluded |= sector_bits(front_angle - start, end_angle - start);
                 // A tap whose front point lies beyond r_far is no part of a surface continuous
                 // with the receiver's neighbourhood: it neither joins nor starts a run.
-                if (beyond) continue;
                 // Two consecutive taps on one continuous surface (closer in space than a few
                 // times their screen spacing at that depth) occlude every direction between
                 // them too: with measured thickness, the few taps of a slice would otherwise
@@ -201,9 +199,14 @@ void main() {
                 float spacing = spacing_px * front_depth / params.pixel_focal;
                 vec3 step = front - previous_point;
                 float join = 3.0 * spacing + 1e-6;
-                if (has_previous && dot(step, step) < join * join) {
-                    occluded |= sector_bits(front_angle - start, previous_angle - start);
-                }
+                bool joins = !beyond && has_previous && dot(step, step) < join * join;
+                // The stretch and the join share the front point's angle, so together they are
+                // one interval: one sector_bits for both.
+                float joined_angle = joins ? previous_angle : front_angle;
+                float lo = min(min(front_angle, end_angle), joined_angle);
+                float hi = max(max(front_angle, end_angle), joined_angle);
+                occluded |= sector_bits(lo - start, hi - start);
+                if (beyond) continue;
                 previous_point = front;
                 previous_angle = front_angle;
                 previous_offset = offset_px;
