@@ -219,7 +219,9 @@ fn block_means(path: &Path) -> Vec<f32> {
     means
 }
 
-fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], means: &[&[f32]; 3], on_lavapipe: bool) {
+/// `vkao render --size 256x192` of the default scene with `extra` arguments, into a temporary
+/// folder.
+fn render(extra: &[&str]) -> tempfile::TempDir {
     let out = tempfile::tempdir().expect("temp dir");
     let output = Command::new(vkao_bin())
         .args(["render", "--validation", "--size", "256x192", "--out"])
@@ -229,6 +231,11 @@ fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], means: &[&[f32]; 3], on_
         .output()
         .expect("run vkao");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    out
+}
+
+fn check_pinned(extra: &[&str], pinned: &[(&str, u64)], means: &[&[f32]; 3], on_lavapipe: bool) {
+    let out = render(extra);
 
     let digests: Vec<(&str, u64)> =
         pinned.iter().map(|(name, _)| (*name, pixel_digest(&out.path().join(name)))).collect();
@@ -291,4 +298,29 @@ fn default_scene_outputs_are_pinned() {
         "0",
     ];
     check_pinned(&first_version, PINNED_PAPER, &PINNED_PAPER_MEANS, on_lavapipe);
+}
+
+/// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
+/// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
+/// so a change of which level or texel a tap reads shows.
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0xa48bffdc8a1baa11), ("paper", 0xc278917b1015abec)];
+
+#[test]
+fn local_terms_reading_the_pyramid_are_pinned() {
+    if !common::gpu_available() {
+        return;
+    }
+    let on_lavapipe = common::validated_device().info.name.contains("llvmpipe");
+    let mut changed = Vec::new();
+    for (local, pinned) in PINNED_PYRAMID {
+        let out = render(&["--nd-mips", "on", "--local", local, "--passes", "local"]);
+        let digest = pixel_digest(&out.path().join("ao_local_raw.exr"));
+        if std::env::var_os("VKAO_PRINT_DIGESTS").is_some() || !on_lavapipe {
+            println!("pyramid {local}: {digest:#018x}");
+        }
+        if on_lavapipe && digest != pinned {
+            changed.push(format!("{local}: {digest:#018x}, pinned {pinned:#018x}"));
+        }
+    }
+    assert!(changed.is_empty(), "local terms with the pyramid changed:\n{}", changed.join("\n"));
 }
