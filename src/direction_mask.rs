@@ -20,7 +20,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::occlusion::fast_acos;
+use crate::occlusion::{fast_acos, fast_atan2};
 use crate::scene::surfels::SurfelPatch;
 use crate::shader_interface::{MASK_RINGS, MASK_SECTORS};
 
@@ -114,7 +114,7 @@ pub fn cone_mask(f: &MaskFrame, axis: Vec3, sin_alpha2: f32) -> Mask {
     let first_ring = ((u_min * rings - f.ring_jitter - 1e-3).ceil() as i32).max(0);
     let last_ring = ((u_max * rings - f.ring_jitter + 1e-3).floor() as i32).min(MASK_RINGS as i32 - 1);
     let sectors_per_radian = MASK_SECTORS as f32 / std::f32::consts::TAU;
-    let axis_sector = y.atan2(x) * sectors_per_radian;
+    let axis_sector = fast_atan2(y, x) * sectors_per_radian;
     for i in first_ring..=last_ring {
         let u = (i as f32 + f.ring_jitter) / rings;
         let cos_beta = (1.0 - u).sqrt();

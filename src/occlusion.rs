@@ -38,7 +38,8 @@ pub fn fast_atan_nonnegative(x: f32) -> f32 {
 }
 
 /// atan2(y, x) from the same polynomial, reflected into every octant (0 at the origin), as the
-/// GTAO pass computes its taps' angles; |error| ≤ 1e-5 rad.
+/// GTAO pass computes its taps' angles and the direction mask its cones' axes; |error| ≤ 1e-5
+/// rad.
 pub fn fast_atan2(y: f32, x: f32) -> f32 {
     use std::f32::consts::{FRAC_PI_2, PI};
     let (ax, ay) = (x.abs(), y.abs());

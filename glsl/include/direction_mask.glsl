@@ -89,7 +89,7 @@ uvec4 cone_mask(MaskFrame f, vec3 axis, float sin_alpha2) {
     int first_ring = max(int(ceil(u_min * rings - f.ring_jitter - 1e-3)), 0);
     int last_ring = min(int(floor(u_max * rings - f.ring_jitter + 1e-3)), int(MASK_RINGS) - 1);
     float sectors_per_radian = float(MASK_SECTORS) / (2.0 * VKAO_PI);
-    float axis_sector = atan(y, x) * sectors_per_radian;
+    float axis_sector = fast_atan2(y, x) * sectors_per_radian;
     for (int i = first_ring; i <= last_ring; ++i) {
         float u = (float(i) + f.ring_jitter) / rings;
         float cos_beta = sqrt(1.0 - u);
