@@ -18,7 +18,7 @@
 // same budget as the paper's pass at max_samples = 2 · slices · steps.
 #include "frame.glsl"
 #include "nd_encoding.glsl"
-#include "sphere_occlusion.glsl"  // fast_atan2
+#include "fast_math.glsl"
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
 // The same image with all its levels: the pyramid (nd_pyramid.glsl).

@@ -61,8 +61,8 @@ fn pyramid_matches_a_cpu_reduction() {
     let covered = below.iter().filter(|t| t[0] != 0).count();
     assert!(covered > 1000, "the scene covers too little of the frame: {covered}");
     let nd = &targets.nd_layers;
-    assert_eq!(nd.levels, 1 + vkao::shader_interface::ND_MIP_LEVELS);
-    for level in 1..nd.levels {
+    assert_eq!(nd.levels(), 1 + vkao::shader_interface::ND_MIP_LEVELS);
+    for level in 1..nd.levels() {
         let extent = nd.level_extent(level);
         let level_size = (extent.width, extent.height);
         assert_eq!(level_size, ((w >> level).max(1), (h >> level).max(1)), "level {level}");

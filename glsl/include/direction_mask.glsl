@@ -18,7 +18,7 @@
 // (outside θ_c ± α) are skipped, so a small distant sphere costs one or two rings.
 #ifndef VKAO_DIRECTION_MASK_GLSL
 #define VKAO_DIRECTION_MASK_GLSL
-#include "sphere_occlusion.glsl"
+#include "fast_math.glsl"
 #include "vkao_interface.glsl"
 
 // Packing: two 16-sector rings per 32-bit word, 8 rings in a uvec4 (asserted in

@@ -21,38 +21,10 @@
 #ifndef VKAO_SPHERE_OCCLUSION_GLSL
 #define VKAO_SPHERE_OCCLUSION_GLSL
 
-const float VKAO_PI = 3.14159265358979;
+#include "fast_math.glsl"
+
 // sin²(20°): below it, straddling spheres use the small-sphere quartic.
 const float SMALL_SPHERE_SIN2 = 0.116977778;
-
-float fast_acos(float x) {
-    float ax = abs(x);
-    float r = sqrt(1.0 - ax) * (1.5707288 + ax * (-0.2121144 + ax * (0.0742610 - 0.0187293 * ax)));
-    return x >= 0.0 ? r : VKAO_PI - r;
-}
-
-// atan(t) for t in [0, 1] (Abramowitz & Stegun 4.4.49).
-float fast_atan_unit(float t) {
-    float t2 = t * t;
-    return t * (0.9998660 + t2 * (-0.3302995 + t2 * (0.1801410 + t2 * (-0.0851330 + t2 * 0.0208351))));
-}
-
-float fast_atan_nonnegative(float x) {
-    float a = fast_atan_unit(x > 1.0 ? 1.0 / x : x);
-    return x > 1.0 ? 0.5 * VKAO_PI - a : a;
-}
-
-// atan(y, x) in [−π, π] (0 at the origin), to within 1e-5 rad, for GTAO's tap angles and the
-// direction mask's cone axes (mirrored in src/occlusion.rs): on lavapipe it measured 3–4%
-// faster than the built-in in either pass.
-float fast_atan2(float y, float x) {
-    float ax = abs(x);
-    float ay = abs(y);
-    float a = fast_atan_unit(min(ax, ay) / max(max(ax, ay), 1e-30));
-    a = ay > ax ? 0.5 * VKAO_PI - a : a;
-    a = x < 0.0 ? VKAO_PI - a : a;
-    return y < 0.0 ? -a : a;
-}
 
 // Occlusion of a sphere seen from outside it, from cosθ and sin²α.
 float sphere_cap_occlusion(float cos_theta, float sin_alpha2) {

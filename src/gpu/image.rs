@@ -18,7 +18,6 @@ pub struct Image {
     /// for an image of one level.
     pub level_views: Vec<vk::ImageView>,
     pub all_levels_view: vk::ImageView,
-    pub levels: u32,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub aspect: vk::ImageAspectFlags,
@@ -87,7 +86,6 @@ impl Image {
             view: vk::ImageView::null(),
             level_views: Vec::new(),
             all_levels_view: vk::ImageView::null(),
-            levels,
             format,
             extent,
             aspect,
@@ -124,6 +122,11 @@ impl Image {
         Ok(image)
     }
 
+    /// Mip levels (1 unless made by [`Self::new_2d_levels`]).
+    pub fn levels(&self) -> u32 {
+        1 + self.level_views.len() as u32
+    }
+
     /// The view of one level (0: [`Self::view`]).
     pub fn level_view(&self, level: u32) -> vk::ImageView {
         if level == 0 {
@@ -157,7 +160,7 @@ impl Image {
 
     /// Every level.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
-        Self::range(self.aspect).level_count(self.levels)
+        Self::range(self.aspect).level_count(self.levels())
     }
 
     /// Bytes of one texel (colour formats the renderer uses).

@@ -36,7 +36,7 @@ impl NdMipsPass {
         )];
         let sampler = Sampler::nearest_clamp(device, "nd_mips nearest sampler")?;
         let nd = &targets.nd_layers;
-        let levels = (0..nd.levels - 1)
+        let levels = (0..nd.levels() - 1)
             .map(|below| {
                 let bindings = DescriptorBindings::new(device, &format!("nd_mip{}", below + 1), &layout)?;
                 let source = nd.level_view(below);
@@ -59,21 +59,27 @@ impl NdMipsPass {
     }
 
     /// Builds every level from the ND-buffer of this frame, level by level. Each level goes
-    /// to the attachment layout alone while the one below is sampled, and is left sampled.
+    /// to the attachment layout alone while the one below is sampled, and is left sampled; one
+    /// barrier call between two levels hands the one just written over to sampling and the
+    /// next one to the attachment.
     pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
         let nd = &targets.nd_layers;
+        let to_attachment = |level| image_level_barrier(nd, level, Use::DISCARD, Use::COLOR_ATTACHMENT);
+        let to_sampled = |level| image_level_barrier(nd, level, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED);
+        let last = self.levels.len() as u32;
         for (level, bindings) in (1u32..).zip(&self.levels) {
-            transition(
-                &self.device,
-                cmd,
-                &[image_level_barrier(nd, level, Use::DISCARD, Use::COLOR_ATTACHMENT)],
-            );
+            if level == 1 {
+                transition(&self.device, cmd, &[to_attachment(1)]);
+            }
             let extent = nd.level_extent(level);
             let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
             let attachments = FullscreenViews { views: &[nd.level_view(level)], extent, clear: None, area };
             draw_fullscreen(&self.device, cmd, &self.pipeline, &[frame_set, bindings.set], &[], attachments);
-            let to_sampled = image_level_barrier(nd, level, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED);
-            transition(&self.device, cmd, &[to_sampled]);
+            if level < last {
+                transition(&self.device, cmd, &[to_sampled(level), to_attachment(level + 1)]);
+            } else {
+                transition(&self.device, cmd, &[to_sampled(level)]);
+            }
         }
     }
 }
