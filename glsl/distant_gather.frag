@@ -24,7 +24,7 @@ void main() {
     float occlusion = 0.0;
     for (uint i = 0u; i < params.sphere_count; ++i) {
         vec4 sphere = spheres[i];
-        float o = distant_occlusion(p, n, sphere, facing[i], sphere.w * params.inv_sqrt_epsilon,
+        float o = distant_occlusion(p, depth, n, sphere, facing[i], sphere.w * params.inv_sqrt_epsilon,
                                     params.near_distance, params.near_band, params.falloff);
         occlusion += distant_accumuland(o, params.accumulate);
     }

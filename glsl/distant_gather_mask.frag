@@ -10,7 +10,8 @@ layout(location = 0) out uvec4 out_mask;
 void main() {
     ivec2 pixel = distant_receiver_pixel();
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
-    if (nd_depth(receiver) <= 0.0) {
+    float depth = nd_depth(receiver);
+    if (depth <= 0.0) {
         out_mask = uvec4(0u);
         return;
     }
@@ -19,7 +20,7 @@ void main() {
     uvec4 mask = uvec4(0u);
     for (uint i = 0u; i < params.sphere_count; ++i) {
         vec4 sphere = spheres[i];
-        mask |= distant_sphere_mask(p, f, sphere, facing[i], patches[i].rect, patches[i].cell, mask_reach(sphere, facing[i]),
+        mask |= distant_sphere_mask(p, depth, f, sphere, facing[i], patches[i].rect, patches[i].cell, mask_reach(sphere, facing[i]),
                                     params.near_distance, params.near_band, params.falloff);
     }
     out_mask = mask;

@@ -28,7 +28,7 @@ void main() {
         out_occlusion = 0.0;
         return;
     }
-    float occlusion = distant_occlusion(p, nd_normal(receiver), v_sphere, v_facing, d_far,
+    float occlusion = distant_occlusion(p, depth, nd_normal(receiver), v_sphere, v_facing, d_far,
                                          params.near_distance, params.near_band, params.falloff);
     out_occlusion = distant_accumuland(occlusion, params.accumulate);
 }

@@ -15,13 +15,14 @@ layout(location = 0) out uvec4 out_mask;
 void main() {
     ivec2 pixel = distant_receiver_pixel();
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
-    if (nd_depth(receiver) <= 0.0) discard;
+    float depth = nd_depth(receiver);
+    if (depth <= 0.0) discard;
     vec3 p = distant_mask_receiver(pixel, receiver);
     float d_far = mask_reach(v_world_sphere, v_world_facing);
     // Most fragments of a billboard lie outside its occluder's reach (beyond it, behind a
     // surfel's patch, or within a finer level's reach): reject them before decoding the normal
     // and building the direction frame.
-    if (!occluder_may_reach(p, v_world_sphere, v_world_facing, v_rect, v_cell, d_far)) discard;
-    out_mask = distant_sphere_mask(p, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, v_cell, d_far,
+    if (!occluder_may_reach(p, depth, v_world_sphere, v_world_facing, v_rect, v_cell, d_far)) discard;
+    out_mask = distant_sphere_mask(p, depth, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, v_cell, d_far,
                                    params.near_distance, params.near_band, params.falloff);
 }

@@ -60,6 +60,18 @@ shader_constants! {
     /// Union of occluders (`--distant-accumulation bitmask`): the accumulator is a per-pixel
     /// visibility bitmask of MASK_RINGS × MASK_SECTORS directions, merged with a logic OR.
     DISTANT_ACCUMULATE_BITMASK = 2;
+    /// `DistantConstants::billboard_bounds`: what a billboard's depth bounds, so that the early
+    /// depth test drops receivers its occluder cannot reach before they are shaded.
+    /// Every occluder at the far side of its sphere of influence (one draw).
+    BILLBOARD_BOUNDS_FAR_SIDE = 0;
+    /// Reduced resolution, the first of two draws: a surfel whose front faces the eye at its
+    /// plane (receivers in front of it pass), every other occluder at its far side; surfels
+    /// facing away draw nothing.
+    BILLBOARD_BOUNDS_NEARER = 1;
+    /// The second draw: only the surfels facing away from the eye, at their plane (receivers
+    /// beyond it pass, the depth test reversed).
+    BILLBOARD_BOUNDS_BEYOND = 2;
+
     /// Rings of the bitmask's direction set (cosine-weighted elevation strata).
     MASK_RINGS = 8;
     /// Sectors per ring (azimuth strata); two rings per 32-bit word.

@@ -125,10 +125,20 @@ fn every_pass_is_timed_in_order() {
             // A full-screen pass writes every pixel of the picture once.
             assert_eq!(samples("combine"), 64 * 48);
             // The distant pass at quarter resolution: its depth step writes each of the 16 × 12
-            // blocks once, then the sphere at most once per block, and some: it sits on the plane.
-            let blocks = 16 * 12;
+            // blocks whose receiver (the block's centre pixel) is not background, once into
+            // each of its two receiver depths; then the sphere at most once per block, and
+            // some: it sits on the plane.
+            let [front, _] = renderer.read_nd_layers().unwrap();
+            let receiver =
+                |bx: usize, by: usize| front.depth.pixels[(4 * by + 2).min(47) * 64 + (4 * bx + 2).min(63)];
+            let blocks = (0..12).flat_map(|by| (0..16).map(move |bx| (bx, by)));
+            let with_receiver = blocks.filter(|&(bx, by)| receiver(bx, by) > 0.0).count() as u64;
+            assert!(with_receiver > 20 && with_receiver < 16 * 12, "{with_receiver} blocks have a receiver");
             let distant = samples("distant");
-            assert!(distant > blocks && distant <= 2 * blocks, "distant wrote {distant} samples");
+            assert!(
+                distant > 2 * with_receiver && distant <= 3 * with_receiver,
+                "distant wrote {distant} samples for {with_receiver} receivers"
+            );
         }
     }
     drop(renderer);

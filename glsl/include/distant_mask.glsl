@@ -48,10 +48,11 @@ bool in_occupied_quarter(vec2 uv, uvec4 cell) {
 }
 
 // Where a surfel's patch can block anything at p, the cone bounding it: false beyond its
-// reach, behind (unless two-sided: then m is turned toward p) or in the plane of its patch,
+// reach, behind (unless two-sided: then m is turned toward p) or within the margin of the
+// plane of its patch (`near_surfel_plane`; `depth`: p's linear depth),
 // or (a coarser level) within the finer level's reach. Else the vector to its centre, its
 // squared distance, p's height in front of its plane, and the patch's bounding radius².
-bool surfel_reaches(vec3 p, vec4 surfel, inout vec4 m, vec4 rect, uvec4 cell, float d_far, out vec3 to_centre,
+bool surfel_reaches(vec3 p, float depth, vec4 surfel, inout vec4 m, vec4 rect, uvec4 cell, float d_far, out vec3 to_centre,
                     out float d2, out float in_front, out float bound2) {
     to_centre = surfel.xyz - p;
     d2 = dot(to_centre, to_centre);
@@ -62,7 +63,7 @@ bool surfel_reaches(vec3 p, vec4 surfel, inout vec4 m, vec4 rect, uvec4 cell, fl
     }
     vec2 corner = abs(rect.xy) + rect.zw;
     bound2 = dot(corner, corner);
-    if (d2 >= d_far * d_far || in_front <= 1e-3 * sqrt(d2)) return false;
+    if (d2 >= d_far * d_far || near_surfel_plane(in_front, d2, depth)) return false;
     float start = surfel_inner_reach(m, rect, d_far);
     return !(start > 0.0 && d2 < start * start);
 }
@@ -70,13 +71,13 @@ bool surfel_reaches(vec3 p, vec4 surfel, inout vec4 m, vec4 rect, uvec4 cell, fl
 // Whether an occluder can block anything at p at all: the tests its mask starts with (within
 // reach; for a surfel also in front of its patch and beyond the finer level's reach), so the
 // scatter pass can discard on them before building the receiver's direction frame.
-bool occluder_may_reach(vec3 p, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far) {
+bool occluder_may_reach(vec3 p, float depth, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far) {
     vec3 to_centre = sphere.xyz - p;
     if (dot(m.xyz, m.xyz) == 0.0) return dot(to_centre, to_centre) < d_far * d_far;
     float d2;
     float in_front;
     float bound2;
-    return surfel_reaches(p, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
+    return surfel_reaches(p, depth, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
 }
 
 // (cos, sin) of k·2π/16, the start of sector k's azimuth (sized by MASK_SECTORS, so another
@@ -127,6 +128,7 @@ uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_
         vec3 along_n = sqrt(1.0 - u) * n_patch;
         vec3 along_t = sqrt(u) * t_patch;
         vec3 along_b = sqrt(u) * b_patch;
+        uint ring_hits = 0u;  // this ring's, placed in the mask once after its candidates
         while (bits != 0u) {
             int sector = findLSB(bits);
             bits &= bits - 1u;
@@ -137,9 +139,10 @@ uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_
             // Where the ray meets the patch's plane, relative to c.
             vec2 uv = omega.yz * (in_front / omega.x) - centre_uv;
             if (all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi)) && in_occupied_quarter(uv, cell)) {
-                hits[ring >> 1] |= 1u << (uint(sector) + shift);
+                ring_hits |= 1u << uint(sector);
             }
         }
+        hits[ring >> 1] |= ring_hits << shift;
     }
     return hits;
 }
@@ -149,7 +152,7 @@ uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
 // Both kinds go through one cone_mask (a sphere's cone, or the cone bounding a patch): a
 // rasteriser that runs both sides of a branch (lavapipe does) then evaluates it once.
-uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far, float near,
+uvec4 distant_sphere_mask(vec3 p, float depth, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far, float near,
                           float band, uint falloff) {
     bool surfel = dot(m.xyz, m.xyz) > 0.0;
     vec3 to_centre;
@@ -163,11 +166,11 @@ uvec4 distant_sphere_mask(vec3 p, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, u
     vec3 axis;
     float sin_alpha2;
     if (surfel) {
-        counts = surfel_reaches(p, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
+        counts = surfel_reaches(p, depth, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
         axis = to_centre * inversesqrt(d2);
         sin_alpha2 = bound2 / d2;
     } else {
-        counts = distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2);
+        counts = distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2);
         axis = to_centre * inv_d;
         sin_alpha2 = weight * r2 * inv_d * inv_d;
     }

@@ -5,8 +5,27 @@
 #include "sphere_occlusion.glsl"
 #include "vkao_interface.glsl"
 
-// Receiver p (unit normal n) and sphere (c, r) in the same space; d_far = r/sqrt(ε) is the
-// radius of the sphere of influence.
+// A surfel counts only for receivers in front of its plane by more than 1e-3 of their distance
+// to its centre and by more than this fraction of their linear depth (`depth`): not for those
+// in the plane, such as a floor's own receivers under each of its surfels. At reduced
+// resolution its billboard's depth follows that plane moved toward its front by half the
+// margin of the nearest receiver it can reach (distant_billboard.glsl), so the depth test
+// rejects the receivers in the plane and keeps every one that counts, with room for rounding
+// on either side (reverse depth resolves about 1e-7 of a receiver's depth).
+const float SURFEL_PLANE_MARGIN = 1e-4;
+
+float surfel_plane_margin(float depth) {
+    return SURFEL_PLANE_MARGIN * depth;
+}
+
+// Whether p, at `in_front` before a surfel's plane and distance² d2 from its centre, lies
+// within the margin of the plane (see SURFEL_PLANE_MARGIN).
+bool near_surfel_plane(float in_front, float d2, float depth) {
+    return in_front <= max(1e-3 * sqrt(d2), surfel_plane_margin(depth));
+}
+
+// Receiver p (unit normal n, linear depth `depth`) and sphere (c, r) in the same space;
+// d_far = r/sqrt(ε) is the radius of the sphere of influence.
 //   - beyond d_far the sphere occludes less than ε and is ignored (that is what bounds the
 //     billboards);
 //   - a sphere whose surface is within `near` of the receiver is left to the image-space pass
@@ -19,7 +38,8 @@
 //     continuously; on the sphere's axis that is exactly subtracting ε, what the cut drops.
 //   - a surfel (unit normal m ≠ 0, head-on radius r, scene/surfels.rs) stands in as the
 //     sphere of radius² r²·cosφ, φ between m and the direction from the surfel to p: its
-//     cross-section is the patch's area as seen from p, 0 behind the patch or in its plane.
+//     cross-section is the patch's area as seen from p, 0 behind the patch or within
+//     `surfel_plane_margin` of its plane.
 //     Its reach stays d_far, that of its head-on size: cutting each surfel where it occludes
 //     less than ε (d_far·√cosφ) halves the billboard fragments but drops what many grazing
 //     surfels of a wall add up to (suite: combined MAE 0.0715 → 0.0817).
@@ -29,7 +49,7 @@
 //   - a surfel of a coarser level (m.w > 0: scene/occluders.rs, SURFEL_LEVELS) takes over from
 //     the finer level, whose full cells reach m.w·d_far: its weight rises as d²/(m.w·d_far)²
 //     there, the complement of the finer level's falloff, so the levels hand over smoothly.
-bool distant_occluder(vec3 p, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff,
+bool distant_occluder(vec3 p, float depth, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff,
                       out vec3 to_centre, out float inv_d, out float weight, out float radius2) {
     to_centre = sphere.xyz - p;
     float d2 = dot(to_centre, to_centre);
@@ -39,9 +59,11 @@ bool distant_occluder(vec3 p, vec4 sphere, vec4 m, float d_far, float near, floa
     inv_d = 0.0;
     if (d2 <= r * r * 1.0001) return false;
     inv_d = inversesqrt(d2);
-    float facing = dot(m.xyz, m.xyz) > 0.0 ? max(-dot(m.xyz, to_centre) * inv_d, 0.0) : 1.0;
+    bool surfel = dot(m.xyz, m.xyz) > 0.0;
+    float in_front = -dot(m.xyz, to_centre);
+    float facing = surfel ? max(in_front * inv_d, 0.0) : 1.0;
     float reach2 = d_far * d_far;
-    if (d2 >= reach2 || facing <= 0.0) return false;
+    if (d2 >= reach2 || (surfel && near_surfel_plane(in_front, d2, depth))) return false;
     float inner = m.w * d_far;
     weight = m.w > 0.0 ? min(d2 / (inner * inner), 1.0) : 1.0;
     if (near > 0.0) {
@@ -54,12 +76,13 @@ bool distant_occluder(vec3 p, vec4 sphere, vec4 m, float d_far, float near, floa
     return true;
 }
 
-float distant_occlusion(vec3 p, vec3 n, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff) {
+float distant_occlusion(vec3 p, float depth, vec3 n, vec4 sphere, vec4 m, float d_far, float near, float band,
+                        uint falloff) {
     vec3 to_centre;
     float inv_d;
     float weight;
     float r2;
-    if (!distant_occluder(p, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return 0.0;
+    if (!distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return 0.0;
     return weight * sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
 }
 

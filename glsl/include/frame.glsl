@@ -25,4 +25,12 @@ vec3 frame_pixel_ray(ivec2 pixel) {
     return vec3((ndc + frame.unproject.zw) * frame.unproject.xy, -1.0);
 }
 
+// Reverse depth: near / linear depth (0 infinitely far), as the distant pass's reduced-resolution
+// depth test holds it. Its relative precision is the same at any distance, so a plane a small
+// fraction of a surfel's reach off its patch stays apart from the patch's own receivers in the
+// test however far the eye is.
+float reverse_depth(float linear_depth) {
+    return frame.clip.x / linear_depth;
+}
+
 #endif

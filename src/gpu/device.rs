@@ -43,6 +43,9 @@ pub struct DeviceInfo {
     /// Framebuffer logic ops: the union of occluders (`--distant-accumulation bitmask`) ORs
     /// visibility bitmasks with them.
     pub logic_op: bool,
+    /// Depth clamping (`depthClamp`): the distant pass's billboards at reduced resolution
+    /// follow a surfel's plane in depth, which can run past the near and far planes.
+    pub depth_clamp: bool,
     pub device_local_bytes: u64,
     pub max_image_dimension_2d: u32,
     pub validation: bool,
@@ -61,6 +64,7 @@ impl DeviceInfo {
             pipeline_statistics: false,
             occlusion_query_precise: false,
             logic_op: false,
+            depth_clamp: false,
             device_local_bytes: 0,
             max_image_dimension_2d: 0,
             validation: false,
@@ -162,6 +166,7 @@ impl Device {
         unsafe { raw_instance.get_physical_device_features2(physical, &mut features2) };
         let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
         let logic_op = features2.features.logic_op == vk::TRUE;
+        let depth_clamp = features2.features.depth_clamp == vk::TRUE;
         let occlusion_query_precise = features2.features.occlusion_query_precise == vk::TRUE;
         // The front ND pass writes half of the ND texel and all of albedo: per-attachment write
         // masks need independentBlend (universal on desktop GPUs and in lavapipe).
@@ -236,6 +241,7 @@ impl Device {
             .pipeline_statistics_query(pipeline_statistics)
             .occlusion_query_precise(occlusion_query_precise)
             .logic_op(logic_op)
+            .depth_clamp(depth_clamp)
             .independent_blend(true);
         let mut device_extensions = Vec::new();
         if instance.surface.is_some() {
@@ -287,6 +293,7 @@ impl Device {
             pipeline_statistics,
             occlusion_query_precise,
             logic_op,
+            depth_clamp,
             device_local_bytes,
             max_image_dimension_2d: props.limits.max_image_dimension2_d,
             validation: options.validation,

@@ -42,6 +42,19 @@ pub struct DepthState {
     pub format: vk::Format,
     pub compare: vk::CompareOp,
     pub write: bool,
+    /// The compare op is dynamic state, set per draw (`cmd_set_depth_compare_op`, core in
+    /// Vulkan 1.3); `compare` is then only a placeholder.
+    pub compare_per_draw: bool,
+    /// Fragment depth is clamped to the viewport's depth range instead of primitives being
+    /// clipped at the near and far planes (the `depthClamp` feature: `DeviceInfo::depth_clamp`).
+    pub clamp: bool,
+}
+
+impl DepthState {
+    /// A fixed test, no clamping.
+    pub fn test(format: vk::Format, compare: vk::CompareOp, write: bool) -> Self {
+        DepthState { format, compare, write, compare_per_draw: false, clamp: false }
+    }
 }
 
 pub struct GraphicsPipeline {
@@ -106,6 +119,7 @@ impl GraphicsPipeline {
         // The projection flips y (Vulkan clip space is y-down), so a triangle that is
         // counter-clockwise in a y-up world seen from outside stays counter-clockwise on screen.
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .depth_clamp_enable(desc.depth.is_some_and(|d| d.clamp))
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(desc.cull_mode)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
@@ -139,7 +153,10 @@ impl GraphicsPipeline {
             .logic_op_enable(desc.blend == Blend::LogicOr)
             .logic_op(vk::LogicOp::OR)
             .attachments(&blends);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let mut dynamic_states = vec![vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        if desc.depth.is_some_and(|d| d.compare_per_draw) {
+            dynamic_states.push(vk::DynamicState::DEPTH_COMPARE_OP);
+        }
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(desc.color_formats)

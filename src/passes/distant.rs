@@ -35,7 +35,8 @@ use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_DISTANT_MASK_FO
 use crate::scene::surfels::SurfelPatch;
 use crate::scene::Sphere;
 use crate::shader_interface::{
-    BINDING_DISTANT_FACING, BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_PATCHES, BINDING_DISTANT_RESOLVE_MASK,
+    BILLBOARD_BOUNDS_BEYOND, BILLBOARD_BOUNDS_FAR_SIDE, BILLBOARD_BOUNDS_NEARER, BINDING_DISTANT_FACING,
+    BINDING_DISTANT_ND_LAYERS, BINDING_DISTANT_PATCHES, BINDING_DISTANT_RESOLVE_MASK,
     BINDING_DISTANT_SPHERES, BINDING_DISTANT_UPSAMPLE_ND_LAYERS, BINDING_DISTANT_UPSAMPLE_SOURCE,
 };
 
@@ -54,6 +55,8 @@ pub struct DistantConstants {
     /// A surfel's reach under the union of occluders, as a fraction of its d_far
     /// ([`crate::scene::occluders::SURFEL_MASK_REACH`]).
     pub surfel_mask_reach: f32,
+    /// `BILLBOARD_BOUNDS_*`: what this draw's billboards bound in depth.
+    pub billboard_bounds: u32,
 }
 
 /// Mirrors the push constants of `glsl/distant_upsample.frag`.
@@ -235,13 +238,17 @@ impl DistantPass {
             write_masks: &[],
             depth,
         };
-        // Billboards sit at the far side of their sphere of influence and pass where the front
-        // layer's receiver is in front of it: background and receivers beyond the influence are
-        // rejected by the early depth test, before any fragment shading.
-        let billboard_depth =
-            DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::GREATER_OR_EQUAL, write: false };
-        // At full resolution they test against the front layer's depth buffer, at reduced
-        // resolution against `depth_reduced`, the depth of the receiver each block evaluates.
+        // Billboards bound in depth the receivers their occluder can reach, so that the early
+        // depth test rejects the others (and background) before any fragment shading
+        // (glsl/include/distant_billboard.glsl). The test differs per draw (`billboard_tests`),
+        // and a surfel's plane can run past the near and far planes: clamped, not clipped.
+        let billboard_depth = DepthState {
+            format: DEPTH_FORMAT,
+            compare: vk::CompareOp::GREATER_OR_EQUAL,
+            write: false,
+            compare_per_draw: true,
+            clamp: device.info.depth_clamp,
+        };
         let sum_scatter = |name| {
             GraphicsPipeline::new(
                 device,
@@ -287,7 +294,7 @@ impl DistantPass {
                 vk::PrimitiveTopology::TRIANGLE_LIST,
                 &[],
                 Blend::Replace,
-                Some(DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::ALWAYS, write: true }),
+                Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::ALWAYS, true)),
             ),
         )?;
         let upsample_set = |name: &str, source: &Image| -> Result<DescriptorBindings> {
@@ -461,6 +468,7 @@ impl DistantPass {
             falloff: inputs.falloff as u32,
             downsample: inputs.downsample.max(1),
             surfel_mask_reach: crate::scene::occluders::SURFEL_MASK_REACH,
+            billboard_bounds: BILLBOARD_BOUNDS_FAR_SIDE,
         };
         let reduced = constants.downsample > 1;
         let sets = [inputs.frame_set, self.bindings.set];
@@ -493,37 +501,84 @@ impl DistantPass {
         // The billboards' early depth test needs the depth of the receivers they shade: the
         // front layer's at full resolution; at reduced resolution each block's receiver, which
         // the rasteriser cannot know, so a full-screen pass writes it first.
-        let depth = match draw {
-            Draw::Billboards(_) if reduced => {
-                self.record_reduced_depth(cmd, &sets, &constants, targets);
-                Some(&targets.depth_reduced)
-            }
-            Draw::Billboards(_) => Some(&targets.depth_front),
-            Draw::Fullscreen(_) | Draw::Nothing => None,
+        let tests = match draw {
+            Draw::Billboards(_) => self.billboard_tests(targets, reduced),
+            Draw::Fullscreen(_) | Draw::Nothing => Vec::new(),
         };
-        self.record_raster(cmd, &sets, &constants, draw, target, start, depth, targets.visible);
+        if reduced && !tests.is_empty() {
+            self.record_reduced_depth(cmd, &sets, &constants, targets, &tests);
+        }
+        self.record_raster(cmd, &sets, &constants, draw, target, start, &tests, targets.visible);
     }
 
-    /// Reduced resolution: the depth of the receiver each block evaluates into
-    /// `depth_reduced` (1, the far plane, where it has none), over the blocks of the picture,
-    /// so that the billboards' depth test rejects background and receivers beyond a sphere of
-    /// influence before any fragment shading, as at full resolution. Without it every
-    /// billboard fragment was shaded (on lavapipe a rejected fragment costs the whole shader).
+    /// The billboards' draws, each with its depth test (glsl/include/distant_billboard.glsl).
+    /// Full resolution: one, against the front layer's depth. Reduced resolution: against each
+    /// block's receiver in reverse depth, where a surfel's billboard follows its plane: the
+    /// surfels seen from the front with the other occluders (receivers nearer than the bound
+    /// pass), then those seen from behind (receivers beyond it pass). Without depth clamping
+    /// every occluder stays at its far side, in one draw.
+    fn billboard_tests<'t>(&self, targets: &'t FrameTargets, reduced: bool) -> Vec<BillboardTest<'t>> {
+        let test = |receiver_depth, compare, bounds| BillboardTest { receiver_depth, compare, bounds };
+        if !reduced {
+            return vec![test(
+                &targets.depth_front,
+                vk::CompareOp::GREATER_OR_EQUAL,
+                BILLBOARD_BOUNDS_FAR_SIDE,
+            )];
+        }
+        if !self.device.info.depth_clamp {
+            return vec![test(&targets.depth_reduced, vk::CompareOp::LESS, BILLBOARD_BOUNDS_FAR_SIDE)];
+        }
+        vec![
+            test(&targets.depth_reduced, vk::CompareOp::LESS, BILLBOARD_BOUNDS_NEARER),
+            test(&targets.depth_reduced_beyond, vk::CompareOp::GREATER, BILLBOARD_BOUNDS_BEYOND),
+        ]
+    }
+
+    /// Reduced resolution: the depth of the receiver each block evaluates into each test's
+    /// receiver depth (reverse depth; background keeps the clear value, infinitely far for a
+    /// test that keeps receivers nearer than the billboard, at the near plane for one that
+    /// keeps those beyond it), over the blocks of the picture, so that the billboards' depth
+    /// test rejects background and receivers out of reach before any fragment shading, as at
+    /// full resolution. Without it every billboard fragment was shaded (on lavapipe a
+    /// rejected fragment costs the whole shader).
     fn record_reduced_depth(
         &self,
         cmd: vk::CommandBuffer,
         sets: &[vk::DescriptorSet],
         constants: &DistantConstants,
         targets: &FrameTargets,
+        tests: &[BillboardTest<'_>],
     ) {
         let device = &*self.device;
-        let depth = &targets.depth_reduced;
-        transition(device, cmd, &[image_barrier(depth, Use::DISCARD, Use::DEPTH_ATTACHMENT)]);
+        let barriers: Vec<_> = tests
+            .iter()
+            .map(|t| image_barrier(t.receiver_depth, Use::DISCARD, Use::DEPTH_ATTACHMENT))
+            .collect();
+        transition(device, cmd, &barriers);
+        for test in tests {
+            self.record_receiver_depth(cmd, sets, constants, targets, test);
+        }
+    }
+
+    fn record_receiver_depth(
+        &self,
+        cmd: vk::CommandBuffer,
+        sets: &[vk::DescriptorSet],
+        constants: &DistantConstants,
+        targets: &FrameTargets,
+        test: &BillboardTest<'_>,
+    ) {
+        let device = &*self.device;
+        let background = if test.compare == vk::CompareOp::GREATER { 1.0 } else { 0.0 };
         let attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.view)
+            .image_view(test.receiver_depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .store_op(vk::AttachmentStoreOp::STORE);
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue { depth: background, stencil: 0 },
+            });
         let area = reduced_region(targets.visible, constants.downsample);
         let rendering =
             vk::RenderingInfo::default().render_area(area).layer_count(1).depth_attachment(&attachment);
@@ -601,8 +656,8 @@ impl DistantPass {
     }
 
     /// Records into the accumulator over the blocks of `visible`: cleared or kept (`start`),
-    /// then the billboards (depth-tested against `receiver_depth`: the front layer's, or at
-    /// reduced resolution `depth_reduced`), a full-screen gather, or nothing.
+    /// then the billboards (one draw per test of `tests`, each depth-tested against its
+    /// receiver depth), a full-screen gather, or nothing.
     #[allow(clippy::too_many_arguments)]
     fn record_raster(
         &self,
@@ -612,7 +667,7 @@ impl DistantPass {
         draw: Draw<'_>,
         target: &Image,
         start: Start,
-        receiver_depth: Option<&Image>,
+        tests: &[BillboardTest<'_>],
         visible: vk::Rect2D,
     ) {
         let device = &*self.device;
@@ -622,42 +677,81 @@ impl DistantPass {
                 (Use::FRAGMENT_SAMPLED, vk::AttachmentLoadOp::LOAD, vk::ClearColorValue::default())
             }
         };
-        let downsample = constants.downsample.max(1);
-        let full = target.extent;
-        let area = reduced_region(visible, downsample);
         let mut barriers = vec![image_barrier(target, from, Use::COLOR_ATTACHMENT)];
-        if let Some(depth) = receiver_depth {
-            barriers.push(image_barrier(depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ));
-        }
+        barriers.extend(
+            tests
+                .iter()
+                .map(|t| image_barrier(t.receiver_depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ)),
+        );
         transition(device, cmd, &barriers);
+        let (pipeline, vertices, instances) = match draw {
+            Draw::Billboards(pipeline) => (Some(pipeline), 4, self.sphere_count),
+            Draw::Fullscreen(pipeline) => (Some(pipeline), 3, 1),
+            Draw::Nothing => (None, 0, 0),
+        };
+        // A full-screen gather (or nothing) is one scope without a depth test.
+        let scopes: Vec<Option<&BillboardTest<'_>>> =
+            if tests.is_empty() { vec![None] } else { tests.iter().map(Some).collect() };
+        for (index, test) in scopes.into_iter().enumerate() {
+            // Later draws add to what the earlier ones wrote (the blend or the logic OR reads it).
+            let load_op = if index == 0 {
+                load_op
+            } else {
+                transition(
+                    device,
+                    cmd,
+                    &[image_barrier(target, Use::COLOR_ATTACHMENT, Use::COLOR_ATTACHMENT)],
+                );
+                vk::AttachmentLoadOp::LOAD
+            };
+            let constants = DistantConstants {
+                billboard_bounds: test.map_or(constants.billboard_bounds, |t| t.bounds),
+                ..*constants
+            };
+            let scope = RasterScope { pipeline, vertices, instances, load_op, clear, test };
+            self.record_raster_scope(cmd, sets, &constants, target, visible, &scope);
+        }
+        transition(device, cmd, &[image_barrier(target, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
+    }
+
+    /// One rendering scope of [`Self::record_raster`]: its draw into `target`, depth-tested
+    /// against its test's receiver depth if it has one.
+    fn record_raster_scope(
+        &self,
+        cmd: vk::CommandBuffer,
+        sets: &[vk::DescriptorSet],
+        constants: &DistantConstants,
+        target: &Image,
+        visible: vk::Rect2D,
+        scope: &RasterScope<'_>,
+    ) {
+        let device = &*self.device;
+        let downsample = constants.downsample.max(1);
+        let area = reduced_region(visible, downsample);
         let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(receiver_depth.map_or(vk::ImageView::null(), |d| d.view))
+            .image_view(scope.test.map_or(vk::ImageView::null(), |t| t.receiver_depth.view))
             .image_layout(vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::LOAD)
             .store_op(vk::AttachmentStoreOp::NONE);
         let attachments = [vk::RenderingAttachmentInfo::default()
             .image_view(target.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(load_op)
+            .load_op(scope.load_op)
             .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue { color: clear })];
+            .clear_value(vk::ClearValue { color: scope.clear })];
         let rendering =
             vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
-        // Billboards test against the receivers' depth; a full-screen gather needs none
-        // (its pipeline has no depth state, and `record` passes none for it).
         let rendering =
-            if receiver_depth.is_some() { rendering.depth_attachment(&depth_attachment) } else { rendering };
-        let (pipeline, vertices, instances) = match draw {
-            Draw::Billboards(pipeline) => (Some(pipeline), 4, self.sphere_count),
-            Draw::Fullscreen(pipeline) => (Some(pipeline), 3, 1),
-            Draw::Nothing => (None, 0, 0),
-        };
-        // SAFETY: cmd is recording; pipeline, sets, buffer and image outlive the submission.
+            if scope.test.is_some() { rendering.depth_attachment(&depth_attachment) } else { rendering };
+        // SAFETY: cmd is recording; pipeline, sets, buffer and images outlive the submission.
         unsafe {
             device.raw.cmd_begin_rendering(cmd, &rendering);
-            if let Some(pipeline) = pipeline.filter(|_| instances > 0) {
+            if let Some(pipeline) = scope.pipeline.filter(|_| scope.instances > 0) {
                 device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-                set_scaled_viewport(device, cmd, full, downsample, visible);
+                set_scaled_viewport(device, cmd, target.extent, downsample, visible);
+                if let Some(test) = scope.test {
+                    device.raw.cmd_set_depth_compare_op(cmd, test.compare);
+                }
                 device.raw.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
@@ -673,12 +767,30 @@ impl DistantPass {
                     0,
                     bytemuck::bytes_of(constants),
                 );
-                device.raw.cmd_draw(cmd, vertices, instances, 0, 0);
+                device.raw.cmd_draw(cmd, scope.vertices, scope.instances, 0, 0);
             }
             device.raw.cmd_end_rendering(cmd);
         }
-        transition(device, cmd, &[image_barrier(target, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
     }
+}
+
+/// One draw of the billboards: the receiver depth it tests against, the compare op, and what
+/// the billboards bound in depth (`BILLBOARD_BOUNDS_*`, glsl/include/distant_billboard.glsl).
+#[derive(Clone, Copy)]
+struct BillboardTest<'a> {
+    receiver_depth: &'a Image,
+    compare: vk::CompareOp,
+    bounds: u32,
+}
+
+/// What one rendering scope of the raster draws, and how its accumulator starts.
+struct RasterScope<'a> {
+    pipeline: Option<&'a GraphicsPipeline>,
+    vertices: u32,
+    instances: u32,
+    load_op: vk::AttachmentLoadOp,
+    clear: vk::ClearColorValue,
+    test: Option<&'a BillboardTest<'a>>,
 }
 
 /// How the accumulator starts.
@@ -723,7 +835,8 @@ mod tests {
         assert_eq!(std::mem::offset_of!(DistantConstants, falloff), 20);
         assert_eq!(std::mem::offset_of!(DistantConstants, downsample), 24);
         assert_eq!(std::mem::offset_of!(DistantConstants, surfel_mask_reach), 28);
-        assert_eq!(std::mem::size_of::<DistantConstants>(), 32);
+        assert_eq!(std::mem::offset_of!(DistantConstants, billboard_bounds), 32);
+        assert_eq!(std::mem::size_of::<DistantConstants>(), 36);
         assert_eq!(std::mem::offset_of!(UpsampleConstants, plane_tolerance), 4);
         assert_eq!(std::mem::size_of::<UpsampleConstants>(), 8);
         // std430 vec4: centre xyz, radius w.

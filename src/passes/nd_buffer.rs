@@ -73,7 +73,7 @@ impl NdBufferPass {
             color_formats,
             blend: Blend::Replace,
             write_masks,
-            depth: Some(DepthState { format: DEPTH_FORMAT, compare: vk::CompareOp::LESS, write: true }),
+            depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
         };
         let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
         let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;

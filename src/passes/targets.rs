@@ -10,7 +10,8 @@
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
-//! | depth_reduced | D32_SFLOAT  | 1 (¼ size) | distant (reduced resolution: each block's receiver) | distant (early depth test) |
+//! | depth_reduced | D32_SFLOAT  | 1 (¼ size) | distant (reduced resolution: each block's receiver, reverse depth) | distant (early depth test) |
+//! | depth_reduced_beyond | D32_SFLOAT | 1 (¼ size) | distant (the same, background near) | distant (reversed depth test) |
 //! | ao_local    | R16_SFLOAT    | 2    | denoise (or image_space, denoise off) | combine, readback |
 //! | ao_local_raw | R16_SFLOAT   | 2    | image_space (denoise on) | denoise, readback   |
 //! | ao_denoise_tmp | R16_SFLOAT | 2    | denoise (first direction) | denoise            |
@@ -66,6 +67,9 @@ pub struct FrameTargets {
     /// for its billboards' depth test. Half the frame's size on each side (enough for a factor
     /// of 2 or 4: the pass rasterises into the top-left of its targets).
     pub depth_reduced: Image,
+    /// The same depths with background at the near plane rather than infinitely far, for the
+    /// billboards whose test keeps receivers beyond their depth (surfels seen from behind).
+    pub depth_reduced_beyond: Image,
     /// The local term as combined: denoised, or the raw term when denoising is off.
     pub ao_local: Image,
     /// The image-space pass's own output when the denoise pass runs after it.
@@ -125,6 +129,13 @@ impl FrameTargets {
                 vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) },
                 vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             )?,
+            depth_reduced_beyond: Image::new_2d(
+                device,
+                "depth_reduced_beyond",
+                DEPTH_FORMAT,
+                vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) },
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            )?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_local_raw: Image::new_2d(device, "ao_local_raw", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_denoise_tmp: Image::new_2d(device, "ao_denoise_tmp", AO_LOCAL_FORMAT, extent, sampled)?,
@@ -159,6 +170,7 @@ impl FrameTargets {
             &self.depth_front,
             &self.depth_back,
             &self.depth_reduced,
+            &self.depth_reduced_beyond,
             &self.ao_local,
             &self.ao_local_raw,
             &self.ao_denoise_tmp,
