@@ -80,13 +80,9 @@ bool occluder_may_reach(vec3 p, float depth, vec4 sphere, vec4 m, vec4 rect, uve
     return surfel_reaches(p, depth, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
 }
 
-// (cos, sin) of k·2π/16, the start of sector k's azimuth (sized by MASK_SECTORS, so another
-// sector count fails to compile until the table follows).
-const vec2 SECTOR_STARTS[VKAO_MASK_SECTORS] = vec2[VKAO_MASK_SECTORS](
-    vec2(1.0, 0.0), vec2(0.92387953, 0.38268343), vec2(0.70710678, 0.70710678), vec2(0.38268343, 0.92387953),
-    vec2(0.0, 1.0), vec2(-0.38268343, 0.92387953), vec2(-0.70710678, 0.70710678), vec2(-0.92387953, 0.38268343),
-    vec2(-1.0, 0.0), vec2(-0.92387953, -0.38268343), vec2(-0.70710678, -0.70710678), vec2(-0.38268343, -0.92387953),
-    vec2(0.0, -1.0), vec2(0.38268343, -0.92387953), vec2(0.70710678, -0.70710678), vec2(0.92387953, -0.38268343));
+// One sector's turn of the azimuth, 2π / MASK_SECTORS, as (cos, sin).
+const float SECTOR_ANGLE = 2.0 * VKAO_PI / float(MASK_SECTORS);
+const vec2 SECTOR_STEP = vec2(cos(SECTOR_ANGLE), sin(SECTOR_ANGLE));
 
 // Of the `candidates` (the directions inside the patch's bounding cone), those whose ray
 // meets the patch, tested exactly per direction. Ring by ring (only the rings that hold
@@ -116,31 +112,34 @@ uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_
     for (int w = 0; w < 4; ++w) {
         if (candidates[w] != 0u) last_ring = 2 * w + ((candidates[w] >> 16u) != 0u ? 1 : 0);
     }
-    float sector_angle = 2.0 * VKAO_PI / float(MASK_SECTORS);
     uvec4 hits = uvec4(0u);
     for (int ring = first_ring; ring <= last_ring; ++ring) {
         uint shift = MASK_SECTORS * uint(ring & 1);
         uint bits = (candidates[ring >> 1] >> shift) & ((1u << MASK_SECTORS) - 1u);
         // Direction of bit (ring, sector), as cone_mask lays them out.
         float u = (float(ring) + f.ring_jitter) / float(MASK_RINGS);
-        float offset = fract(f.sector_jitter + float(ring) * MASK_RING_TWIST) * sector_angle;
-        vec2 turn = vec2(cos(offset), sin(offset));
+        float offset = fract(f.sector_jitter + float(ring) * MASK_RING_TWIST) * SECTOR_ANGLE;
         vec3 along_n = sqrt(1.0 - u) * n_patch;
         vec3 along_t = sqrt(u) * t_patch;
         vec3 along_b = sqrt(u) * b_patch;
+        // A ring's candidates are one run of sectors (cone_mask), the whole ring close to the
+        // patch: walk it from its first sector (a set bit whose predecessor is clear), turning
+        // the azimuth by one sector per step.
+        uint before = ((bits << 1u) | (bits >> (MASK_SECTORS - 1u))) & ((1u << MASK_SECTORS) - 1u);
+        uint run_starts = bits & ~before;
+        int first = run_starts != 0u ? findLSB(run_starts) : 0;
+        int count = bitCount(bits);
+        float angle = float(first) * SECTOR_ANGLE + offset;
+        vec2 azimuth = vec2(cos(angle), sin(angle));
         uint ring_hits = 0u;  // this ring's, placed in the mask once after its candidates
-        while (bits != 0u) {
-            int sector = findLSB(bits);
-            bits &= bits - 1u;
-            vec2 start = SECTOR_STARTS[sector];
-            vec2 azimuth = vec2(start.x * turn.x - start.y * turn.y, start.y * turn.x + start.x * turn.y);
+        for (int step = 0; step < count; ++step) {
             vec3 omega = along_n + azimuth.x * along_t + azimuth.y * along_b;  // (toward, u, v)
-            if (omega.x <= 0.0) continue;
             // Where the ray meets the patch's plane, relative to c.
             vec2 uv = omega.yz * (in_front / omega.x) - centre_uv;
-            if (all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi)) && in_occupied_quarter(uv, cell)) {
-                ring_hits |= 1u << uint(sector);
+            if (omega.x > 0.0 && all(greaterThanEqual(uv, lo)) && all(lessThanEqual(uv, hi)) && in_occupied_quarter(uv, cell)) {
+                ring_hits |= 1u << (uint(first + step) & (MASK_SECTORS - 1u));
             }
+            azimuth = vec2(azimuth.x * SECTOR_STEP.x - azimuth.y * SECTOR_STEP.y, azimuth.y * SECTOR_STEP.x + azimuth.x * SECTOR_STEP.y);
         }
         hits[ring >> 1] |= ring_hits << shift;
     }
