@@ -10,7 +10,7 @@
 //
 // Its depth bounds the receivers in depth, so that the early depth test drops those the
 // occluder cannot reach before they are shaded (on a SIMD rasteriser such as lavapipe a
-// fragment discarded by the shader costs the whole shader):
+// fragment the shader rejects still costs nearly the whole shader):
 //   - at full resolution against the front layer's depth buffer: the far side of S, and the
 //     test keeps receivers in front of it;
 //   - at reduced resolution against `depth_reduced`, which holds each block's receiver in

@@ -70,7 +70,7 @@ bool surfel_reaches(vec3 p, float depth, vec4 surfel, inout vec4 m, vec4 rect, u
 
 // Whether an occluder can block anything at p at all: the tests its mask starts with (within
 // reach; for a surfel also in front of its patch and beyond the finer level's reach), so the
-// scatter pass can discard on them before building the receiver's direction frame.
+// scatter pass can return early on them, before building the receiver's direction frame.
 bool occluder_may_reach(vec3 p, float depth, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far) {
     vec3 to_centre = sphere.xyz - p;
     if (dot(m.xyz, m.xyz) == 0.0) return dot(to_centre, to_centre) < d_far * d_far;
