@@ -166,8 +166,12 @@ uvec4 distant_sphere_mask(vec3 p, float depth, MaskFrame f, vec4 sphere, vec4 m,
     float sin_alpha2;
     if (surfel) {
         counts = surfel_reaches(p, depth, sphere, m, rect, cell, d_far, to_centre, d2, in_front, bound2);
-        axis = to_centre * inversesqrt(d2);
-        sin_alpha2 = bound2 / d2;
+        // Close to the patch (within its bounding sphere) no cone around its centre bounds
+        // it: then the candidates are the directions toward its plane, the half-space
+        // around −m (a 90° cone).
+        bool close = d2 <= bound2;
+        axis = close ? -m.xyz : to_centre * inversesqrt(d2);
+        sin_alpha2 = close ? 1.0 : bound2 / d2;
     } else {
         counts = distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2);
         axis = to_centre * inv_d;
@@ -176,9 +180,8 @@ uvec4 distant_sphere_mask(vec3 p, float depth, MaskFrame f, vec4 sphere, vec4 m,
     if (!counts) return uvec4(0u);
     uvec4 cone = cone_mask(f, axis, sin_alpha2);
     if (!surfel) return cone;
-    // Candidates: the directions inside the patch's bounding cone (all of them, close to it).
-    uvec4 candidates = d2 > bound2 ? cone : uvec4(0xffffffffu);
-    return surfel_patch_hits(candidates, f, to_centre, in_front, m, rect, cell);
+    // Candidates: the directions inside the patch's bounding cone (or toward its plane).
+    return surfel_patch_hits(cone, f, to_centre, in_front, m, rect, cell);
 }
 
 #endif
