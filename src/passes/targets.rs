@@ -96,6 +96,11 @@ impl FrameTargets {
         let sampled = vk::ImageUsageFlags::COLOR_ATTACHMENT
             | vk::ImageUsageFlags::SAMPLED
             | vk::ImageUsageFlags::TRANSFER_SRC;
+        let depth = |name, size| {
+            Image::new_2d(device, name, DEPTH_FORMAT, size, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT)
+        };
+        // Half the frame on each side: enough for a distant pass at ½ or ¼ resolution.
+        let reduced = vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) };
         Ok(FrameTargets {
             extent,
             visible,
@@ -108,34 +113,10 @@ impl FrameTargets {
                 1 + ND_MIP_LEVELS,
             )?,
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
-            depth_front: Image::new_2d(
-                device,
-                "depth_front",
-                DEPTH_FORMAT,
-                extent,
-                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            )?,
-            depth_back: Image::new_2d(
-                device,
-                "depth_back",
-                DEPTH_FORMAT,
-                extent,
-                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            )?,
-            depth_reduced: Image::new_2d(
-                device,
-                "depth_reduced",
-                DEPTH_FORMAT,
-                vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) },
-                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            )?,
-            depth_reduced_beyond: Image::new_2d(
-                device,
-                "depth_reduced_beyond",
-                DEPTH_FORMAT,
-                vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) },
-                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            )?,
+            depth_front: depth("depth_front", extent)?,
+            depth_back: depth("depth_back", extent)?,
+            depth_reduced: depth("depth_reduced", reduced)?,
+            depth_reduced_beyond: depth("depth_reduced_beyond", reduced)?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_local_raw: Image::new_2d(device, "ao_local_raw", AO_LOCAL_FORMAT, extent, sampled)?,
             ao_denoise_tmp: Image::new_2d(device, "ao_denoise_tmp", AO_LOCAL_FORMAT, extent, sampled)?,
