@@ -38,7 +38,7 @@ fn main() -> anyhow::Result<()> {
             scene,
             occluders,
             camera,
-            device: DeviceOptions { validation: false, device: None },
+            device: DeviceOptions { validation: false, ..DeviceOptions::default() },
             // Million-triangle scenes take seconds per frame on a software rasteriser.
             settings: if triangles > 1_000_000 {
                 BenchSettings { warmup: 2, frames: 5 }

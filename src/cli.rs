@@ -483,7 +483,7 @@ impl FrameArgs {
             camera,
             overrides,
             params,
-            device: DeviceOptions { validation, device: self.gpu.device },
+            device: DeviceOptions { validation, device: self.gpu.device, ..DeviceOptions::default() },
         })
     }
 }

@@ -185,6 +185,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 device: DeviceOptions {
                     validation: DeviceOptions::default().validation || args.validation,
                     device: args.gpu.device,
+                    ..DeviceOptions::default()
                 },
                 show_progress: true,
             };

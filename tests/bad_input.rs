@@ -501,7 +501,7 @@ fn size_limit_errors_are_one_line_and_name_the_numbers() {
 
 #[test]
 fn geometry_upload_rejects_invalid_scenes_before_allocating() {
-    let device = vkao::gpu::Device::new(&vkao::gpu::DeviceOptions { validation: true, device: None })
+    let device = vkao::gpu::Device::new(&vkao::gpu::DeviceOptions { validation: true, ..Default::default() })
         .expect("a Vulkan 1.3 device with validation layers");
 
     let mut nan = triangle_mesh("nan");

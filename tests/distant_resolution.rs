@@ -166,3 +166,47 @@ fn reduced_scatter_equals_reduced_gather() {
     drop(renderer);
     common::assert_validation_clean(&device);
 }
+
+#[test]
+fn surfel_planes_bound_the_billboards_in_depth_without_changing_a_bit() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, occluders, camera) = scene();
+    let params = params(
+        &scene,
+        &occluders,
+        AoOverrides {
+            distant_accumulation: Some(DistantAccumulation::Bitmask),
+            distant_resolution: Some(DistantResolution::Quarter),
+            denoise: Some(false),
+            ..Default::default()
+        },
+    );
+    // The same frame with the surfels' planes as their billboards' depth bound (depthClamp)
+    // and with every billboard at its far side, as on a device without depthClamp.
+    let frame = |options: vkao::gpu::DeviceOptions| {
+        let device = vkao::gpu::Device::new(&options).unwrap();
+        let mut renderer = Renderer::new(&device, &scene, W, H, &params).unwrap();
+        renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+        let stats = renderer.render(&camera).unwrap();
+        let distant = stats.passes.iter().find(|p| p.name.name() == "distant").unwrap().samples_passed;
+        let image = renderer.read_ao_distant().unwrap();
+        drop(renderer);
+        common::assert_validation_clean(&device);
+        (device.info.depth_clamp, distant, image)
+    };
+    let validated = vkao::gpu::DeviceOptions { validation: true, ..Default::default() };
+    let (clamped, planes_passed, planes) = frame(validated.clone());
+    let (unclamped, far_passed, far) = frame(vkao::gpu::DeviceOptions { no_depth_clamp: true, ..validated });
+    assert!(!unclamped, "no_depth_clamp leaves depthClamp unused");
+    assert_eq!(planes.pixels, far.pixels, "the depth bound changed the distant term");
+    if let (true, Some(planes_passed), Some(far_passed)) = (clamped, planes_passed, far_passed) {
+        // The floor's surfels no longer pass the depth test over the floor's own receivers.
+        println!("fragments passing the depth test: planes {planes_passed}, far sides {far_passed}");
+        assert!(
+            (planes_passed as f64) < 0.8 * far_passed as f64,
+            "the planes rejected too little: {planes_passed} against {far_passed}"
+        );
+    }
+}

@@ -19,11 +19,14 @@ pub struct DeviceOptions {
     pub validation: bool,
     /// An index or a name substring, as listed by `vkao devices`.
     pub device: Option<String>,
+    /// Leave `depthClamp` unused even where the device has it, as on a device without it
+    /// (the distant billboards then keep their far side: tests compare the two).
+    pub no_depth_clamp: bool,
 }
 
 impl Default for DeviceOptions {
     fn default() -> Self {
-        DeviceOptions { validation: cfg!(debug_assertions), device: None }
+        DeviceOptions { validation: cfg!(debug_assertions), device: None, no_depth_clamp: false }
     }
 }
 
@@ -166,7 +169,7 @@ impl Device {
         unsafe { raw_instance.get_physical_device_features2(physical, &mut features2) };
         let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
         let logic_op = features2.features.logic_op == vk::TRUE;
-        let depth_clamp = features2.features.depth_clamp == vk::TRUE;
+        let depth_clamp = features2.features.depth_clamp == vk::TRUE && !options.no_depth_clamp;
         let occlusion_query_precise = features2.features.occlusion_query_precise == vk::TRUE;
         // The front ND pass writes half of the ND texel and all of albedo: per-attachment write
         // masks need independentBlend (universal on desktop GPUs and in lavapipe).

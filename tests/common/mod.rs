@@ -8,7 +8,7 @@ use vkao::gpu::{Device, DeviceOptions};
 /// A validated device on whatever Vulkan implementation is present (lavapipe in CI).
 /// Panics when there is none: GPU tests check [`gpu_available`] first.
 pub fn validated_device() -> Arc<Device> {
-    Device::new(&DeviceOptions { validation: true, device: None })
+    Device::new(&DeviceOptions { validation: true, ..DeviceOptions::default() })
         .expect("a Vulkan 1.3 device with validation layers")
 }
 
@@ -18,14 +18,15 @@ pub fn validated_device() -> Arc<Device> {
 /// pass as skipped. Every GPU test starts with `if !common::gpu_available() { return; }`.
 pub fn gpu_available() -> bool {
     static AVAILABLE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
-    let probe =
-        AVAILABLE.get_or_init(|| match Device::new(&DeviceOptions { validation: true, device: None }) {
+    let probe = AVAILABLE.get_or_init(|| {
+        match Device::new(&DeviceOptions { validation: true, ..DeviceOptions::default() }) {
             Ok(_) => Ok(()),
             Err(
                 error @ (vkao::Error::Loader(_) | vkao::Error::NoDevice | vkao::Error::ValidationUnavailable),
             ) => Err(error.to_string()),
             Err(error) => panic!("Vulkan device: {error}"),
-        });
+        }
+    });
     match probe {
         Ok(()) => true,
         Err(why) if std::env::var("VKAO_REQUIRE_GPU").as_deref() == Ok("1") => {
