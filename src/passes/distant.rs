@@ -561,6 +561,8 @@ impl DistantPass {
         }
     }
 
+    /// One receiver depth of [`Self::record_reduced_depth`]. Its background is what that
+    /// test never passes: 0 (infinitely far) under LESS, 1 (the near plane) under GREATER.
     fn record_receiver_depth(
         &self,
         cmd: vk::CommandBuffer,
