@@ -134,47 +134,20 @@ impl Renderer {
     ) -> Result<Self> {
         params.validate()?;
         supported_by(device, params)?;
-        let max = device.info.max_image_dimension_2d;
-        if width == 0 || height == 0 || width > max || height > max {
-            return Err(Error::invalid(
-                "--size",
-                format!("{width}x{height}: this device allows sides of 1..={max}"),
-            ));
-        }
-        let border = guard_band_pixels(params.guard_band, height);
-        let (frame_width, frame_height) = (width + 2 * border, height + 2 * border);
-        if frame_width > max || frame_height > max {
-            return Err(Error::invalid(
-                "--guard-band",
-                format!(
-                    "{}: {width}x{height} with {border} pixels on each side is {frame_width}x{frame_height}, \
-                     over this device's {max}",
-                    params.guard_band
-                ),
-            ));
-        }
+        let border = frame_border(device, width, height, params)?;
         let geometry = SceneGeometry::upload(device, scene)?;
         let frame = FrameBindings::new(device)?;
-        let targets = FrameTargets::new(device, vk::Extent2D { width, height }, border)?;
-        // The union of occluders' targets are bound whether or not a frame writes them (only
-        // `bitmask` frames do): they start in the sampled layout, as every pass leaves its
-        // outputs, so any frame binds valid images. (The pyramid's levels are the ND-buffer's
-        // mip levels: the ND pass moves them all with level 0, so with `--nd-mips off` they
-        // are in the sampled layout too, and never read.)
-        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw]
-            .into_iter()
-            .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
-            .collect();
         let commands = CommandContext::new(device, "frame")?;
-        commands.run_once(|cmd| transition(device, cmd, &to_sampled))?;
+        let FrameSized { targets, image_space, denoise, gtao, nd_mips, distant, combine } =
+            FrameSized::new(device, &frame, &commands, width, height, border, params)?;
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
-            image_space: ImageSpacePass::new(device, &frame.bindings.layout, &targets, params.pattern_seed)?,
-            denoise: DenoisePass::new(device, &frame.bindings.layout, &targets)?,
-            gtao: GtaoPass::new(device, &frame.bindings.layout, &targets)?,
-            nd_mips: NdMipsPass::new(device, &frame.bindings.layout, &targets)?,
-            distant: DistantPass::new(device, &frame.bindings.layout, &targets)?,
-            combine: CombinePass::new(device, &frame.bindings.layout, &targets)?,
+            image_space,
+            denoise,
+            gtao,
+            nd_mips,
+            distant,
+            combine,
             params: params.clone(),
             fetch_probe: false,
             targets,
@@ -185,6 +158,30 @@ impl Renderer {
             geometry,
             device: device.clone(),
         })
+    }
+
+    /// A picture of `width`×`height` from the next frame on, with the same scene geometry
+    /// (not uploaded again), occluders and parameters: the targets and the passes that bind
+    /// them are made anew, as a window's resize needs. On an error the renderer is unchanged.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
+        let border = frame_border(&self.device, width, height, &self.params)?;
+        let mut sized =
+            FrameSized::new(&self.device, &self.frame, &self.commands, width, height, border, &self.params)?;
+        // The passes are replaced (and the old ones freed) below: nothing may still run.
+        self.device.wait_idle()?;
+        let occluders = self.distant.occluders();
+        // SAFETY: the device is idle and the new pass has not been used yet.
+        unsafe { sized.distant.set_spheres(occluders.0, occluders.1, occluders.2)? };
+        let FrameSized { targets, image_space, denoise, gtao, nd_mips, distant, combine } = sized;
+        // Passes first, then the targets they bound.
+        self.image_space = image_space;
+        self.denoise = denoise;
+        self.gtao = gtao;
+        self.nd_mips = nd_mips;
+        self.distant = distant;
+        self.combine = combine;
+        self.targets = targets;
+        Ok(())
     }
 
     /// Changes the AO parameters for the following frames (no pipelines are rebuilt). The
@@ -421,6 +418,76 @@ impl Renderer {
     /// Device memory of all render targets (bytes).
     pub fn target_memory_bytes(&self) -> u64 {
         self.targets.memory_bytes()
+    }
+}
+
+/// The picture's guard band in pixels for `width`×`height`, once the size (and the frame it
+/// makes with its guard band) is known to fit the device.
+fn frame_border(device: &Device, width: u32, height: u32, params: &AoParams) -> Result<u32> {
+    let max = device.info.max_image_dimension_2d;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(Error::invalid(
+            "--size",
+            format!("{width}x{height}: this device allows sides of 1..={max}"),
+        ));
+    }
+    let border = guard_band_pixels(params.guard_band, height);
+    let (frame_width, frame_height) = (width + 2 * border, height + 2 * border);
+    if frame_width > max || frame_height > max {
+        return Err(Error::invalid(
+            "--guard-band",
+            format!(
+                "{}: {width}x{height} with {border} pixels on each side is {frame_width}x{frame_height}, \
+                 over this device's {max}",
+                params.guard_band
+            ),
+        ));
+    }
+    Ok(border)
+}
+
+/// What depends on the picture's size: the targets and every pass that binds them.
+struct FrameSized {
+    targets: FrameTargets,
+    image_space: ImageSpacePass,
+    denoise: DenoisePass,
+    gtao: GtaoPass,
+    nd_mips: NdMipsPass,
+    distant: DistantPass,
+    combine: CombinePass,
+}
+
+impl FrameSized {
+    fn new(
+        device: &Arc<Device>,
+        frame: &FrameBindings,
+        commands: &CommandContext,
+        width: u32,
+        height: u32,
+        border: u32,
+        params: &AoParams,
+    ) -> Result<Self> {
+        let targets = FrameTargets::new(device, vk::Extent2D { width, height }, border)?;
+        // The union of occluders' targets are bound whether or not a frame writes them (only
+        // `bitmask` frames do): they start in the sampled layout, as every pass leaves its
+        // outputs, so any frame binds valid images. (The pyramid's levels are the ND-buffer's
+        // mip levels: the ND pass moves them all with level 0, so with `--nd-mips off` they
+        // are in the sampled layout too, and never read.)
+        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw]
+            .into_iter()
+            .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
+            .collect();
+        commands.run_once(|cmd| transition(device, cmd, &to_sampled))?;
+        let layout = &frame.bindings.layout;
+        Ok(FrameSized {
+            image_space: ImageSpacePass::new(device, layout, &targets, params.pattern_seed)?,
+            denoise: DenoisePass::new(device, layout, &targets)?,
+            gtao: GtaoPass::new(device, layout, &targets)?,
+            nd_mips: NdMipsPass::new(device, layout, &targets)?,
+            distant: DistantPass::new(device, layout, &targets)?,
+            combine: CombinePass::new(device, layout, &targets)?,
+            targets,
+        })
     }
 }
 

@@ -116,8 +116,11 @@ pub struct DistantPass {
     /// Per sphere a `SurfelPatch` (32 bytes), zero for a sphere (same capacity).
     patches: Buffer,
     sphere_count: u32,
-    /// Host copy of what `spheres` holds (for debug output and tests).
+    /// Host copies of what `spheres`, `facing` and `patches` hold, as `set_spheres` took
+    /// them (for debug output, tests, and a renderer that remakes its passes at a new size).
     host_spheres: Vec<Sphere>,
+    host_facing: Vec<glam::Vec4>,
+    host_patches: Vec<SurfelPatch>,
 }
 
 const SPHERE_BYTES: u64 = std::mem::size_of::<Sphere>() as u64;
@@ -390,6 +393,8 @@ impl DistantPass {
             patches,
             sphere_count: 0,
             host_spheres: Vec::new(),
+            host_facing: Vec::new(),
+            host_patches: Vec::new(),
         })
     }
 
@@ -399,6 +404,11 @@ impl DistantPass {
 
     pub fn spheres(&self) -> &[Sphere] {
         &self.host_spheres
+    }
+
+    /// The occluders as [`Self::set_spheres`] last took them: spheres, surfel normals, patches.
+    pub fn occluders(&self) -> (&[Sphere], &[glam::Vec4], &[SurfelPatch]) {
+        (&self.host_spheres, &self.host_facing, &self.host_patches)
     }
 
     /// Replaces the spheres (world space) and which of them are surfels: `facing[i]` is surfel
@@ -448,6 +458,10 @@ impl DistantPass {
         self.sphere_count = spheres.len() as u32;
         self.host_spheres.clear();
         self.host_spheres.extend_from_slice(spheres);
+        self.host_facing.clear();
+        self.host_facing.extend_from_slice(facing);
+        self.host_patches.clear();
+        self.host_patches.extend_from_slice(patches);
         Ok(())
     }
 

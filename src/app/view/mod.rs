@@ -476,8 +476,9 @@ impl<'a> Viewer<'a> {
         }
         let Some(extent) = self.presenter.extent() else { return Ok(false) };
         if extent != self.chain.extent() && self.last_resize.elapsed() >= RESIZE_SETTLE {
-            self.chain = build_chain(&self.device, self.job, extent.width, extent.height, &self.params)?;
-            self.apply_animation = self.animator.is_some();
+            // The geometry (deformed or not) and the occluders stay: only what depends on the
+            // size is made anew (a 4M-triangle molecule was uploaded and checked again before).
+            self.chain.resize(extent)?;
             report.renderer_rebuilds += 1;
         }
 

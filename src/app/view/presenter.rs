@@ -14,7 +14,7 @@ use crate::pass_id::PassId;
 use crate::passes::{DisplayInputs, DisplayPass, Panel, ViewBuffer};
 use crate::renderer::Renderer;
 
-/// The renderer and the display pass that reads its targets: built together, and rebuilt
+/// The renderer and the display pass that reads its targets: built together, and resized
 /// together when the window's size changes.
 pub struct FrameChain {
     // Dropped first: the display pass's descriptors name the renderer's targets.
@@ -31,6 +31,15 @@ impl FrameChain {
 
     pub fn extent(&self) -> vk::Extent2D {
         self.renderer.targets().visible.extent
+    }
+
+    /// The renderer at `extent` (its geometry and occluders kept, see [`Renderer::resize`]),
+    /// and a display pass on its new targets.
+    pub fn resize(&mut self, extent: vk::Extent2D) -> Result<()> {
+        self.renderer.resize(extent.width, extent.height)?;
+        let (layout, _) = self.renderer.frame_bindings();
+        self.display = DisplayPass::new(self.renderer.device(), layout, self.renderer.targets())?;
+        Ok(())
     }
 }
 
