@@ -105,18 +105,13 @@ pub struct Renderer {
     // Declaration order is drop order: everything that holds GPU objects goes before `device`,
     // and Drop waits for the GPU first.
     nd_pass: NdBufferPass,
-    image_space: ImageSpacePass,
-    denoise: DenoisePass,
-    gtao: GtaoPass,
-    nd_mips: NdMipsPass,
-    distant: DistantPass,
-    combine: CombinePass,
+    /// The targets and the passes that bind them: what a new picture size makes anew.
+    sized: FrameSized,
     params: AoParams,
     /// Benchmarks time the image-space pass's fetch-only probe in every frame.
     fetch_probe: bool,
     frame: FrameBindings,
     geometry: SceneGeometry,
-    targets: FrameTargets,
     timer: GpuTimer,
     /// Copies targets back between frames (`read_back`); reused by frame sequences.
     readback: std::cell::RefCell<Readback>,
@@ -138,19 +133,12 @@ impl Renderer {
         let geometry = SceneGeometry::upload(device, scene)?;
         let frame = FrameBindings::new(device)?;
         let commands = CommandContext::new(device, "frame")?;
-        let FrameSized { targets, image_space, denoise, gtao, nd_mips, distant, combine } =
-            FrameSized::new(device, &frame, &commands, width, height, border, params)?;
+        let sized = FrameSized::new(device, &frame, &commands, width, height, border, params)?;
         Ok(Renderer {
             nd_pass: NdBufferPass::new(device, &frame.bindings.layout)?,
-            image_space,
-            denoise,
-            gtao,
-            nd_mips,
-            distant,
-            combine,
+            sized,
             params: params.clone(),
             fetch_probe: false,
-            targets,
             timer: GpuTimer::new(device, MAX_PASSES)?,
             readback: std::cell::RefCell::new(Readback::new(device)?),
             commands,
@@ -169,18 +157,10 @@ impl Renderer {
             FrameSized::new(&self.device, &self.frame, &self.commands, width, height, border, &self.params)?;
         // The passes are replaced (and the old ones freed) below: nothing may still run.
         self.device.wait_idle()?;
-        let occluders = self.distant.occluders();
+        let (spheres, facing, patches) = self.sized.distant.occluders();
         // SAFETY: the device is idle and the new pass has not been used yet.
-        unsafe { sized.distant.set_spheres(occluders.0, occluders.1, occluders.2)? };
-        let FrameSized { targets, image_space, denoise, gtao, nd_mips, distant, combine } = sized;
-        // Passes first, then the targets they bound.
-        self.image_space = image_space;
-        self.denoise = denoise;
-        self.gtao = gtao;
-        self.nd_mips = nd_mips;
-        self.distant = distant;
-        self.combine = combine;
-        self.targets = targets;
+        unsafe { sized.distant.set_spheres(spheres, facing, patches)? };
+        self.sized = sized;
         Ok(())
     }
 
@@ -189,15 +169,15 @@ impl Renderer {
     pub fn set_params(&mut self, params: &AoParams) -> Result<()> {
         params.validate()?;
         supported_by(&self.device, params)?;
-        let height = self.targets.visible.extent.height;
-        if guard_band_pixels(params.guard_band, height) != self.targets.border() {
+        let height = self.sized.targets.visible.extent.height;
+        if guard_band_pixels(params.guard_band, height) != self.sized.targets.border() {
             return Err(Error::invalid(
                 "--guard-band",
                 "the guard band sizes the render targets: it needs a new renderer",
             ));
         }
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
-        unsafe { self.image_space.set_pattern_seed(params.pattern_seed)? };
+        unsafe { self.sized.image_space.set_pattern_seed(params.pattern_seed)? };
         self.params = params.clone();
         Ok(())
     }
@@ -218,16 +198,16 @@ impl Renderer {
         patches: &[crate::scene::surfels::SurfelPatch],
     ) -> Result<()> {
         // SAFETY: `render` waits for its frame before returning, so no frame is in flight here.
-        unsafe { self.distant.set_spheres(spheres, facing, patches) }
+        unsafe { self.sized.distant.set_spheres(spheres, facing, patches) }
     }
 
     pub fn sphere_count(&self) -> u32 {
-        self.distant.sphere_count()
+        self.sized.distant.sphere_count()
     }
 
     /// The distant spheres as last set.
     pub fn spheres(&self) -> &[Sphere] {
-        self.distant.spheres()
+        self.sized.distant.spheres()
     }
 
     /// Deformed vertices (the scene's count and order) for the next frame, copied on the GPU
@@ -258,7 +238,7 @@ impl Renderer {
     }
 
     pub fn targets(&self) -> &FrameTargets {
-        &self.targets
+        &self.sized.targets
     }
 
     pub fn triangles(&self) -> usize {
@@ -268,7 +248,7 @@ impl Renderer {
     /// Renders one frame and returns its per-pass GPU times (read after the frame's fence).
     /// `camera` is the picture's; the passes see it widened by the guard band.
     pub fn render(&mut self, camera: &Camera) -> Result<FrameStats> {
-        let extent = self.targets.visible.extent;
+        let extent = self.sized.targets.visible.extent;
         if (camera.width, camera.height) != (extent.width, extent.height) {
             return Err(Error::invalid(
                 "camera",
@@ -279,8 +259,8 @@ impl Renderer {
             ));
         }
         let start = Instant::now();
-        let visible = self.targets.visible;
-        let camera = &camera.with_border(self.targets.border());
+        let visible = self.sized.targets.visible;
+        let camera = &camera.with_border(self.sized.targets.border());
         let uniforms = FrameUniforms::from_camera(camera, visible);
         // SAFETY: the previous frame was waited on, so the GPU is not reading the uniforms.
         unsafe { self.frame.uniforms.write(0, bytemuck::bytes_of(&uniforms)) };
@@ -292,8 +272,11 @@ impl Renderer {
             self.geometry.record_upload(&self.device, cmd);
             self.timer.end_pass(cmd);
         }
-        let nd_inputs =
-            NdInputs { targets: &self.targets, geometry: &self.geometry, frame_set: self.frame.bindings.set };
+        let nd_inputs = NdInputs {
+            targets: &self.sized.targets,
+            geometry: &self.geometry,
+            frame_set: self.frame.bindings.set,
+        };
         for layer in [NdLayer::Front, NdLayer::Back] {
             self.timer.begin_pass(cmd, layer.pass_id())?;
             self.nd_pass.record(cmd, layer, &nd_inputs);
@@ -302,7 +285,7 @@ impl Renderer {
 
         if self.params.local && self.params.nd_mips {
             self.timer.begin_pass(cmd, PassId::NdMips)?;
-            self.nd_mips.record(cmd, &self.targets, self.frame.bindings.set);
+            self.sized.nd_mips.record(cmd, &self.sized.targets, self.frame.bindings.set);
             self.timer.end_pass(cmd);
         }
 
@@ -310,41 +293,41 @@ impl Renderer {
         // ao_local; off, the raw term is ao_local itself.
         let denoise = self.denoise_runs();
         let mut image_space_inputs = ImageSpaceInputs {
-            targets: &self.targets,
-            output: if denoise { &self.targets.ao_local_raw } else { &self.targets.ao_local },
+            targets: &self.sized.targets,
+            output: if denoise { &self.sized.targets.ao_local_raw } else { &self.sized.targets.ao_local },
             frame_set: self.frame.bindings.set,
             constants: ImageSpaceConstants::new(&self.params, camera),
-            union_mask: self.params.local_joins_union().then_some(&self.targets.ao_distant_mask),
+            union_mask: self.params.local_joins_union().then_some(&self.sized.targets.ao_distant_mask),
         };
         if self.params.local {
             if self.fetch_probe {
                 self.timer.begin_pass(cmd, PassId::FetchProbe)?;
-                self.image_space.record_fetch_probe(cmd, &image_space_inputs);
+                self.sized.image_space.record_fetch_probe(cmd, &image_space_inputs);
                 self.timer.end_pass(cmd);
             }
             match self.params.local_method {
                 LocalMethod::Paper => {
                     self.timer.begin_pass(cmd, PassId::ImageSpace)?;
-                    self.image_space.record(cmd, &image_space_inputs);
+                    self.sized.image_space.record(cmd, &image_space_inputs);
                     self.timer.end_pass(cmd);
                 }
                 LocalMethod::Gtao => {
                     self.timer.begin_pass(cmd, PassId::Gtao)?;
                     let constants = GtaoConstants::new(&self.params, camera);
                     let output = image_space_inputs.output;
-                    self.gtao.record(cmd, output, visible, self.frame.bindings.set, &constants);
+                    self.sized.gtao.record(cmd, output, visible, self.frame.bindings.set, &constants);
                     self.timer.end_pass(cmd);
                 }
             }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::Denoise)?;
-                self.denoise.record(cmd, &self.targets, self.frame.bindings.set);
+                self.sized.denoise.record(cmd, &self.sized.targets, self.frame.bindings.set);
                 self.timer.end_pass(cmd);
             }
         } else {
             // Local term off: the pass runs with no samples, writing accessibility 1 (untimed).
             image_space_inputs.constants.max_samples = 0;
-            self.image_space.record(cmd, &image_space_inputs);
+            self.sized.image_space.record(cmd, &image_space_inputs);
         }
 
         // With the pass off, the accumulator is still cleared, so ao_distant reads as open.
@@ -354,7 +337,7 @@ impl Renderer {
             if self.params.distant == DistantMode::Off { 1 } else { self.params.distant_resolution.factor() };
         let reduced = downsample > 1;
         let distant_inputs = DistantInputs {
-            targets: &self.targets,
+            targets: &self.sized.targets,
             frame_set: self.frame.bindings.set,
             epsilon: self.params.epsilon,
             mode: self.params.distant,
@@ -366,10 +349,10 @@ impl Renderer {
             downsample,
         };
         if self.params.distant == DistantMode::Off {
-            self.distant.record(cmd, &distant_inputs);
+            self.sized.distant.record(cmd, &distant_inputs);
         } else {
             self.timer.begin_pass(cmd, PassId::Distant)?;
-            self.distant.record(cmd, &distant_inputs);
+            self.sized.distant.record(cmd, &distant_inputs);
             self.timer.end_pass(cmd);
         }
         let frame_set = self.frame.bindings.set;
@@ -378,7 +361,7 @@ impl Renderer {
             // (denoise on) the same edge-aware filter as the local term. Each step writes the
             // image the next reads, ending in ao_distant.
             let denoise = self.params.denoise;
-            let (distant, raw) = (&self.targets.ao_distant, &self.targets.ao_distant_raw);
+            let (distant, raw) = (&self.sized.targets.ao_distant, &self.sized.targets.ao_distant_raw);
             let resolved = match (reduced, denoise) {
                 (false, false) => distant, // the resolve is the last step
                 (false, true) => raw,      // denoise: raw → ao_distant
@@ -386,28 +369,28 @@ impl Renderer {
                 (true, true) => distant,   // upsample: ao_distant → raw; denoise: raw → ao_distant
             };
             self.timer.begin_pass(cmd, PassId::DistantResolve)?;
-            self.distant.record_resolve(cmd, frame_set, resolved, downsample, visible);
+            self.sized.distant.record_resolve(cmd, frame_set, resolved, downsample, visible);
             self.timer.end_pass(cmd);
             if reduced {
                 self.timer.begin_pass(cmd, PassId::DistantUpsample)?;
-                self.distant.record_upsample(cmd, frame_set, &self.targets, !denoise, downsample);
+                self.sized.distant.record_upsample(cmd, frame_set, &self.sized.targets, !denoise, downsample);
                 self.timer.end_pass(cmd);
             }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
-                self.denoise.record_distant(cmd, &self.targets, frame_set);
+                self.sized.denoise.record_distant(cmd, &self.sized.targets, frame_set);
                 self.timer.end_pass(cmd);
             }
         } else if reduced {
             // The sum, accumulated in ao_distant_raw at reduced resolution.
             self.timer.begin_pass(cmd, PassId::DistantUpsample)?;
-            self.distant.record_upsample(cmd, frame_set, &self.targets, true, downsample);
+            self.sized.distant.record_upsample(cmd, frame_set, &self.sized.targets, true, downsample);
             self.timer.end_pass(cmd);
         }
 
         self.timer.begin_pass(cmd, PassId::Combine)?;
         let combine_constants = CombineConstants::new(&self.params, camera);
-        self.combine.record(cmd, &self.targets, self.frame.bindings.set, &combine_constants);
+        self.sized.combine.record(cmd, &self.sized.targets, self.frame.bindings.set, &combine_constants);
         self.timer.end_pass(cmd);
 
         self.commands.submit_and_wait()?;
@@ -417,7 +400,7 @@ impl Renderer {
 
     /// Device memory of all render targets (bytes).
     pub fn target_memory_bytes(&self) -> u64 {
-        self.targets.memory_bytes()
+        self.sized.targets.memory_bytes()
     }
 }
 
@@ -446,15 +429,16 @@ fn frame_border(device: &Device, width: u32, height: u32, params: &AoParams) -> 
     Ok(border)
 }
 
-/// What depends on the picture's size: the targets and every pass that binds them.
+/// What depends on the picture's size: the targets and every pass that binds them
+/// (declaration order is drop order: the passes, then the targets).
 struct FrameSized {
-    targets: FrameTargets,
     image_space: ImageSpacePass,
     denoise: DenoisePass,
     gtao: GtaoPass,
     nd_mips: NdMipsPass,
     distant: DistantPass,
     combine: CombinePass,
+    targets: FrameTargets,
 }
 
 impl FrameSized {

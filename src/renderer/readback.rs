@@ -137,9 +137,9 @@ impl Renderer {
     /// Where the last frame's raw local term is: its own target when the denoise pass ran.
     pub(super) fn raw_local_target(&self) -> &Image {
         if self.denoise_runs() {
-            &self.targets.ao_local_raw
+            &self.sized.targets.ao_local_raw
         } else {
-            &self.targets.ao_local
+            &self.sized.targets.ao_local
         }
     }
 
@@ -148,7 +148,7 @@ impl Renderer {
     pub fn read_back(&self, wanted: TargetSet) -> Result<FrameImages> {
         let wanted =
             TargetSet { distant_mask: wanted.distant_mask && self.params.writes_distant_mask(), ..wanted };
-        let targets = &self.targets;
+        let targets = &self.sized.targets;
         let requested = [
             (wanted.nd_layers, &targets.nd_layers),
             (wanted.ao_local, &targets.ao_local),
