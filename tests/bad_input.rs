@@ -353,6 +353,30 @@ fn camera_json_singular_matrix_is_camera_error() {
     identity_proj["proj"] = serde_json::json!(glam::Mat4::IDENTITY.to_cols_array());
     let error = resolve_camera(&camera_json(dir.path(), "identity.json", &identity_proj), &sphere()).err();
     assert!(matches!(error, Some(Error::Camera { .. })), "{error:?}");
+    // A projection whose near and far planes read as a perspective's, but whose w is not −z
+    // (the good one with w = −z + 0.5), and an orthographic one: both refused by their w.
+    let mut shifted_w = good_camera_json();
+    let mut proj =
+        glam::Mat4::from_cols_array(&serde_json::from_value::<[f32; 16]>(shifted_w["proj"].clone()).unwrap());
+    proj.w_axis.w = 0.5;
+    shifted_w["proj"] = serde_json::json!(proj.to_cols_array());
+    match resolve_camera(&camera_json(dir.path(), "shifted.json", &shifted_w), &sphere()) {
+        Err(Error::Camera { message, .. }) => assert!(message.contains("w = -z"), "{message}"),
+        other => panic!("w = -z + 0.5: expected Camera error, got {other:?}"),
+    }
+    let mut orthographic = good_camera_json();
+    let (near, far) = (0.1f32, 10.0f32);
+    let ortho = glam::Mat4::from_cols(
+        glam::Vec4::X,
+        -glam::Vec4::Y,
+        glam::Vec4::new(0.0, 0.0, -1.0 / (far - near), 0.0),
+        glam::Vec4::new(0.0, 0.0, -near / (far - near), 1.0),
+    );
+    orthographic["proj"] = serde_json::json!(ortho.to_cols_array());
+    match resolve_camera(&camera_json(dir.path(), "ortho.json", &orthographic), &sphere()) {
+        Err(Error::Camera { message, .. }) => assert!(message.contains("w = -z"), "{message}"),
+        other => panic!("orthographic: expected Camera error, got {other:?}"),
+    }
 }
 
 #[test]

@@ -188,7 +188,16 @@ impl Camera {
         let inverse_view = view.inverse();
         let eye = inverse_view.transform_point3(Vec3::ZERO);
         let forward = inverse_view.transform_vector3(Vec3::NEG_Z).normalize();
-        // Perspective with depth 0..1, right-handed: z_clip = m22 z + m32, w = -z.
+        // Perspective with depth 0..1, right-handed: z_clip = m22 z + m32, w = -z. Every
+        // pass un-projects with w = -z (the distant pass's billboards and reverse depth too), so
+        // an orthographic or otherwise different last row is refused rather than misdrawn.
+        let last_row = proj.row(3);
+        if (last_row - Vec4::new(0.0, 0.0, -1.0, 0.0)).abs().max_element() > 1e-6 {
+            return Err(format!(
+                "proj is not a perspective projection with w = -z (its last row is {:?})",
+                last_row.to_array()
+            ));
+        }
         let (m22, m32) = (proj.z_axis.z, proj.w_axis.z);
         let near = m32 / m22;
         let far = m32 / (m22 + 1.0);
