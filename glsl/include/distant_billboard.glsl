@@ -62,8 +62,7 @@ void clip_to_half_space(vec3 c, float d_far, vec3 m, inout vec2 lo, inout vec2 h
 // it exactly across the billboard; ≤ 0 where the ray never meets the plane (clamped to 0:
 // infinitely far), > 1 where it meets it before the near plane (clamped to 1).
 float plane_reverse_depth(vec2 ndc, vec3 m, float k) {
-    vec3 ray = vec3((ndc + frame.unproject.zw) * frame.unproject.xy, -1.0);
-    return frame.clip.x * dot(m, ray) / k;
+    return frame.clip.x * dot(m, frame_ndc_ray(ndc)) / k;
 }
 
 // Relative rounding of the depth the rasteriser interpolates across a billboard.

@@ -19,10 +19,14 @@ layout(set = VKAO_SET_FRAME, binding = VKAO_BINDING_FRAME_UNIFORMS, std140) unif
 
 // viewport is the whole frame, guard band included: pixel coordinates are the frame's.
 
+// View-space ray through the point `ndc` of the screen, scaled to linear depth 1.
+vec3 frame_ndc_ray(vec2 ndc) {
+    return vec3((ndc + frame.unproject.zw) * frame.unproject.xy, -1.0);
+}
+
 // View-space ray through the centre of `pixel`, scaled to linear depth 1: position = ray · depth.
 vec3 frame_pixel_ray(ivec2 pixel) {
-    vec2 ndc = (vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0;
-    return vec3((ndc + frame.unproject.zw) * frame.unproject.xy, -1.0);
+    return frame_ndc_ray((vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0);
 }
 
 // Reverse depth: near / linear depth (0 infinitely far), as the distant pass's reduced-resolution
