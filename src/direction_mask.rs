@@ -162,8 +162,10 @@ pub fn sphere_mask(f: &MaskFrame, p: Vec3, sphere: Vec4) -> Mask {
 }
 
 /// The bits a surfel's planar patch blocks for a receiver at `p` (the GLSL
-/// `surfel_patch_mask` at the finest level, no reach limit), tested per direction over all
-/// of them: `surfel` is its centre, `m` its unit normal toward its front, `patch` its shape.
+/// `surfel_patch_hits` at the finest level: no reach limit, and without the shader's margin of
+/// 1e-4 of the receiver's depth off the plane, which needs the camera), tested per direction
+/// over all of them: `surfel` is its centre, `m` its unit normal toward its front, `patch` its
+/// shape.
 /// A two-sided patch (an open sheet's) blocks from behind as from the front.
 pub fn patch_mask(f: &MaskFrame, p: Vec3, surfel: Vec3, m: Vec3, patch: &SurfelPatch) -> Mask {
     let to_centre = surfel - p;

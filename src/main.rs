@@ -112,7 +112,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 report.device_name,
                 report.present_mode,
                 report.swapchain_recreations,
-                report.renderer_rebuilds
+                report.renderer_resizes
             );
             if let Some((first, last)) = report.animation_times {
                 println!("animation: t = {first:.3} s to {last:.3} s");

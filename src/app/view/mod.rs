@@ -109,7 +109,7 @@ pub struct ViewReport {
     pub present_mode_note: Option<String>,
     pub frames_presented: u64,
     pub swapchain_recreations: u32,
-    pub renderer_rebuilds: u32,
+    pub renderer_resizes: u32,
     /// (first, last) animation time of the presented frames.
     pub animation_times: Option<(f32, f32)>,
     pub screenshots: Vec<PathBuf>,
@@ -479,7 +479,7 @@ impl<'a> Viewer<'a> {
             // The geometry (deformed or not) and the occluders stay: only what depends on the
             // size is made anew (a 4M-triangle molecule was uploaded and checked again before).
             self.chain.resize(extent)?;
-            report.renderer_rebuilds += 1;
+            report.renderer_resizes += 1;
         }
 
         if let (Some(animator), true) = (self.animator.as_mut(), self.playing || self.apply_animation) {
