@@ -8,7 +8,10 @@
 //   thickness layers: the tap's front point to its back point (the nearest back face behind it,
 //                     from the ND-buffer's second layer): a thin pole occludes only its own
 //                     width, and the free space behind it stays open (no halo);
-//   thickness none:   the front point to the slice's end, i.e. infinitely thick (classic GTAO).
+//   thickness none:   the front point to the slice's end, i.e. infinitely thick (classic GTAO);
+//   thickness narrow: layers for a thin tap that is also narrow on screen (a pole, a slat: free
+//                     space behind it), none for the rest (a sheet's hidden part is out of the
+//                     taps' sight, and solid behind is the better guess; see narrow_on_screen).
 // A tap without a back layer (a single-sided sheet, the ground) is infinitely thick either way.
 // A tap whose front point lies beyond r_far still occludes with its measured stretch (front to
 // back layer) where that reaches into the r_far sphere: the hidden underside of an overhang.
@@ -30,7 +33,7 @@ layout(push_constant) uniform GtaoConstants {
     float pixel_focal;  // pixels per world unit at view depth 1
     uint slices;
     uint steps;          // per side
-    uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS or _NONE
+    uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW
     uint use_mips;       // 1: far taps read the ND-buffer pyramid
 } params;
 
@@ -77,6 +80,30 @@ float arc_integral(float a, float b, float cos_n, float sin_n) {
     if (b <= 0.0) return fa - fb;
     if (a >= 0.0) return fb - fa;
     return fa + fb;
+}
+
+// Whether the surface at tap q (its front point `front`, relative to the receiver p) is narrow on
+// screen: along the slice's direction or across it, both neighbours `width` pixels away are off
+// its surface (nothing there, or farther from its front point than a continuous surface would
+// be). A pole or a slat is narrow one way or the other, whatever the slice; a shelf board, a
+// wall or a table top is not, and what of it the camera cannot see (its hidden continuation to
+// the wall it meets, the underside over the receiver) is better taken as solid than as the thin
+// stretch between its two layers. Two fetches per axis.
+bool narrow_on_screen(ivec2 q, vec3 front, vec3 p, float front_depth, vec2 slice_direction, float width) {
+    ivec2 last = ivec2(frame.viewport.xy) - 1;
+    float reach = 3.0 * width * front_depth / params.pixel_focal;
+    vec2 axes[2] = vec2[2](slice_direction, vec2(-slice_direction.y, slice_direction.x));
+    for (int a = 0; a < 2; ++a) {
+        int off_surface = 0;
+        for (int side = -1; side <= 1; side += 2) {
+            ivec2 r = clamp(q + ivec2(round(axes[a] * (width * float(side)))), ivec2(0), last);
+            float depth = nd_depth(texelFetch(nd_layers, r, 0).xy);
+            vec3 gap = frame_pixel_ray(r) * depth - p - front;
+            if (depth <= 0.0 || dot(gap, gap) > reach * reach) off_surface += 1;
+        }
+        if (off_surface == 2) return true;
+    }
+    return false;
 }
 
 void main() {
@@ -153,6 +180,12 @@ void main() {
                 bool thin = back_depth > front_depth
                     && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
                 bool beyond = front_distance2 > r_far2;
+                // Narrow thickness: the neighbours are half a tap spacing away (at least 3 pixels,
+                // so a pole a few pixels wide is crossed). Chosen on the suite's tuning cases
+                // among max(1|2|3, 0.5·spacing) and max(2, spacing).
+                if (thin && !beyond && params.thickness == VKAO_GTAO_THICKNESS_NARROW) {
+                    thin = narrow_on_screen(q, front, p, front_depth, dir2, max(3.0, 0.5 * spacing_px));
+                }
                 // Within r_far: the tap's stretch of camera ray from its front point to its back
                 // point when thin under layer thickness, else on to infinity (infinitely thick).
                 // Beyond r_far the front point is no occluder of the capped term, but the object
@@ -160,7 +193,7 @@ void main() {
                 // molecules' atoms): there its measured stretch, front to back layer, counts for
                 // the part inside the sphere. Infinite thickness is not assumed that far out: a
                 // distant pole would cast its shadow over everything behind it.
-                bool measured = beyond || (params.thickness == VKAO_GTAO_THICKNESS_LAYERS && thin);
+                bool measured = beyond || (params.thickness != VKAO_GTAO_THICKNESS_NONE && thin);
                 if (beyond && !(back_depth > front_depth)) continue;
                 // Along the ray from the front point: where the occluding stretch starts and (when
                 // measured) ends.

@@ -304,8 +304,9 @@ pub struct AoOptions {
     /// Method of the local term: paper (the image-space pass, §4) or gtao (horizon-based).
     #[arg(long, value_enum)]
     pub local: Option<LocalMethod>,
-    /// GTAO: surfaces are as thick as the ND-buffer's two layers say (layers) or infinitely (none)
-    /// (default: layers beside a distant term on occluders, none for the local term alone).
+    /// GTAO: surfaces are as thick as the ND-buffer's two layers say (layers), infinitely (none),
+    /// or as the layers say only where narrow on screen, a pole or a slat (narrow) (default:
+    /// layers beside a distant term on occluders, narrow for the local term alone).
     #[arg(long, value_enum)]
     pub gtao_thickness: Option<GtaoThickness>,
     /// Far samples of the local term read the ND-buffer pyramid (nd_mips pass): on or off.

@@ -50,6 +50,8 @@ shader_constants! {
     GTAO_THICKNESS_LAYERS = 0;
     /// Infinitely (classic GTAO).
     GTAO_THICKNESS_NONE = 1;
+    /// To its back point where the tap is thin and narrow on screen (a pole), else infinitely.
+    GTAO_THICKNESS_NARROW = 2;
 
     /// `DistantConstants::accumulate`: what the distant accumulator holds.
     /// Occlusion, summed (the paper's additive blending).
@@ -202,7 +204,7 @@ mod tests {
             &[DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH, DISTANT_ACCUMULATE_BITMASK],
             &[PATTERN_FIXED, PATTERN_ROTATED, PATTERN_INTERLEAVED],
             &[SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC],
-            &[GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE],
+            &[GTAO_THICKNESS_LAYERS, GTAO_THICKNESS_NONE, GTAO_THICKNESS_NARROW],
             &[
                 BINDING_COMBINE_ND_LAYERS,
                 BINDING_COMBINE_AO_LOCAL,

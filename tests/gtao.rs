@@ -1,6 +1,7 @@
 //! The GTAO local term (`--local gtao`) on scenes with a closed form or a ray-traced answer:
 //! a flat plane is open, a floor–wall crease follows its integral, with the ND-buffer's back
-//! layer as thickness a thin pole casts no halo on the floor behind it, and an overhang's hidden
+//! layer as thickness a thin pole casts no halo on the floor behind it (and with narrow
+//! thickness, which keeps the boards of shelves solid behind), and an overhang's hidden
 //! underside within r_far occludes though its visible top is beyond it.
 
 mod common;
@@ -105,9 +106,23 @@ fn floor_wall_crease_matches_integrated_ao() {
 
 const GTAO_CREASE_MEAN_BOUND: f32 = 0.015;
 
+/// Mean |error| and mean signed error of `ao` against a reference, over its covered pixels.
+fn mean_errors(ao: &FloatImage, reference: &vkao::reference::ReferenceImage) -> (f32, f32) {
+    let (mut absolute, mut signed, mut n) = (0.0, 0.0, 0);
+    for (i, (a, b)) in ao.pixels.iter().zip(&reference.accessibility.pixels).enumerate() {
+        if reference.mask[i] {
+            absolute += (a - b).abs();
+            signed += a - b;
+            n += 1;
+        }
+    }
+    (absolute / n as f32, signed / n as f32)
+}
+
 /// A thin square pole standing on a floor, seen from the side: on the floor behind it (from
 /// the camera), classic GTAO takes the pole to be infinitely thick and darkens a band (a halo);
-/// with the back layer as thickness the floor stays as open as the reference says.
+/// with the back layer as thickness the floor stays as open as the reference says, and so it
+/// does with narrow thickness (a pole is narrow on screen).
 #[test]
 fn thin_pole_casts_no_halo_with_layer_thickness() {
     if !common::gpu_available() {
@@ -133,21 +148,61 @@ fn thin_pole_casts_no_halo_with_layer_thickness() {
         &ReferenceSettings { rays: 256, r_far: Some(r_far), ..ReferenceSettings::default() },
     )
     .unwrap();
-    let error = |ao: &FloatImage| -> f32 {
-        let (mut sum, mut n) = (0.0, 0);
-        for (i, (a, b)) in ao.pixels.iter().zip(&reference.accessibility.pixels).enumerate() {
-            if reference.mask[i] {
-                sum += (a - b).abs();
-                n += 1;
-            }
-        }
-        sum / n as f32
+    let error = |thickness| {
+        mean_errors(&render_local(&scene, &camera, &gtao(&scene, r_far, thickness)), &reference).0
     };
-    let none = error(&render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::None)));
-    let layers = error(&render_local(&scene, &camera, &gtao(&scene, r_far, GtaoThickness::Layers)));
-    println!("thin poles: mean |error| against the reference: thickness none {none:.4}, layers {layers:.4}");
+    let none = error(GtaoThickness::None);
+    let layers = error(GtaoThickness::Layers);
+    let narrow = error(GtaoThickness::Narrow);
+    println!(
+        "thin poles: mean |error| against the reference: thickness none {none:.4}, layers {layers:.4}, narrow {narrow:.4}"
+    );
     assert!(layers < 0.6 * none, "layer thickness did not remove the halo: {layers} vs {none}");
+    assert!(narrow < 0.6 * none, "narrow thickness did not remove the halo: {narrow} vs {none}");
 }
+
+/// The built-in shelves seen from the front: each board is as thin along the camera's rays as
+/// a pole, but it goes on, hidden, to the back panel. Layer thickness leaves the hidden part
+/// open and the cells far too bright; narrow thickness takes a board, wide on screen, as solid
+/// behind, as classic GTAO does.
+#[test]
+fn hidden_boards_stay_solid_with_narrow_thickness() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = builtin_scene("shelves").unwrap();
+    let camera = Camera::look_at(
+        Vec3::new(0.9, 1.0, 1.5),
+        Vec3::new(0.0, 0.55, -0.05),
+        Vec3::Y,
+        45.0,
+        0.05,
+        20.0,
+        160,
+        120,
+    )
+    .unwrap();
+    let r_far = 0.3;
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &ReferenceSettings { rays: 256, r_far: Some(r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let bias = |thickness| {
+        mean_errors(&render_local(&scene, &camera, &gtao(&scene, r_far, thickness)), &reference).1
+    };
+    let (none, layers, narrow) =
+        (bias(GtaoThickness::None), bias(GtaoThickness::Layers), bias(GtaoThickness::Narrow));
+    println!("shelves: mean signed error (+: too open): thickness none {none:.4}, layers {layers:.4}, narrow {narrow:.4}");
+    assert!(
+        narrow < NARROW_SHELVES_BIAS_SHARE * layers,
+        "narrow leaves the hidden boards open: {narrow} vs layers {layers}"
+    );
+    assert!(narrow < none + 0.02, "narrow is much brighter than infinite thickness: {narrow} vs {none}");
+}
+
+const NARROW_SHELVES_BIAS_SHARE: f32 = 0.75;
 
 /// A ball floating just above a floor, seen from straight above: on the floor just outside its
 /// silhouette, the ball's visible top is beyond r_far, but its hidden underside is within it.

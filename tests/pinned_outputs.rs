@@ -303,7 +303,7 @@ fn default_scene_outputs_are_pinned() {
 /// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
 /// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
 /// so a change of which level or texel a tap reads shows.
-const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0xa48bffdc8a1baa11), ("paper", 0xc278917b1015abec)];
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0xe7df7e76d11ec330), ("paper", 0xc278917b1015abec)];
 
 #[test]
 fn local_terms_reading_the_pyramid_are_pinned() {

@@ -133,12 +133,14 @@ impl AoParams {
             denoise: true,
             // GTAO measured more accurate than the paper's term at equal taps on the suite
             // (local MAE 0.039 vs 0.045, SSIM 0.89 vs 0.84; README), and faster on lavapipe.
-            // Alone, classic infinite thickness: layer thickness removes the halos of thin
-            // poles and slats but leaves what is hidden behind sheets open (kiva shelf 0.108
-            // vs 0.038). Beside a distant term, `AoParams::resolve` takes the layers.
+            // Alone, narrow thickness: layer thickness removes the halos of thin poles and
+            // slats but leaves what is hidden behind sheets open (kiva shelf 0.098 vs 0.034
+            // with infinite thickness); narrow takes the layers only for taps narrow on screen
+            // (README, "GTAO thickness: narrow"). Beside a distant term, `AoParams::resolve`
+            // takes the layers.
             nd_mips: false,
             local_method: LocalMethod::Gtao,
-            gtao_thickness: GtaoThickness::None,
+            gtao_thickness: GtaoThickness::Narrow,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,
@@ -271,7 +273,7 @@ mod tests {
             (p.pattern, p.sample_spheres, p.denoise),
             (PatternMode::Rotated, SampleSpheres::Area, true)
         );
-        assert_eq!((p.local_method, p.gtao_thickness), (LocalMethod::Gtao, GtaoThickness::None));
+        assert_eq!((p.local_method, p.gtao_thickness), (LocalMethod::Gtao, GtaoThickness::Narrow));
         assert!((p.epsilon - 0.003_921_57).abs() < 1e-8);
         assert_eq!(
             (p.layers, p.distant, p.combine, p.distant_accumulation, p.local),

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::shader_interface::{
     COMBINE_ADD, COMBINE_MAX, COMBINE_MULTIPLY, COMBINE_UNION, DISTANT_ACCUMULATE_BITMASK,
     DISTANT_ACCUMULATE_OCCLUSION, DISTANT_ACCUMULATE_OPTICAL_DEPTH, GTAO_THICKNESS_LAYERS,
-    GTAO_THICKNESS_NONE, PATTERN_FIXED, PATTERN_INTERLEAVED, PATTERN_ROTATED, SAMPLE_SPHERES_AREA,
-    SAMPLE_SPHERES_DISC,
+    GTAO_THICKNESS_NARROW, GTAO_THICKNESS_NONE, PATTERN_FIXED, PATTERN_INTERLEAVED, PATTERN_ROTATED,
+    SAMPLE_SPHERES_AREA, SAMPLE_SPHERES_DISC,
 };
 
 /// Which ND layers the image-space pass takes occluders from.
@@ -176,6 +176,9 @@ pub enum GtaoThickness {
     Layers,
     /// Infinitely thick (classic GTAO; thin objects cast halos).
     None,
+    /// Layers where a thin tap is also narrow on screen (poles, slats: no halo), infinitely
+    /// thick elsewhere (a sheet's hidden part counts as solid).
+    Narrow,
 }
 
 impl GtaoThickness {
@@ -183,6 +186,7 @@ impl GtaoThickness {
         match self {
             GtaoThickness::Layers => GTAO_THICKNESS_LAYERS,
             GtaoThickness::None => GTAO_THICKNESS_NONE,
+            GtaoThickness::Narrow => GTAO_THICKNESS_NARROW,
         }
     }
 }
@@ -213,5 +217,6 @@ mod tests {
         assert_eq!(SampleSpheres::Disc.shader_value(), define("VKAO_SAMPLE_SPHERES_DISC"));
         assert_eq!(GtaoThickness::Layers.shader_value(), define("VKAO_GTAO_THICKNESS_LAYERS"));
         assert_eq!(GtaoThickness::None.shader_value(), define("VKAO_GTAO_THICKNESS_NONE"));
+        assert_eq!(GtaoThickness::Narrow.shader_value(), define("VKAO_GTAO_THICKNESS_NARROW"));
     }
 }

@@ -146,13 +146,15 @@ impl AoParams {
         );
         let distant =
             if terms.distant { overrides.distant.unwrap_or(defaults.distant) } else { DistantMode::Off };
-        // GTAO's thickness: infinite alone, the measured layers beside a distant term. What lies
+        // GTAO's thickness: narrow alone, the measured layers beside a distant term. What lies
         // hidden behind a thin object's back layer is then the distant occluders' to count, and
         // infinite thickness would only add the halo behind thin poles and slats. Chosen on the
         // suite (README, "GTAO thickness beside the distant term"): combined MAE 0.0332 → 0.0301
         // on the tuning cases and 0.0290 → 0.0284 held out; alone, layer thickness leaves what
         // is hidden behind sheets open (local MAE held out 0.0405 → 0.0519, shelving pod 0.038
-        // → 0.108), so the local term alone keeps infinite thickness.
+        // → 0.108), so the local term alone keeps infinite thickness except where a tap is
+        // narrow on screen (`GtaoThickness::Narrow`). Beside the distant term, narrow measured
+        // worse than the layers (combined, tuning cases: 0.0266 against 0.0250).
         let distant_term_runs = distant != DistantMode::Off && occluders.count > 0;
         let gtao_thickness = overrides.gtao_thickness.unwrap_or(if distant_term_runs {
             GtaoThickness::Layers
@@ -266,11 +268,12 @@ mod tests {
         let local_only =
             AoOverrides { terms: Some(AoTerms { local: true, distant: false }), ..Default::default() };
         assert_eq!(thickness(&AoOverrides::default(), &fitted), GtaoThickness::Layers);
-        assert_eq!(thickness(&local_only, &fitted), GtaoThickness::None);
+        assert_eq!(thickness(&local_only, &fitted), GtaoThickness::Narrow);
         let distant_off = AoOverrides { distant: Some(DistantMode::Off), ..Default::default() };
-        assert_eq!(thickness(&distant_off, &fitted), GtaoThickness::None);
-        // No occluders to count what is hidden behind a sheet: infinite thickness.
-        assert_eq!(thickness(&AoOverrides::default(), &Occluders::default()), GtaoThickness::None);
+        assert_eq!(thickness(&distant_off, &fitted), GtaoThickness::Narrow);
+        // No occluders to count what is hidden behind a sheet: infinite thickness but where a
+        // tap is narrow on screen.
+        assert_eq!(thickness(&AoOverrides::default(), &Occluders::default()), GtaoThickness::Narrow);
         let given = AoOverrides { gtao_thickness: Some(GtaoThickness::None), ..Default::default() };
         assert_eq!(thickness(&given, &fitted), GtaoThickness::None);
     }

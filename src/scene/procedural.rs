@@ -25,6 +25,7 @@ const NAMES: &[&str] = &[
     "courtyard",
     "blocks",
     "cards",
+    "shelves",
 ];
 
 /// Names accepted by [`builtin_scene`].

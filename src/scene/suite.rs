@@ -1,7 +1,7 @@
 //! Procedural scenes of the evaluation suite (`vkao eval`), each built to stress one way an
 //! image-space or distant AO term goes wrong: deep narrow slots, thin poles and slats, stairs,
 //! an interior room, a courtyard with walls, roofs and eaves, and blocks for a close-up with a
-//! large search disc. They ship with the code (no files), are deterministic, and are also
+//! large search disc, and pigeonhole shelves of thin boards. They ship with the code (no files), are deterministic, and are also
 //! built-in `--scene` names, so `render` and `reference` can be run on them by hand.
 //!
 //! Every solid is a closed box (counter-clockwise outside, unit outward normals) standing on a
@@ -14,7 +14,8 @@ use super::primitives::{add_box, empty_mesh};
 use super::{ground_plane, uv_sphere, Mesh, Scene};
 
 /// Names accepted by [`suite_scene`].
-pub const SUITE_SCENE_NAMES: &[&str] = &["slots", "poles", "stairs", "room", "courtyard", "blocks", "cards"];
+pub const SUITE_SCENE_NAMES: &[&str] =
+    &["slots", "poles", "stairs", "room", "courtyard", "blocks", "cards", "shelves"];
 
 /// A suite scene by name.
 pub fn suite_scene(name: &str) -> Option<Scene> {
@@ -26,6 +27,7 @@ pub fn suite_scene(name: &str) -> Option<Scene> {
         "courtyard" => courtyard(),
         "blocks" => blocks(),
         "cards" => cards(),
+        "shelves" => shelves(),
         _ => return None,
     };
     Some(Scene { source: name.to_string(), objects })
@@ -216,6 +218,38 @@ fn cards() -> Vec<Mesh> {
                 Vec3::new(-1.6, 0.9, -1.2),
             ],
         ),
+    ]
+}
+
+/// Pigeonhole shelves of thin boards (1.5 cm) on four thin legs: three by three cells 30 cm
+/// wide and 35 cm deep. Seen from the front, a board is as thin along the camera's rays as a
+/// pole, but it goes on, hidden, to the back panel and the next board: the deep cells are dark
+/// although the ND-buffer's two layers show only thin slabs in front of them.
+fn shelves() -> Vec<Mesh> {
+    let (board, cell, rows, columns) = (0.015, 0.3, 3, 3);
+    let (back, front, bottom) = (-0.2, 0.15, 0.12);
+    let width = columns as f32 * cell + (columns + 1) as f32 * board;
+    let height = rows as f32 * cell + (rows + 1) as f32 * board;
+    let (left, top) = (-0.5 * width, bottom + height);
+    let mut boards = vec![(Vec3::new(left, bottom, back), Vec3::new(-left, top, back + board))];
+    for i in 0..=columns {
+        let x = left + i as f32 * (cell + board);
+        boards.push((Vec3::new(x, bottom, back + board), Vec3::new(x + board, top, front)));
+    }
+    for j in 0..=rows {
+        let y = bottom + j as f32 * (cell + board);
+        boards.push((Vec3::new(left + board, y, back + board), Vec3::new(-left - board, y + board, front)));
+    }
+    let leg = 0.03;
+    let legs: Vec<(Vec3, Vec3)> =
+        [(left, back), (-left - leg, back), (left, front - leg), (-left - leg, front - leg)]
+            .iter()
+            .map(|&(x, z)| (Vec3::new(x, 0.0, z), Vec3::new(x + leg, bottom, z + leg)))
+            .collect();
+    vec![
+        ground(4.0),
+        boxes("shelves", Vec3::new(0.75, 0.7, 0.6), &boards),
+        boxes("legs", Vec3::new(0.5, 0.5, 0.55), &legs),
     ]
 }
 

@@ -74,6 +74,8 @@ pub fn repo_cases() -> Vec<EvalCase> {
         builtin("stairs", look_at([2.0, 1.7, 1.9], [0.0, 0.5, 0.0], Y), Some(0.3), true),
         builtin("room", look_at([0.6, 0.95, 2.9], [-0.4, 0.45, -1.2], Y), Some(0.5), false),
         builtin("courtyard", look_at([10.0, 8.0, 12.0], [0.0, 0.5, 0.0], Y), Some(1.0), true),
+        // Thin boards that go on hidden to the back panel (the sheet case of GTAO's thickness).
+        builtin("shelves", look_at([0.9, 1.0, 1.5], [0.0, 0.55, -0.05], Y), Some(0.3), true),
         // A close-up with a large r_far: the search disc spans well over 150 pixels.
         EvalCase {
             name: "blocks-closeup",
