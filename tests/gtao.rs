@@ -106,17 +106,29 @@ fn floor_wall_crease_matches_integrated_ao() {
 
 const GTAO_CREASE_MEAN_BOUND: f32 = 0.015;
 
-/// Mean |error| and mean signed error of `ao` against a reference, over its covered pixels.
-fn mean_errors(ao: &FloatImage, reference: &vkao::reference::ReferenceImage) -> (f32, f32) {
-    let (mut absolute, mut signed, mut n) = (0.0, 0.0, 0);
-    for (i, (a, b)) in ao.pixels.iter().zip(&reference.accessibility.pixels).enumerate() {
-        if reference.mask[i] {
-            absolute += (a - b).abs();
-            signed += a - b;
-            n += 1;
+/// Mean |error| and mean signed error (+: too open) of GTAO's local term with each thickness
+/// (none, layers, narrow) against the capped reference, over its covered pixels; 160 × 120
+/// pixels from `eye` toward `target`.
+fn errors_by_thickness(scene: &Scene, eye: Vec3, target: Vec3, r_far: f32) -> [(f32, f32); 3] {
+    let camera = Camera::look_at(eye, target, Vec3::Y, 45.0, 0.05, 20.0, 160, 120).unwrap();
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(scene),
+        &camera,
+        &ReferenceSettings { rays: 256, r_far: Some(r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    [GtaoThickness::None, GtaoThickness::Layers, GtaoThickness::Narrow].map(|thickness| {
+        let ao = render_local(scene, &camera, &gtao(scene, r_far, thickness));
+        let (mut absolute, mut signed, mut n) = (0.0, 0.0, 0);
+        for (i, (a, b)) in ao.pixels.iter().zip(&reference.accessibility.pixels).enumerate() {
+            if reference.mask[i] {
+                absolute += (a - b).abs();
+                signed += a - b;
+                n += 1;
+            }
         }
-    }
-    (absolute / n as f32, signed / n as f32)
+        (absolute / n as f32, signed / n as f32)
+    })
 }
 
 /// A thin square pole standing on a floor, seen from the side: on the floor behind it (from
@@ -130,30 +142,8 @@ fn thin_pole_casts_no_halo_with_layer_thickness() {
     }
     let mut scene = builtin_scene("poles").unwrap();
     scene.objects.truncate(2); // the floor and the poles, not the fence
-    let camera = Camera::look_at(
-        Vec3::new(0.0, 0.5, 1.6),
-        Vec3::new(0.0, 0.3, -0.6),
-        Vec3::Y,
-        45.0,
-        0.05,
-        20.0,
-        160,
-        120,
-    )
-    .unwrap();
-    let r_far = 0.25;
-    let reference = render_reference(
-        &ReferenceGeometry::Mesh(&scene),
-        &camera,
-        &ReferenceSettings { rays: 256, r_far: Some(r_far), ..ReferenceSettings::default() },
-    )
-    .unwrap();
-    let error = |thickness| {
-        mean_errors(&render_local(&scene, &camera, &gtao(&scene, r_far, thickness)), &reference).0
-    };
-    let none = error(GtaoThickness::None);
-    let layers = error(GtaoThickness::Layers);
-    let narrow = error(GtaoThickness::Narrow);
+    let [none, layers, narrow] =
+        errors_by_thickness(&scene, Vec3::new(0.0, 0.5, 1.6), Vec3::new(0.0, 0.3, -0.6), 0.25).map(|e| e.0);
     println!(
         "thin poles: mean |error| against the reference: thickness none {none:.4}, layers {layers:.4}, narrow {narrow:.4}"
     );
@@ -171,30 +161,10 @@ fn hidden_boards_stay_solid_with_narrow_thickness() {
         return;
     }
     let scene = builtin_scene("shelves").unwrap();
-    let camera = Camera::look_at(
-        Vec3::new(0.9, 1.0, 1.5),
-        Vec3::new(0.0, 0.55, -0.05),
-        Vec3::Y,
-        45.0,
-        0.05,
-        20.0,
-        160,
-        120,
-    )
-    .unwrap();
-    let r_far = 0.3;
-    let reference = render_reference(
-        &ReferenceGeometry::Mesh(&scene),
-        &camera,
-        &ReferenceSettings { rays: 256, r_far: Some(r_far), ..ReferenceSettings::default() },
-    )
-    .unwrap();
-    let bias = |thickness| {
-        mean_errors(&render_local(&scene, &camera, &gtao(&scene, r_far, thickness)), &reference).1
-    };
-    let (none, layers, narrow) =
-        (bias(GtaoThickness::None), bias(GtaoThickness::Layers), bias(GtaoThickness::Narrow));
+    let [none, layers, narrow] =
+        errors_by_thickness(&scene, Vec3::new(0.9, 1.0, 1.5), Vec3::new(0.0, 0.55, -0.05), 0.3).map(|e| e.1);
     println!("shelves: mean signed error (+: too open): thickness none {none:.4}, layers {layers:.4}, narrow {narrow:.4}");
+    // Measured on lavapipe: none 0.037, layers 0.076, narrow 0.047.
     assert!(
         narrow < NARROW_SHELVES_BIAS_SHARE * layers,
         "narrow leaves the hidden boards open: {narrow} vs layers {layers}"
