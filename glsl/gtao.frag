@@ -187,7 +187,7 @@ void main() {
                     thin = narrow_on_screen(q, front, p, front_depth, dir2, max(3.0, 0.5 * spacing_px));
                 }
                 // Within r_far: the tap's stretch of camera ray from its front point to its back
-                // point when thin under layer thickness, else on to infinity (infinitely thick).
+                // point when thin under layer or narrow thickness, else on to infinity.
                 // Beyond r_far the front point is no occluder of the capped term, but the object
                 // behind it can still reach into the r_far sphere (an overhang over a crevice,
                 // molecules' atoms): there its measured stretch, front to back layer, counts for
