@@ -260,6 +260,25 @@ fn eight_spheres_cover_most_of_a_box() {
     assert!(error(&set) < error(&plain), "{:?} vs {:?}", set.quality, plain.quality);
 }
 
+/// The built-in shelves are thin boards meeting at corners: a cluster of board voxels around a
+/// corner has its centroid in the empty cell they enclose. Every sphere must sit in the solid
+/// (its centre inside a board) and be no thicker than a few boards, or it stands for empty
+/// space (a dark blob in the middle of a cell; the centroids gave spheres of 6 to 12 cm).
+#[test]
+fn spheres_of_thin_bent_boards_sit_in_the_boards() {
+    let scene = vkao::scene::builtin_scene("shelves").expect("built-in");
+    let boards = scene.objects.iter().find(|m| m.name == "shelves").expect("the boards");
+    let options = SphereSetOptions::default();
+    let set = build_sphere_set(boards, 8, &options).expect("sphere set");
+    let solid = voxelise(boards, options.resolution).expect("voxelise");
+    let grid = &solid.grid;
+    for s in &set.spheres {
+        let voxel = ((s.center() - grid.origin) / grid.voxel_size).floor().as_i64vec3();
+        assert!(grid.is_inside([voxel.x, voxel.y, voxel.z]), "sphere centre off the boards: {s:?}");
+        assert!(s.radius < 0.04, "sphere much thicker than a 1.5 cm board: {s:?}");
+    }
+}
+
 #[test]
 fn more_spheres_fit_a_sphere_mesh_well_and_deterministically() {
     let mesh = sphere_mesh();

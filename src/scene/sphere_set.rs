@@ -151,8 +151,9 @@ pub fn build_sphere_set(mesh: &Mesh, k: usize, options: &SphereSetOptions) -> Re
         .zip(&clustering.centres)
         .enumerate()
         .filter(|(_, (members, _))| !members.is_empty())
-        .map(|(cluster, (members, &centre))| {
+        .map(|(cluster, (members, &centroid))| {
             let own: Vec<Vec3> = members.iter().map(|&i| samples.points[i as usize]).collect();
+            let centre = centre_inside(grid, centroid, &own);
             Sphere::new(centre, fit_radius(grid, &owner, cluster as u32, centre, &own, options))
         })
         .collect();
@@ -178,6 +179,19 @@ pub fn build_sphere_set(mesh: &Mesh, k: usize, options: &SphereSetOptions) -> Re
         closed: solid.closed,
         binding,
     })
+}
+
+/// The cluster's centroid if it lies in the solid, else its member nearest to the centroid.
+/// A cluster of a thin, bent solid (the boards meeting in a shelf's corner, a room's walls)
+/// has its centroid in the free space they enclose, and a sphere there, however its radius is
+/// chosen, stands for empty space: it occluded the middle of every cell as a dark blob.
+fn centre_inside(grid: &VoxelGrid, centroid: Vec3, own: &[Vec3]) -> Vec3 {
+    let voxel = ((centroid - grid.origin) / grid.voxel_size).floor().as_i64vec3();
+    if grid.is_inside([voxel.x, voxel.y, voxel.z]) {
+        return centroid;
+    }
+    let nearest = |a: &Vec3, b: &Vec3| a.distance_squared(centroid).total_cmp(&b.distance_squared(centroid));
+    own.iter().copied().min_by(nearest).unwrap_or(centroid)
 }
 
 fn group_by_label(labels: &[u32], clusters: usize) -> Vec<Vec<u32>> {
