@@ -22,7 +22,7 @@ void main() {
     out_mask = uvec4(0u);
     if (depth <= 0.0) return;
     vec3 p = distant_mask_receiver(pixel, receiver);
-    float d_far = mask_reach(v_world_sphere, v_world_facing);
+    float d_far = mask_reach(v_world_sphere, v_world_facing, v_cell);
     // Most fragments of a billboard lie outside its occluder's reach (beyond it, behind a
     // surfel's patch, or within a finer level's reach): reject them before decoding the normal
     // and building the direction frame.

@@ -18,5 +18,5 @@ void main() {
     // A two-sided patch (an open sheet's) reaches to both sides: no half-space bound.
     bool two_sided = (v_cell.y & VKAO_SURFEL_TWO_SIDED) != 0u;
     vec3 half_normal = two_sided ? vec3(0.0) : mat3(frame.view) * v_world_facing.xyz;
-    gl_Position = billboard_position(vec4(c, mask_reach(sphere, v_world_facing)), half_normal);
+    gl_Position = billboard_position(vec4(c, mask_reach(sphere, v_world_facing, v_cell)), half_normal);
 }

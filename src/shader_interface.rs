@@ -83,6 +83,14 @@ shader_constants! {
     /// rectangle counts), and above it the flag of a patch that blocks from both sides.
     SURFEL_FULL_OCCUPANCY = 0xffff;
     SURFEL_TWO_SIDED = 0x1_0000;
+    /// And the flag of a flat patch (its triangles all face one way), whose reach is at least
+    /// the levels' hand-over (`surfel_reach_radius` in glsl/include/distant_occlusion.glsl).
+    SURFEL_FLAT = 0x2_0000;
+
+    /// The surfel levels' hand-over floor (`SURFEL_HANDOVER_FLOOR` in scene/occluders.rs), as
+    /// f32 bits: a coarser level starts no nearer than this fraction of a full finer cell's
+    /// reach, and a partly covered cell's patch reaches at least that far.
+    SURFEL_HANDOVER_FLOOR_BITS = 0.75f32.to_bits();
 
     /// Set 0 of every pass: the frame uniforms.
     SET_FRAME = 0;

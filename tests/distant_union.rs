@@ -572,3 +572,42 @@ fn an_open_sheet_occludes_both_of_its_sides() {
         assert!((gpu - traced).abs() < 0.2 * traced + 0.01, "distant {gpu} vs reference {traced}");
     }
 }
+
+/// Thin objects' patches reach as far as the hand-over to the coarser level: a 3 cm pole in a
+/// 25 cm cell has a patch of a few percent of the cell's area, whose reach (a fraction of its
+/// d_far, ∝ its radius) ended long before the coarser level took over, so the directions toward
+/// the poles and the fence were blocked by neither level there and the floor came out too
+/// open. The distant term alone on the built-in poles, against the uncapped reference.
+#[test]
+fn thin_objects_patches_reach_to_the_coarser_level() {
+    if !common::gpu_available() {
+        return;
+    }
+    let r_far = 0.25;
+    let args = vkao::scene::OccluderArgs { surfel_spacing: Some(r_far), ..Default::default() };
+    let (scene, occluders) = vkao::scene::load_scene_with_occluders("poles", &args).unwrap();
+    let camera = Camera::look_at(
+        Vec3::new(0.4, 1.0, 2.3),
+        Vec3::new(0.0, 0.45, 0.0),
+        Vec3::Y,
+        45.0,
+        0.05,
+        40.0,
+        160,
+        120,
+    )
+    .unwrap();
+    let (ao, reference) = distant_term_and_reference(&scene, &occluders, &camera, r_far, None);
+    let (mut signed, mut n) = (0.0, 0);
+    for (a, b) in ao.pixels.iter().zip(&reference.pixels) {
+        if *b >= 0.0 && *b < 1.0 {
+            signed += a - b;
+            n += 1;
+        }
+    }
+    let bias = signed / n as f32;
+    println!("poles, distant term alone: mean signed error {bias:+.4} over {n} pixels (+: too open)");
+    assert!(bias.abs() < POLES_DISTANT_BIAS_BOUND, "the distant term is off by {bias:+.4}");
+}
+
+const POLES_DISTANT_BIAS_BOUND: f32 = 0.012;

@@ -32,10 +32,13 @@ MaskFrame distant_mask_frame(ivec2 pixel, uvec2 texel) {
 // the union does not count twice) rather than leave a gap. The reach is d_far, as for the
 // cones; the falloff and the near split do not apply (a partial patch would leave gaps).
 // Where a surfel of a coarser level starts to count (0: from its centre, the finest level):
-// where the finer level's full cells stop reaching, less this patch's bounding radius.
-float surfel_inner_reach(vec4 m, vec4 rect, float d_far) {
+// where the finer level's surfels in its cell stop reaching (m.w of its own reach: its d_far
+// from its own radius, not from `surfel_reach_radius`, as scene/occluders.rs computes m.w),
+// less this patch's bounding radius. `d_far`: its reach (mask_reach).
+float surfel_inner_reach(vec4 surfel, vec4 m, vec4 rect, uvec4 cell, float d_far) {
     vec2 corner = abs(rect.xy) + rect.zw;
-    return m.w > 0.0 ? m.w * d_far - length(corner) : 0.0;
+    float own_reach = d_far * surfel.w / surfel_reach_radius(surfel, cell);
+    return m.w > 0.0 ? m.w * own_reach - length(corner) : 0.0;
 }
 
 // Whether `uv` (relative to the surfel's centre) lies in a quarter of its cell that its
@@ -64,7 +67,7 @@ bool surfel_reaches(vec3 p, float depth, vec4 surfel, inout vec4 m, vec4 rect, u
     vec2 corner = abs(rect.xy) + rect.zw;
     bound2 = dot(corner, corner);
     if (d2 >= d_far * d_far || near_surfel_plane(in_front, d2, depth)) return false;
-    float start = surfel_inner_reach(m, rect, d_far);
+    float start = surfel_inner_reach(surfel, m, rect, cell, d_far);
     return !(start > 0.0 && d2 < start * start);
 }
 

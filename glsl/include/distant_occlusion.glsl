@@ -18,6 +18,21 @@ float surfel_plane_margin(float depth) {
     return SURFEL_PLANE_MARGIN * depth;
 }
 
+// The radius a surfel reaches as under the union of occluders (its reach is this over √ε, times
+// `surfel_mask_reach`): its own, but for a flat patch of a partly covered cell (a thin pole's,
+// a table leg's, a wall edge's) at least that of a patch of the hand-over floor of a full cell
+// (side/√π). The coarser level takes over no nearer than that (scene/occluders.rs,
+// SURFEL_HANDOVER_FLOOR), and a shorter reach left the directions toward the patch blocked by
+// neither level in between. Curved pieces (a marble's, a torus's slivers) keep their own
+// reach: raising them too cost 2.4× the billboard fragments on the default scene for no gain.
+// `cell.x`: the cell's side (float bits; 0 for a patch without a cell).
+float surfel_reach_radius(vec4 sphere, uvec4 cell) {
+    if ((cell.y & VKAO_SURFEL_FLAT) == 0u) return sphere.w;
+    const float INV_SQRT_PI = 0.56418958;
+    float floor_fraction = uintBitsToFloat(VKAO_SURFEL_HANDOVER_FLOOR_BITS);
+    return max(sphere.w, floor_fraction * INV_SQRT_PI * uintBitsToFloat(cell.x));
+}
+
 // Whether p, at `in_front` before a surfel's plane and distance² d2 from its centre, lies
 // within the margin of the plane (see SURFEL_PLANE_MARGIN).
 bool near_surfel_plane(float in_front, float d2, float depth) {

@@ -68,30 +68,42 @@ pub const MAX_SURFELS: usize = 65_536;
 /// Surfel levels per object: level L has cells of 2^L × the spacing and reaches from where
 /// the full cells of level L − 1 stop out to its own reach, with a hand-over
 /// (`glsl/include/distant_occlusion.glsl`). The reach is d_far for the summed accumulations
-/// and [`SURFEL_MASK_REACH`] of it under the union of occluders (about 4.5 cells), where four
-/// levels carry a wall's occlusion 36 r_far across a room or a courtyard, as three levels at
-/// the whole d_far did.
-/// Chosen on the suite (README, "Surfel reach"): combined MAE 0.0301 → 0.0303 on the tuning
-/// cases and 0.0284 → 0.0288 held out, for 2.3× fewer distant fragments; a quarter reach
-/// with five levels measured 0.0359 / 0.0389.
-pub const SURFEL_LEVELS: u32 = 4;
+/// and [`SURFEL_MASK_REACH`] of it under the union of occluders (about 3.4 cells), where five
+/// levels carry a wall's occlusion 55 r_far across a room or a courtyard (three levels at the
+/// whole d_far reached 36).
+/// Chosen on the suite (README, "Surfel reach"; then four levels at half the d_far): combined
+/// MAE 0.0301 → 0.0303 on the tuning cases and 0.0284 → 0.0288 held out, for 2.3× fewer
+/// distant fragments; a quarter reach with five levels measured 0.0359 / 0.0389. Five since
+/// the reach is 0.38 (README, "Fitted spheres stay in the solid"): four levels there reach
+/// only 27 r_far (a wall at 25 r_far: 0.014 against 0.110 uncapped), five for 6% more
+/// fragments change the suite by at most 0.0002.
+pub const SURFEL_LEVELS: u32 = 5;
 
 /// A surfel's reach under the union of occluders, as a fraction of its d_far (the distant
 /// pass's push constant `surfel_mask_reach`). There a surfel is a planar patch whose blocked
 /// directions are exact at any distance, so the reach is a level of detail, chosen with
 /// [`SURFEL_LEVELS`]: a shorter reach with one more level keeps the whole reach and cuts each
-/// level's billboard area by the square of the fraction.
-pub const SURFEL_MASK_REACH: f32 = 0.5;
+/// level's billboard area by the square of the fraction. 0.38 since flat partial patches reach
+/// to the hand-over ([`SURFEL_HANDOVER_FLOOR`]): with them and four levels, 0.5 / 0.42 / 0.38
+/// measured combined MAE 0.0246 / 0.0247 / 0.0247 on the tuning cases (0.0237 / 0.0235 /
+/// 0.0239 held out) for 19.0 / 14.9 / 13.0 M billboard fragments on the default scene (13.4 M
+/// before, at 0.5 without them).
+pub const SURFEL_MASK_REACH: f32 = 0.38;
 
 /// How much nearer than a full finer cell's reach a coarser surfel level may take over, where
 /// the finer level's surfels in its cell are partly covered cells that reach less (a fraction
 /// of the full cell's reach). Nearer, a coarse patch (one plane for a curved or stepped
-/// surface) stands in front of receivers that the finer level gets right. Chosen on the
+/// surface) stands in front of receivers that the finer level gets right. A flat patch of a
+/// partly covered cell, under the union, reaches at least as far as a patch of this fraction
+/// of a full cell's radius (`surfel_reach_radius` in glsl/include/distant_occlusion.glsl): it
+/// reached less, so the directions toward it were blocked by neither level in between (thin
+/// poles, a table's legs, the edges of walls came out too open). Shared with the shaders
+/// (`shader_interface::SURFEL_HANDOVER_FLOOR_BITS`). Chosen on the
 /// suite's tuning cases, combined MAE: 1 (the full cell's reach, before) 0.0262, 0.75
 /// 0.0247, 0.5 0.0245, 0 (the smallest finer surfel's reach wherever it is) 0.0325; 0.5 and
 /// 0.75 tie there, and the more conservative 0.75 is kept (held out: 0.0242, 0.0238, 0.0263,
 /// 0.0315).
-pub const SURFEL_HANDOVER_FLOOR: f32 = 0.75;
+pub const SURFEL_HANDOVER_FLOOR: f32 = f32::from_bits(crate::shader_interface::SURFEL_HANDOVER_FLOOR_BITS);
 
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]

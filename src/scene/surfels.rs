@@ -56,6 +56,16 @@ pub const FULL_OCCUPANCY: u32 = crate::shader_interface::SURFEL_FULL_OCCUPANCY;
 /// open sheet, which has no other face to block a receiver behind it).
 pub const TWO_SIDED: u32 = crate::shader_interface::SURFEL_TWO_SIDED;
 
+/// Bit of `cell[1]`: the patch is flat (its projected area is at least [`SURFEL_FLATNESS`] of
+/// its triangles' area), so under the union it reaches at least as far as the surfel levels'
+/// hand-over even where it covers a sliver of its cell (see `surfel_reach_radius` in
+/// glsl/include/distant_occlusion.glsl).
+pub const FLAT: u32 = crate::shader_interface::SURFEL_FLAT;
+
+/// |Σ aᵢnᵢ| / Σ aᵢ from which a patch counts as flat: a box face or a wall's piece is 1, a
+/// marble's or a torus's piece of a cell well under it.
+pub const SURFEL_FLATNESS: f32 = 0.99;
+
 impl SurfelPatch {
     /// A rectangle with no cell mask (all of it counts).
     pub fn rectangle(rect: Vec4) -> Self {
@@ -344,6 +354,10 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32, origin: Vec3) -> Vec<Surfel> {
                         0.5 * projected.sqrt(),
                     ))
                 };
+                let mut patch = patch;
+                if projected >= SURFEL_FLATNESS * cell.area {
+                    patch.cell[1] |= FLAT;
+                }
                 Surfel {
                     sphere: Sphere::new(centre, (projected / std::f32::consts::PI).sqrt()),
                     facing,
