@@ -90,7 +90,7 @@ shader_constants! {
     /// The surfel levels' hand-over floor (`SURFEL_HANDOVER_FLOOR` in scene/occluders.rs), as
     /// f32 bits: a coarser level starts no nearer than this fraction of a full finer cell's
     /// reach, and a partly covered cell's patch reaches at least that far.
-    SURFEL_HANDOVER_FLOOR_BITS = 0.75f32.to_bits();
+    SURFEL_HANDOVER_FLOOR_BITS = 0x3f40_0000; // 0.75
 
     /// Set 0 of every pass: the frame uniforms.
     SET_FRAME = 0;

@@ -103,7 +103,7 @@ pub const SURFEL_MASK_REACH: f32 = 0.38;
 /// 0.0247, 0.5 0.0245, 0 (the smallest finer surfel's reach wherever it is) 0.0325; 0.5 and
 /// 0.75 tie there, and the more conservative 0.75 is kept (held out: 0.0242, 0.0238, 0.0263,
 /// 0.0315).
-pub const SURFEL_HANDOVER_FLOOR: f32 = f32::from_bits(crate::shader_interface::SURFEL_HANDOVER_FLOOR_BITS);
+pub const SURFEL_HANDOVER_FLOOR: f32 = 0.75;
 
 /// The distant occluders of a scene and how they were obtained (recorded in frame.json).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -474,6 +474,15 @@ mod tests {
     /// A plate whose edges cut the grid's cells: a coarser level takes over nearer over the
     /// edges, whose finer cells are partly covered and reach less, than over the middle, and
     /// never nearer than the floor.
+    #[test]
+    fn the_shaders_hand_over_floor_is_the_hosts() {
+        // The shaders read the floor as f32 bits from the shared interface.
+        assert_eq!(
+            f32::from_bits(crate::shader_interface::SURFEL_HANDOVER_FLOOR_BITS),
+            SURFEL_HANDOVER_FLOOR
+        );
+    }
+
     #[test]
     fn coarser_surfels_take_over_where_partial_finer_cells_stop() {
         // 2.35 wide: the grid starts at its corner, so its far finer cells are 40% covered.
