@@ -44,8 +44,8 @@ layout(std430, set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_PATCHES) read
 // that for a surfel (`SURFEL_MASK_REACH` in scene/occluders.rs, beside the surfel levels it is
 // chosen with). A surfel there is a planar patch whose blocked directions are exact at any
 // distance, so its reach is no fall-off but a level of detail: the next coarser level takes
-// over where the finer one's full cells stop reaching (`surfel_reach_radius`: a partly covered
-// cell's patch reaches as far as the hand-over).
+// over where the finer one's full cells stop reaching (`surfel_reach_radius`: a flat patch of a
+// partly covered cell reaches as far as the hand-over).
 float mask_reach(vec4 sphere, vec4 m, uvec4 cell) {
     if (dot(m.xyz, m.xyz) == 0.0) return sphere.w * params.inv_sqrt_epsilon;
     return params.surfel_mask_reach * surfel_reach_radius(sphere, cell) * params.inv_sqrt_epsilon;
