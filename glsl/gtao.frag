@@ -82,16 +82,23 @@ float arc_integral(float a, float b, float cos_n, float sin_n) {
     return fa + fb;
 }
 
+// How far apart two points `spacing_px` pixels apart on screen, at view depth `depth`, may lie
+// and still be taken for one continuous surface: a few times that spacing in the world (a
+// surface seen at a grazing angle stretches it). Shared by the joins of consecutive taps and
+// the narrow test.
+float continuous_reach(float spacing_px, float depth) {
+    return 3.0 * spacing_px * depth / params.pixel_focal;
+}
+
 // Whether the surface at tap q (its front point `front`, relative to the receiver p) is narrow on
 // screen: along the slice's direction or across it, both neighbours `width` pixels away are off
-// its surface (nothing there, or farther from its front point than a continuous surface would
-// be). A pole or a slat is narrow one way or the other, whatever the slice; a shelf board, a
+// its surface (nothing there, or farther from its front point than `continuous_reach`). A pole or a slat is narrow one way or the other, whatever the slice; a shelf board, a
 // wall or a table top is not, and what of it the camera cannot see (its hidden continuation to
 // the wall it meets, the underside over the receiver) is better taken as solid than as the thin
 // stretch between its two layers. Two fetches per axis.
 bool narrow_on_screen(ivec2 q, vec3 front, vec3 p, float front_depth, vec2 slice_direction, float width) {
     ivec2 last = ivec2(frame.viewport.xy) - 1;
-    float reach = 3.0 * width * front_depth / params.pixel_focal;
+    float reach = continuous_reach(width, front_depth);
     vec2 axes[2] = vec2[2](slice_direction, vec2(-slice_direction.y, slice_direction.x));
     for (int a = 0; a < 2; ++a) {
         int off_surface = 0;
@@ -229,9 +236,8 @@ void main() {
                 // them too: with measured thickness, the few taps of a slice would otherwise
                 // leave gaps in a wall or a sheet. A jump (a pole, then the floor far behind it)
                 // leaves the gap open: that is the free space behind a thin object.
-                float spacing = spacing_px * front_depth / params.pixel_focal;
                 vec3 step = front - previous_point;
-                float join = 3.0 * spacing + 1e-6;
+                float join = continuous_reach(spacing_px, front_depth) + 1e-6;
                 bool joins = !beyond && has_previous && dot(step, step) < join * join;
                 // The stretch and the join share the front point's angle, so together they are
                 // one interval: one sector_bits for both.

@@ -273,8 +273,7 @@ fn spheres_of_thin_bent_boards_sit_in_the_boards() {
     let solid = voxelise(boards, options.resolution).expect("voxelise");
     let grid = &solid.grid;
     for s in &set.spheres {
-        let voxel = ((s.center() - grid.origin) / grid.voxel_size).floor().as_i64vec3();
-        assert!(grid.is_inside([voxel.x, voxel.y, voxel.z]), "sphere centre off the boards: {s:?}");
+        assert!(grid.is_inside_point(s.center()), "sphere centre off the boards: {s:?}");
         assert!(s.radius < 0.04, "sphere much thicker than a 1.5 cm board: {s:?}");
     }
 }

@@ -186,8 +186,7 @@ pub fn build_sphere_set(mesh: &Mesh, k: usize, options: &SphereSetOptions) -> Re
 /// has its centroid in the free space they enclose, and a sphere there, however its radius is
 /// chosen, stands for empty space: it occluded the middle of every cell as a dark blob.
 fn centre_inside(grid: &VoxelGrid, centroid: Vec3, own: &[Vec3]) -> Vec3 {
-    let voxel = ((centroid - grid.origin) / grid.voxel_size).floor().as_i64vec3();
-    if grid.is_inside([voxel.x, voxel.y, voxel.z]) {
+    if grid.is_inside_point(centroid) {
         return centroid;
     }
     let nearest = |a: &Vec3, b: &Vec3| a.distance_squared(centroid).total_cmp(&b.distance_squared(centroid));

@@ -89,6 +89,17 @@ impl SurfelPatch {
         self.cell[1] & FULL_OCCUPANCY
     }
 
+    /// The same patch, flagged flat ([`FLAT`]): it reaches at least to the surfel levels'
+    /// hand-over under the union.
+    pub fn flat(mut self) -> Self {
+        self.cell[1] |= FLAT;
+        self
+    }
+
+    pub fn is_flat(&self) -> bool {
+        self.cell[1] & FLAT != 0
+    }
+
     /// The same patch, blocking receivers on both of its sides ([`TWO_SIDED`]).
     pub fn two_sided(mut self) -> Self {
         self.cell[1] |= TWO_SIDED;
@@ -354,10 +365,7 @@ pub fn surface_surfels(mesh: &Mesh, spacing: f32, origin: Vec3) -> Vec<Surfel> {
                         0.5 * projected.sqrt(),
                     ))
                 };
-                let mut patch = patch;
-                if projected >= SURFEL_FLATNESS * cell.area {
-                    patch.cell[1] |= FLAT;
-                }
+                let patch = if projected >= SURFEL_FLATNESS * cell.area { patch.flat() } else { patch };
                 Surfel {
                     sphere: Sphere::new(centre, (projected / std::f32::consts::PI).sqrt()),
                     facing,

@@ -74,6 +74,12 @@ impl VoxelGrid {
         self.origin + (Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) + 0.5) * self.voxel_size
     }
 
+    /// Whether the point lies in a voxel inside the solid.
+    pub fn is_inside_point(&self, p: Vec3) -> bool {
+        let voxel = ((p - self.origin) / self.voxel_size).floor().as_i64vec3();
+        self.is_inside([voxel.x, voxel.y, voxel.z])
+    }
+
     /// Whether the voxel is inside the solid; everything beyond the grid is outside.
     pub fn is_inside(&self, c: [i64; 3]) -> bool {
         let in_grid = (0..3).all(|a| c[a] >= 0 && (c[a] as usize) < self.dims[a]);
