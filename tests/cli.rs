@@ -198,6 +198,28 @@ fn render_sphere_writes_the_output_contract() {
 
 // ---------------------------------------------------------------- 3: camera round trip
 
+/// The same render twice writes the same bytes in every output file but frame.json (which
+/// holds the pass timings): a user can compare runs by checksum. The EXR writer used to store
+/// its compressed blocks in the order parallel compression finished them.
+#[test]
+fn the_same_render_twice_writes_the_same_bytes() {
+    let (first, second) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    // Large enough for many compressed blocks per EXR file.
+    for out in [&first, &second] {
+        let output = vkao(&["render", "--validation", "--size", "640x480", "--out", path_str(out.path())]);
+        assert!(output.status.success(), "{}", describe(&output));
+    }
+    let (mut a, mut b) = (snapshot(first.path()), snapshot(second.path()));
+    for files in [&mut a, &mut b] {
+        assert!(files.remove("frame.json").is_some());
+    }
+    assert!(a.contains_key("ao.exr") && a.contains_key("final.png"), "{:?}", a.keys());
+    for (name, bytes) in &a {
+        assert!(b.get(name) == Some(bytes), "{name} differs between two identical renders");
+    }
+    assert_eq!(a.len(), b.len());
+}
+
 #[test]
 fn camera_json_round_trip_reproduces_the_frame() {
     if !common::gpu_available() {

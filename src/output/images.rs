@@ -22,7 +22,9 @@ pub fn write_exr(path: &Path, image: &FloatImage) -> Result<()> {
         let layer = Layer::new(
             (image.width as usize, image.height as usize),
             LayerAttributes::default(),
-            Encoding::FAST_LOSSLESS,
+            // Blocks in increasing order: the default leaves them in the order parallel
+            // compression finishes them, so the same pixels gave different file bytes.
+            Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS },
             AnyChannels::sort(SmallVec::from_vec(vec![channel])),
         );
         exr::image::Image::from_layer(layer).write().to_file(tmp).map_err(|e| image_error(path, e))
