@@ -7,7 +7,10 @@
 //   - plane weight 1/(1 + x²), x the tap's distance off the receiver's tangent plane over a
 //     small fraction of its depth: taps on another surface (a step, a silhouette, the other
 //     side of a crease) drop out;
-//   - normal weight max(n·n_q, 0)^8: taps whose normal turns away (a crease, a corner).
+//   - normal weight max(n·n_q, 0)^8: taps whose normal turns away (a crease, a corner);
+//   - value weight 1/(1 + (Δ/t)²), Δ the tap's value minus the pixel's (the distant term only,
+//     whose noise is far below its contrast; t = 0 turns it off): a molecule's pockets, a few
+//     pixels wide between bright atoms, stay dark.
 // The weights are rational and squarings rather than exp/pow: on a software rasteriser the
 // transcendental functions would cost more than the taps themselves.
 // Background taps never contribute; a background pixel passes its value through.
@@ -23,6 +26,7 @@ layout(push_constant) uniform DenoiseConstants {
     int radius;             // taps on each side
     float plane_tolerance;  // off-plane distance, as a fraction of depth, at weight 1/2
     float spatial_falloff;  // 1/(2σ²), σ the spatial Gaussian's width in pixels
+    float inverse_value_tolerance;  // 0: no value (range) weight
 } params;
 
 layout(location = 0) out float out_value;
@@ -54,8 +58,11 @@ void main() {
         float facing = max(dot(n, nd_normal(tap)), 0.0);
         facing *= facing;
         facing *= facing;
-        float w = exp(-float(k * k) * params.spatial_falloff) / (1.0 + off_plane * off_plane) * (facing * facing);
-        sum += w * texelFetch(source, q, 0).r;
+        float tap_value = texelFetch(source, q, 0).r;
+        float value_step = (tap_value - centre_value) * params.inverse_value_tolerance;
+        float w = exp(-float(k * k) * params.spatial_falloff) / (1.0 + off_plane * off_plane)
+            * (facing * facing) / (1.0 + value_step * value_step);
+        sum += w * tap_value;
         weights += w;
     }
     out_value = sum / weights;

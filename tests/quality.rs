@@ -116,3 +116,42 @@ fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
     // without the near split). Deterministic; the bound leaves about 40% headroom.
     assert!(metrics.mae < 0.05, "MAE {}", metrics.mae);
 }
+
+/// The built-in molecule's combined AO against the reference of its exact atoms: its pockets,
+/// a few pixels wide between atoms, stay as dark as the atoms make them. Guards the atoms'
+/// mesh (drawn with each atom's surface area, not inside it) and the distant denoise's value
+/// weight (without it the filter spreads the bright atoms over the pockets).
+#[test]
+fn combined_ao_of_a_molecule_keeps_its_pockets() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, occluders) = vkao::scene::load_scene_with_occluders("globule", &Default::default()).unwrap();
+    let bounds = scene.bounds();
+    let centre = 0.5 * (bounds.min + bounds.max);
+    let eye = centre + Vec3::new(0.6, 0.45, 1.0).normalize() * (1.1 * bounds.diagonal());
+    let (w, h) = (160, 120);
+    let camera = Camera::look_at(eye, centre, Vec3::Y, 45.0, 0.1, 4.0 * bounds.diagonal(), w, h).unwrap();
+    let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(&camera).unwrap();
+    let gpu = renderer.read_ao_combined().unwrap();
+    let gpu_mask: Vec<bool> =
+        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+
+    let reference =
+        render_reference(&ReferenceGeometry::Spheres(&occluders.spheres), &camera, &settings(256)).unwrap();
+    let mask: Vec<bool> = gpu_mask.iter().zip(&reference.mask).map(|(a, b)| *a && *b).collect();
+    let metrics = compare(&gpu, &reference.accessibility, Some(&mask), 2).unwrap();
+    println!(
+        "molecule combined vs its atoms' reference: MAE {:.4}, RMSE {:.4}, SSIM {:.3}, bias {:+.4}",
+        metrics.mae, metrics.rmse, metrics.ssim, metrics.mean_signed
+    );
+    // Measured on lavapipe: MAE 0.027 (SSIM 0.949); 0.035 with the atoms' vertices on their
+    // spheres, 0.038 without the value weight. Deterministic.
+    assert!(metrics.mae < 0.031, "MAE {}", metrics.mae);
+}

@@ -102,11 +102,15 @@ pub const DEFAULT_MAX_SAMPLES: u32 = 36;
 /// 1/255: a sphere is dropped only where its occlusion is below one step of an 8-bit output
 /// (d_far ≈ 16 r).
 pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
-/// Chosen on the evaluation suite (README, "Guard band"): the local term's mean MAE falls
-/// with the band on both sets (tuning 0.0446, 0.0418, 0.0394, 0.0377 at 0, 0.1, 0.2, 0.33;
-/// held out 0.0499, 0.0459, 0.0438, 0.0423; the combined term does not change), while the
-/// targets grow as (1 + 2·band)²: 0.2 takes three quarters of the gain for 1.9× the memory.
-pub const DEFAULT_GUARD_BAND: f32 = 0.2;
+/// Chosen on the evaluation suite (README, "Guard band"). A band of b·height covers the taps
+/// of receivers whose r_far disc fits in it, i.e. at view depth ≥ 1.21·r_far/b (45° field of
+/// view): 0.2 left the close-ups' receivers, a few r_far from the camera, without the
+/// occluders beside and below the picture. Local mean MAE on the tuning set 0.0293, 0.0276,
+/// 0.0267 at 0.2, 0.35, 0.5 (blocks-closeup 0.081, 0.059, 0.051; 1.0 gives 0.047 for 2.2× the
+/// memory again); held out 0.0353 → 0.0339 at 0.5 (stairs-closeup 0.036 → 0.024,
+/// courtyard-inside 0.054 → 0.046); no other case moves by more than 0.001. The targets grow
+/// as (1 + 2·band)²·4/3-ish: 250 against 133 bytes per picture pixel at 0.2.
+pub const DEFAULT_GUARD_BAND: f32 = 0.5;
 
 impl AoParams {
     /// Defaults, measured against the CPU reference (README, "Evaluation suite"): the paper's additive
@@ -267,7 +271,7 @@ mod tests {
         assert_eq!((p.distant_near, p.distant_near_band), (0.0, 0.0), "no near split under the union");
         assert_eq!(p.distant_resolution, DistantResolution::Full);
         assert!(p.falloff);
-        assert_eq!(p.guard_band, 0.2);
+        assert_eq!(p.guard_band, 0.5);
         assert_eq!((p.max_samples, p.pattern_seed, p.pushback, p.sphere_scale), (36, 1, 0.0, 1.0));
         assert_eq!(
             (p.pattern, p.sample_spheres, p.denoise),

@@ -28,6 +28,15 @@ pub const DENOISE_RADIUS: i32 = 3;
 pub const DENOISE_PLANE_TOLERANCE: f32 = 0.02;
 /// Width σ of the spatial Gaussian, pixels.
 pub const DENOISE_SIGMA: f32 = 0.5 * DENOISE_RADIUS as f32;
+/// The distant term's taps whose value differs from the pixel's by this much get half weight
+/// (a range weight, 1/(1 + (Δ/t)²)). Its noise is small: the bitmask's 128 stratified
+/// directions leave a standard deviation of at most √(¼/128) ≈ 0.044, so 0.125 (about 3σ)
+/// keeps the noise filtered and the true contrast of a molecule's pockets, a few pixels wide,
+/// which the depth and normal weights alone let the filter blur (hiv-protease's combined MAE
+/// 0.048 → 0.038). Chosen on the suite among 1/4, 1/8 and 1/16 (mesh cases: no change; their
+/// distant term is smooth). The local term has none: there the range weight keeps the
+/// noise of its few slices too (SSIM of poles 0.876 → 0.853 at 1/4, kiva-shelf 0.880 → 0.855).
+pub const DISTANT_DENOISE_VALUE_TOLERANCE: f32 = 0.125;
 
 /// Mirrors the push constants of `glsl/denoise.frag` (20 bytes).
 #[repr(C)]
@@ -38,6 +47,8 @@ pub struct DenoiseConstants {
     pub plane_tolerance: f32,
     /// 1/(2σ²).
     pub spatial_falloff: f32,
+    /// 1 / the value difference at which a tap's weight halves; 0: no value weight.
+    pub inverse_value_tolerance: f32,
 }
 
 pub struct DenoisePass {
@@ -108,7 +119,13 @@ impl DenoisePass {
 
     /// `ao_local_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_local`.
     pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
-        self.record_directions(cmd, frame_set, &self.first, targets, &self.pipeline, &targets.ao_local);
+        let term = DenoisedTerm {
+            first: &self.first,
+            second_pipeline: &self.pipeline,
+            output: &targets.ao_local,
+            value_tolerance: None,
+        };
+        self.record_directions(cmd, frame_set, targets, &term);
     }
 
     /// `ao_distant_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_distant`.
@@ -118,34 +135,32 @@ impl DenoisePass {
         targets: &FrameTargets,
         frame_set: vk::DescriptorSet,
     ) {
-        self.record_directions(
-            cmd,
-            frame_set,
-            &self.distant_first,
-            targets,
-            &self.distant_pipeline,
-            &targets.ao_distant,
-        );
+        let term = DenoisedTerm {
+            first: &self.distant_first,
+            second_pipeline: &self.distant_pipeline,
+            output: &targets.ao_distant,
+            value_tolerance: Some(DISTANT_DENOISE_VALUE_TOLERANCE),
+        };
+        self.record_directions(cmd, frame_set, targets, &term);
     }
 
     fn record_directions(
         &self,
         cmd: vk::CommandBuffer,
         frame_set: vk::DescriptorSet,
-        first: &DescriptorBindings,
         targets: &FrameTargets,
-        second_pipeline: &GraphicsPipeline,
-        output: &Image,
+        term: &DenoisedTerm<'_>,
     ) {
         let constants = |direction| DenoiseConstants {
             direction,
             radius: DENOISE_RADIUS,
             plane_tolerance: DENOISE_PLANE_TOLERANCE,
             spatial_falloff: 0.5 / (DENOISE_SIGMA * DENOISE_SIGMA),
+            inverse_value_tolerance: term.value_tolerance.map_or(0.0, |t| 1.0 / t),
         };
         for (set, direction, pipeline, output) in [
-            (first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
-            (&self.second, [0, 1], second_pipeline, output),
+            (term.first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
+            (&self.second, [0, 1], term.second_pipeline, term.output),
         ] {
             record_fullscreen(
                 &self.device,
@@ -159,6 +174,16 @@ impl DenoisePass {
     }
 }
 
+/// One term through the two directions: where the first reads, what the second writes.
+struct DenoisedTerm<'a> {
+    /// Reads the raw term (first direction).
+    first: &'a DescriptorBindings,
+    /// Writes the term's own format (second direction).
+    second_pipeline: &'a GraphicsPipeline,
+    output: &'a Image,
+    value_tolerance: Option<f32>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -170,6 +195,7 @@ mod tests {
         assert_eq!(offset_of!(DenoiseConstants, radius), 8);
         assert_eq!(offset_of!(DenoiseConstants, plane_tolerance), 12);
         assert_eq!(offset_of!(DenoiseConstants, spatial_falloff), 16);
-        assert_eq!(size_of::<DenoiseConstants>(), 20);
+        assert_eq!(offset_of!(DenoiseConstants, inverse_value_tolerance), 20);
+        assert_eq!(size_of::<DenoiseConstants>(), 24);
     }
 }

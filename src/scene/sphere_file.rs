@@ -140,19 +140,41 @@ fn icosphere() -> (Vec<Vec3>, Vec<[usize; 3]>) {
     (vertices, triangles)
 }
 
-/// A triangle mesh of `spheres` (one 80-triangle icosphere each, exact radial normals), so
-/// that molecules go through the same ND-buffer passes as meshes. The flat facets lie inside
-/// the true sphere by at most 5% of its radius (the image-space pass sees this; the distant
-/// pass uses the exact spheres).
+/// Radius of the icosphere's vertices for a unit sphere: its facets then have the sphere's
+/// surface area, 4π (vertices 3.8% outside, facet centres 3.0% inside). On the unit sphere
+/// every facet lies inside the sphere (by up to 6.6% of the radius), so a molecule drawn
+/// that way is thinner than its atoms: its pockets are too shallow and its visible points lie
+/// inside the exact atom spheres that the distant pass and the reference use. Chosen among
+/// the fits of equal area, equal volume or mean radius (1.038, 1.046, 1.046) and the
+/// circumscribing one (1.070) on the suite's molecules: local MAE trpcage 0.053 → 0.047,
+/// combined 0.034 → 0.021, hiv-protease combined 0.049 → 0.029; equal volume is within
+/// 0.001 locally and 0.002 worse combined, the circumscribing mesh is too open.
+pub fn icosphere_area_radius() -> f32 {
+    let (vertices, triangles) = icosphere();
+    let area: f32 = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i]);
+            0.5 * (b - a).cross(c - a).length()
+        })
+        .sum();
+    (4.0 * std::f32::consts::PI / area).sqrt()
+}
+
+/// A triangle mesh of `spheres` (one 80-triangle icosphere each, exact radial normals, with
+/// each atom's surface area: [`icosphere_area_radius`]), so that molecules go through the same
+/// ND-buffer passes as meshes. The flat facets stay within 4% of the radius of the true
+/// sphere (the image-space pass sees this; the distant pass uses the exact spheres).
 pub fn spheres_mesh(name: &str, spheres: &[Sphere], albedo: Vec3) -> crate::scene::Mesh {
     let (directions, triangles) = icosphere();
+    let vertex_radius = icosphere_area_radius();
     let mut positions = Vec::with_capacity(spheres.len() * directions.len());
     let mut normals = Vec::with_capacity(positions.capacity());
     let mut indices = Vec::with_capacity(spheres.len() * triangles.len() * 3);
     for sphere in spheres {
         let base = positions.len() as u32;
         for d in &directions {
-            positions.push(sphere.center() + *d * sphere.radius);
+            positions.push(sphere.center() + *d * (sphere.radius * vertex_radius));
             normals.push(*d);
         }
         indices.extend(triangles.iter().flat_map(|t| t.iter().map(|&i| base + i as u32)));
@@ -172,6 +194,34 @@ mod tests {
         for t in &triangles {
             let [a, b, c] = t.map(|i| vertices[i]);
             assert!((b - a).cross(c - a).dot(a + b + c) > 0.0, "{t:?} faces inward");
+        }
+    }
+
+    #[test]
+    fn an_atoms_mesh_has_the_atoms_surface_area() {
+        let sphere = Sphere::new(Vec3::new(1.0, -2.0, 0.5), 1.7);
+        let mesh = spheres_mesh("atom", &[sphere], Vec3::ONE);
+        let area: f32 = mesh
+            .indices
+            .chunks(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum();
+        let sphere_area = 4.0 * std::f32::consts::PI * sphere.radius * sphere.radius;
+        assert!((area / sphere_area - 1.0).abs() < 1e-4, "{area} against {sphere_area}");
+        // Its surface lies within 4% of the radius of the sphere's, on both sides: the vertices
+        // outside, the facets' planes from 3% to 0.1% inside.
+        for p in &mesh.positions {
+            let r = (*p - sphere.center()).length() / sphere.radius;
+            assert!((1.0..1.04).contains(&r), "{r}");
+        }
+        let (vertices, triangles) = icosphere();
+        for t in &triangles {
+            let [a, b, c] = t.map(|i| vertices[i] * icosphere_area_radius());
+            let plane_distance = (b - a).cross(c - a).normalize().dot(a);
+            assert!((0.96..1.0).contains(&plane_distance), "{plane_distance}");
         }
     }
 }
