@@ -83,6 +83,26 @@ fn distant_pass_matches_the_reference_of_its_spheres() {
     assert!(metrics.mae < 0.02, "MAE {}", metrics.mae);
 }
 
+/// The combined AO of one frame with the default parameters, and the pixels the front layer
+/// covers; checks the validation layers stayed quiet.
+fn combined_with_defaults(
+    scene: &Scene,
+    occluders: &vkao::scene::Occluders,
+    camera: &Camera,
+) -> (vkao::float_image::FloatImage, Vec<bool>) {
+    let params = AoParams::resolve(&Default::default(), scene, occluders).unwrap();
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(camera).unwrap();
+    let gpu = renderer.read_ao_combined().unwrap();
+    let mask =
+        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    (gpu, mask)
+}
+
 #[test]
 fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
     if !common::gpu_available() {
@@ -94,16 +114,7 @@ fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
     let camera =
         Camera::look_at(Vec3::new(0.0, 3.0, 5.0), Vec3::new(0.0, 0.6, 0.0), Vec3::Y, 45.0, 0.1, 30.0, w, h)
             .unwrap();
-    let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
-    let device = common::validated_device();
-    let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
-    renderer.render(&camera).unwrap();
-    let gpu = renderer.read_ao_combined().unwrap();
-    let gpu_mask: Vec<bool> =
-        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
-    drop(renderer);
-    common::assert_validation_clean(&device);
+    let (gpu, gpu_mask) = combined_with_defaults(&scene, &occluders, &camera);
 
     let reference = render_reference(&ReferenceGeometry::Mesh(&scene), &camera, &settings(256)).unwrap();
     let mask: Vec<bool> = gpu_mask.iter().zip(&reference.mask).map(|(a, b)| *a && *b).collect();
@@ -132,16 +143,7 @@ fn combined_ao_of_a_molecule_keeps_its_pockets() {
     let eye = centre + Vec3::new(0.6, 0.45, 1.0).normalize() * (1.1 * bounds.diagonal());
     let (w, h) = (160, 120);
     let camera = Camera::look_at(eye, centre, Vec3::Y, 45.0, 0.1, 4.0 * bounds.diagonal(), w, h).unwrap();
-    let params = AoParams::resolve(&Default::default(), &scene, &occluders).unwrap();
-    let device = common::validated_device();
-    let mut renderer = Renderer::new(&device, &scene, w, h, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
-    renderer.render(&camera).unwrap();
-    let gpu = renderer.read_ao_combined().unwrap();
-    let gpu_mask: Vec<bool> =
-        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
-    drop(renderer);
-    common::assert_validation_clean(&device);
+    let (gpu, gpu_mask) = combined_with_defaults(&scene, &occluders, &camera);
 
     let reference =
         render_reference(&ReferenceGeometry::Spheres(&occluders.spheres), &camera, &settings(256)).unwrap();
