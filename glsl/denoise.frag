@@ -3,14 +3,13 @@
 // pass runs it horizontally, then vertically). It removes the high-frequency noise that the
 // per-pixel decorrelation of the sampling pattern trades structured error for, without
 // blurring across creases or silhouettes:
-//   - spatial weight: a Gaussian over the tap offset (σ = radius / 2);
+//   - spatial weight: a Gaussian over the tap offset (σ = radius / 2), the radius one tap per
+//     `disc_px_per_tap` pixels of the pixel's r_far disc, 1 to `radius`: AO changes over the
+//     disc's scale, so a small disc (a molecule's atoms) gets a narrow filter;
 //   - plane weight 1/(1 + x²), x the tap's distance off the receiver's tangent plane over a
 //     small fraction of its depth: taps on another surface (a step, a silhouette, the other
 //     side of a crease) drop out;
-//   - normal weight max(n·n_q, 0)^8: taps whose normal turns away (a crease, a corner);
-//   - value weight 1/(1 + (Δ/t)²), Δ the tap's value minus the pixel's (the distant term only,
-//     whose noise is far below its contrast; t = 0 turns it off): a molecule's pockets, a few
-//     pixels wide between bright atoms, stay dark.
+//   - normal weight max(n·n_q, 0)^8: taps whose normal turns away (a crease, a corner).
 // The weights are rational and squarings rather than exp/pow: on a software rasteriser the
 // transcendental functions would cost more than the taps themselves.
 // Background taps never contribute; a background pixel passes its value through.
@@ -26,7 +25,8 @@ layout(push_constant) uniform DenoiseConstants {
     int radius;             // taps on each side
     float plane_tolerance;  // off-plane distance, as a fraction of depth, at weight 1/2
     float spatial_falloff;  // 1/(2σ²), σ the spatial Gaussian's width in pixels
-    float inverse_value_tolerance;  // 0: no value (range) weight
+    float disc_px_at_unit_depth;    // r_far in pixels at depth 1; 0: `radius` everywhere
+    float disc_px_per_tap;          // taps per side = disc radius / this, 1..radius
 } params;
 
 layout(location = 0) out float out_value;
@@ -46,7 +46,15 @@ void main() {
     // Only the picture was shaded (the guard band holds no AO).
     float sum = centre_value;
     float weights = 1.0;
-    for (int k = -params.radius; k <= params.radius; ++k) {
+    int radius = params.radius;
+    float spatial_falloff = params.spatial_falloff;
+    if (params.disc_px_at_unit_depth > 0.0) {
+        float disc_px = params.disc_px_at_unit_depth / depth;
+        radius = clamp(int(disc_px / params.disc_px_per_tap), 1, params.radius);
+        float sigma = 0.5 * float(radius);
+        spatial_falloff = 0.5 / (sigma * sigma);
+    }
+    for (int k = -radius; k <= radius; ++k) {
         if (k == 0) continue;
         ivec2 q = pixel + params.direction * k;
         if (any(lessThan(q, frame.visible.xy)) || any(greaterThanEqual(q, frame.visible.zw))) continue;
@@ -58,11 +66,8 @@ void main() {
         float facing = max(dot(n, nd_normal(tap)), 0.0);
         facing *= facing;
         facing *= facing;
-        float tap_value = texelFetch(source, q, 0).r;
-        float value_step = (tap_value - centre_value) * params.inverse_value_tolerance;
-        float w = exp(-float(k * k) * params.spatial_falloff) / (1.0 + off_plane * off_plane)
-            * (facing * facing) / (1.0 + value_step * value_step);
-        sum += w * tap_value;
+        float w = exp(-float(k * k) * spatial_falloff) / (1.0 + off_plane * off_plane) * (facing * facing);
+        sum += w * texelFetch(source, q, 0).r;
         weights += w;
     }
     out_value = sum / weights;

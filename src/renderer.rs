@@ -321,7 +321,13 @@ impl Renderer {
             }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::Denoise)?;
-                self.sized.denoise.record(cmd, &self.sized.targets, self.frame.bindings.set);
+                let disc_px_at_unit_depth = self.params.r_far * camera.pixel_focal();
+                self.sized.denoise.record(
+                    cmd,
+                    &self.sized.targets,
+                    self.frame.bindings.set,
+                    disc_px_at_unit_depth,
+                );
                 self.timer.end_pass(cmd);
             }
         } else {
@@ -378,7 +384,8 @@ impl Renderer {
             }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
-                self.sized.denoise.record_distant(cmd, &self.sized.targets, frame_set);
+                let disc_px_at_unit_depth = self.params.r_far * camera.pixel_focal();
+                self.sized.denoise.record_distant(cmd, &self.sized.targets, frame_set, disc_px_at_unit_depth);
                 self.timer.end_pass(cmd);
             }
         } else if reduced {

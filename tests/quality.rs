@@ -130,19 +130,15 @@ fn combined_ao_of_a_procedural_scene_tracks_the_reference() {
 
 /// The built-in molecule's combined AO against the reference of its exact atoms: its pockets,
 /// a few pixels wide between atoms, stay as dark as the atoms make them. Guards the atoms'
-/// mesh (drawn with each atom's surface area, not inside it) and the distant denoise's value
-/// weight (without it the filter spreads the bright atoms over the pockets).
+/// mesh (drawn with each atom's surface area, not inside it) and the denoise narrowed to the
+/// disc (a filter of the full width spreads the bright atoms over the pockets).
 #[test]
 fn combined_ao_of_a_molecule_keeps_its_pockets() {
     if !common::gpu_available() {
         return;
     }
     let (scene, occluders) = vkao::scene::load_scene_with_occluders("globule", &Default::default()).unwrap();
-    let bounds = scene.bounds();
-    let centre = 0.5 * (bounds.min + bounds.max);
-    let eye = centre + Vec3::new(0.6, 0.45, 1.0).normalize() * (1.1 * bounds.diagonal());
-    let (w, h) = (160, 120);
-    let camera = Camera::look_at(eye, centre, Vec3::Y, 45.0, 0.1, 4.0 * bounds.diagonal(), w, h).unwrap();
+    let camera = molecule_camera(&scene);
     let (gpu, gpu_mask) = combined_with_defaults(&scene, &occluders, &camera);
 
     let reference =
@@ -153,7 +149,54 @@ fn combined_ao_of_a_molecule_keeps_its_pockets() {
         "molecule combined vs its atoms' reference: MAE {:.4}, RMSE {:.4}, SSIM {:.3}, bias {:+.4}",
         metrics.mae, metrics.rmse, metrics.ssim, metrics.mean_signed
     );
-    // Measured on lavapipe: MAE 0.027 (SSIM 0.949); 0.035 with the atoms' vertices on their
-    // spheres, 0.038 without the value weight. Deterministic.
-    assert!(metrics.mae < 0.031, "MAE {}", metrics.mae);
+    // Measured on lavapipe: MAE 0.0213 (SSIM 0.965); 0.036 with the atoms' vertices on their
+    // spheres, 0.038 with the full-width denoise. Deterministic.
+    assert!(metrics.mae < 0.024, "MAE {}", metrics.mae);
+}
+
+/// The built-in molecule's local term (alone, as `--passes local` computes it) against the
+/// reference of its exact atoms capped at r_far: the denoise narrows to the disc, a dozen
+/// pixels here, so the atoms' shading and the pockets between them are not blurred together.
+#[test]
+fn local_ao_of_a_molecule_keeps_its_atoms_apart() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, occluders) = vkao::scene::load_scene_with_occluders("globule", &Default::default()).unwrap();
+    let camera = molecule_camera(&scene);
+    let local_only = vkao::params::AoOverrides {
+        terms: Some(vkao::params::AoTerms { local: true, distant: false }),
+        ..Default::default()
+    };
+    let params = AoParams::resolve(&local_only, &scene, &occluders).unwrap();
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(&camera).unwrap();
+    let gpu = renderer.read_ao_local().unwrap();
+    let gpu_mask: Vec<bool> =
+        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+
+    let capped = ReferenceSettings { r_far: Some(params.r_far), ..settings(256) };
+    let reference =
+        render_reference(&ReferenceGeometry::Spheres(&occluders.spheres), &camera, &capped).unwrap();
+    let mask: Vec<bool> = gpu_mask.iter().zip(&reference.mask).map(|(a, b)| *a && *b).collect();
+    let metrics = compare(&gpu, &reference.accessibility, Some(&mask), 2).unwrap();
+    println!(
+        "molecule local vs its atoms' capped reference: MAE {:.4}, RMSE {:.4}, SSIM {:.3}, bias {:+.4}",
+        metrics.mae, metrics.rmse, metrics.ssim, metrics.mean_signed
+    );
+    // Measured on lavapipe: MAE 0.0415 (SSIM 0.861); 0.052 with the full-width denoise, 0.052
+    // with the atoms' vertices on their spheres. Deterministic.
+    assert!(metrics.mae < 0.046, "MAE {}", metrics.mae);
+}
+
+/// A 160×120 view of the whole molecule from above and to the side.
+fn molecule_camera(scene: &Scene) -> Camera {
+    let bounds = scene.bounds();
+    let centre = 0.5 * (bounds.min + bounds.max);
+    let eye = centre + Vec3::new(0.6, 0.45, 1.0).normalize() * (1.1 * bounds.diagonal());
+    Camera::look_at(eye, centre, Vec3::Y, 45.0, 0.1, 4.0 * bounds.diagonal(), 160, 120).unwrap()
 }

@@ -28,15 +28,19 @@ pub const DENOISE_RADIUS: i32 = 3;
 pub const DENOISE_PLANE_TOLERANCE: f32 = 0.02;
 /// Width σ of the spatial Gaussian, pixels.
 pub const DENOISE_SIGMA: f32 = 0.5 * DENOISE_RADIUS as f32;
-/// The distant term's taps whose value differs from the pixel's by this much get half weight
-/// (a range weight, 1/(1 + (Δ/t)²)). Its noise is small: the bitmask's 128 stratified
-/// directions leave a standard deviation of at most √(¼/128) ≈ 0.044, so 0.125 (about 3σ)
-/// keeps the noise filtered and the true contrast of a molecule's pockets, a few pixels wide,
-/// which the depth and normal weights alone let the filter blur (hiv-protease's combined MAE
-/// 0.048 → 0.038). Chosen on the suite among 1/4, 1/8 and 1/16 (mesh cases: no change; their
-/// distant term is smooth). The local term has none: there the range weight keeps the
-/// noise of its few slices too (SSIM of poles 0.876 → 0.853 at 1/4, kiva-shelf 0.880 → 0.855).
-pub const DISTANT_DENOISE_VALUE_TOLERANCE: f32 = 0.125;
+/// A pixel filters with one tap per side for every 8 pixels of its r_far disc's radius (1 to
+/// `DENOISE_RADIUS`, σ half of that): AO changes over the disc's scale, and where the disc is
+/// a dozen pixels (a molecule's atoms, a scene seen whole) a 7-tap filter blurs it. Chosen on
+/// the suite's tuning cases among 12 and 8 pixels per tap and a radius of 1 or 2 everywhere:
+/// local mean MAE / SSIM 0.0255 / 0.929 → 0.0243 / 0.933 (the default scene 0.023 → 0.018,
+/// trpcage 0.047 → 0.044); held out 0.0326 / 0.913 → 0.0308 / 0.921 (md-1u19 0.081 → 0.071,
+/// the globule 0.043 → 0.038). 12 pixels per tap loses the courtyard (0.006 → 0.007) and the
+/// poles' SSIM; a radius of 1 everywhere the large discs' SSIM (blocks-closeup 0.899 → 0.872).
+/// The distant term's filter follows the same disc (combined 0.0212 → 0.0206 tuning).
+/// With it, a value (range) weight on the distant term, which had kept the molecules'
+/// pockets dark under the wide filter (hiv-protease combined 0.045 → 0.029), measures
+/// slightly worse (0.024 → 0.025) and is not used.
+pub const DENOISE_DISC_PX_PER_TAP: f32 = 8.0;
 
 /// Mirrors the push constants of `glsl/denoise.frag` (20 bytes).
 #[repr(C)]
@@ -47,8 +51,11 @@ pub struct DenoiseConstants {
     pub plane_tolerance: f32,
     /// 1/(2σ²).
     pub spatial_falloff: f32,
-    /// 1 / the value difference at which a tap's weight halves; 0: no value weight.
-    pub inverse_value_tolerance: f32,
+    /// r_far's radius in pixels at view depth 1 (the local term's search disc); 0: every pixel
+    /// filters with `radius`. See [`DENOISE_DISC_PX_PER_TAP`].
+    pub disc_px_at_unit_depth: f32,
+    /// A pixel's taps per side are its disc's radius over this, from 1 to `radius`.
+    pub disc_px_per_tap: f32,
 }
 
 pub struct DenoisePass {
@@ -118,28 +125,38 @@ impl DenoisePass {
     }
 
     /// `ao_local_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_local`.
-    pub fn record(&self, cmd: vk::CommandBuffer, targets: &FrameTargets, frame_set: vk::DescriptorSet) {
+    /// `disc_px_at_unit_depth`: r_far's radius in pixels at view depth 1 (`r_far ·
+    /// pixel_focal`), which narrows the filter where the term's disc is small.
+    pub fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        targets: &FrameTargets,
+        frame_set: vk::DescriptorSet,
+        disc_px_at_unit_depth: f32,
+    ) {
         let term = DenoisedTerm {
             first: &self.first,
             second_pipeline: &self.pipeline,
             output: &targets.ao_local,
-            value_tolerance: None,
+            disc_px_at_unit_depth,
         };
         self.record_directions(cmd, frame_set, targets, &term);
     }
 
-    /// `ao_distant_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_distant`.
+    /// `ao_distant_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_distant`, narrowed
+    /// by the same disc as the local term.
     pub fn record_distant(
         &self,
         cmd: vk::CommandBuffer,
         targets: &FrameTargets,
         frame_set: vk::DescriptorSet,
+        disc_px_at_unit_depth: f32,
     ) {
         let term = DenoisedTerm {
             first: &self.distant_first,
             second_pipeline: &self.distant_pipeline,
             output: &targets.ao_distant,
-            value_tolerance: Some(DISTANT_DENOISE_VALUE_TOLERANCE),
+            disc_px_at_unit_depth,
         };
         self.record_directions(cmd, frame_set, targets, &term);
     }
@@ -156,7 +173,8 @@ impl DenoisePass {
             radius: DENOISE_RADIUS,
             plane_tolerance: DENOISE_PLANE_TOLERANCE,
             spatial_falloff: 0.5 / (DENOISE_SIGMA * DENOISE_SIGMA),
-            inverse_value_tolerance: term.value_tolerance.map_or(0.0, |t| 1.0 / t),
+            disc_px_at_unit_depth: term.disc_px_at_unit_depth,
+            disc_px_per_tap: DENOISE_DISC_PX_PER_TAP,
         };
         for (set, direction, pipeline, output) in [
             (term.first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
@@ -181,7 +199,8 @@ struct DenoisedTerm<'a> {
     /// Writes the term's own format (second direction).
     second_pipeline: &'a GraphicsPipeline,
     output: &'a Image,
-    value_tolerance: Option<f32>,
+    /// See [`DenoiseConstants::disc_px_at_unit_depth`].
+    disc_px_at_unit_depth: f32,
 }
 
 #[cfg(test)]
@@ -195,7 +214,8 @@ mod tests {
         assert_eq!(offset_of!(DenoiseConstants, radius), 8);
         assert_eq!(offset_of!(DenoiseConstants, plane_tolerance), 12);
         assert_eq!(offset_of!(DenoiseConstants, spatial_falloff), 16);
-        assert_eq!(offset_of!(DenoiseConstants, inverse_value_tolerance), 20);
-        assert_eq!(size_of::<DenoiseConstants>(), 24);
+        assert_eq!(offset_of!(DenoiseConstants, disc_px_at_unit_depth), 20);
+        assert_eq!(offset_of!(DenoiseConstants, disc_px_per_tap), 24);
+        assert_eq!(size_of::<DenoiseConstants>(), 28);
     }
 }
