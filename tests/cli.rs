@@ -187,6 +187,10 @@ fn render_sphere_writes_the_output_contract() {
     let d_far_over_r = frame["params"]["d_far_over_r"].as_f64().unwrap();
     assert!((d_far_over_r - 15.968_719).abs() < 1e-4, "d_far/r = 1/sqrt(1/255), got {d_far_over_r}");
     assert_eq!(frame["params"]["pattern_size"], 256);
+    assert_eq!(
+        frame["params"]["denoise_width"],
+        serde_json::json!({ "max_taps_per_side": 3, "disc_px_per_tap": 8.0 })
+    );
 
     // The depth EXRs decode and have the frame's size.
     for name in ["nd_front_depth.exr", "nd_back_depth.exr"] {

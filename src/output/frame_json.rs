@@ -116,6 +116,17 @@ pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Val
     };
     map.insert("pattern_size".into(), PATTERN_SIZE.into());
     map.insert("d_far_over_r".into(), (1.0 / params.epsilon.sqrt()).into());
+    if params.denoise {
+        // The filter's width per pixel: taps per side = its r_far disc radius in pixels over
+        // `disc_px_per_tap`, from 1 to `max_taps_per_side`.
+        map.insert(
+            "denoise_width".into(),
+            serde_json::json!({
+                "max_taps_per_side": crate::passes::denoise::DENOISE_RADIUS,
+                "disc_px_per_tap": crate::passes::denoise::DENOISE_DISC_PX_PER_TAP,
+            }),
+        );
+    }
     if params.distant_accumulation == DistantAccumulation::Bitmask {
         map.insert(
             "distant_bitmask".into(),
