@@ -35,6 +35,7 @@ use crate::gpu::readback::Readback;
 use crate::gpu::{Buffer, CommandContext, Device, GpuTimer, PassTiming};
 use crate::params::{guard_band_pixels, AoParams, DistantAccumulation, DistantMode, LocalMethod};
 use crate::pass_id::PassId;
+use crate::passes::denoise::DenoisedTerm;
 use crate::passes::geometry::{self, SceneGeometry};
 use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::targets::FrameTargets;
@@ -326,6 +327,7 @@ impl Renderer {
                     cmd,
                     &self.sized.targets,
                     self.frame.bindings.set,
+                    DenoisedTerm::Local,
                     disc_px_at_unit_depth,
                 );
                 self.timer.end_pass(cmd);
@@ -385,7 +387,13 @@ impl Renderer {
             if denoise {
                 self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
                 let disc_px_at_unit_depth = self.params.r_far * camera.pixel_focal();
-                self.sized.denoise.record_distant(cmd, &self.sized.targets, frame_set, disc_px_at_unit_depth);
+                self.sized.denoise.record(
+                    cmd,
+                    &self.sized.targets,
+                    frame_set,
+                    DenoisedTerm::Distant,
+                    disc_px_at_unit_depth,
+                );
                 self.timer.end_pass(cmd);
             }
         } else if reduced {

@@ -124,61 +124,33 @@ impl DenoisePass {
         })
     }
 
-    /// `ao_local_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_local`.
-    /// `disc_px_at_unit_depth`: r_far's radius in pixels at view depth 1 (`r_far ·
-    /// pixel_focal`), which narrows the filter where the term's disc is small.
+    /// `ao_local_raw` (or `ao_distant_raw`) → (horizontal) → `ao_denoise_tmp` → (vertical) →
+    /// `ao_local` (or `ao_distant`). `disc_px_at_unit_depth`: r_far's radius in pixels at view
+    /// depth 1 (`r_far · pixel_focal`), which narrows the filter where the disc is small; both
+    /// terms follow the local term's disc.
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
         targets: &FrameTargets,
         frame_set: vk::DescriptorSet,
+        term: DenoisedTerm,
         disc_px_at_unit_depth: f32,
     ) {
-        let term = DenoisedTerm {
-            first: &self.first,
-            second_pipeline: &self.pipeline,
-            output: &targets.ao_local,
-            disc_px_at_unit_depth,
+        let (first, second_pipeline, output) = match term {
+            DenoisedTerm::Local => (&self.first, &self.pipeline, &targets.ao_local),
+            DenoisedTerm::Distant => (&self.distant_first, &self.distant_pipeline, &targets.ao_distant),
         };
-        self.record_directions(cmd, frame_set, targets, &term);
-    }
-
-    /// `ao_distant_raw` → (horizontal) → `ao_denoise_tmp` → (vertical) → `ao_distant`, narrowed
-    /// by the same disc as the local term.
-    pub fn record_distant(
-        &self,
-        cmd: vk::CommandBuffer,
-        targets: &FrameTargets,
-        frame_set: vk::DescriptorSet,
-        disc_px_at_unit_depth: f32,
-    ) {
-        let term = DenoisedTerm {
-            first: &self.distant_first,
-            second_pipeline: &self.distant_pipeline,
-            output: &targets.ao_distant,
-            disc_px_at_unit_depth,
-        };
-        self.record_directions(cmd, frame_set, targets, &term);
-    }
-
-    fn record_directions(
-        &self,
-        cmd: vk::CommandBuffer,
-        frame_set: vk::DescriptorSet,
-        targets: &FrameTargets,
-        term: &DenoisedTerm<'_>,
-    ) {
         let constants = |direction| DenoiseConstants {
             direction,
             radius: DENOISE_RADIUS,
             plane_tolerance: DENOISE_PLANE_TOLERANCE,
             spatial_falloff: 0.5 / (DENOISE_SIGMA * DENOISE_SIGMA),
-            disc_px_at_unit_depth: term.disc_px_at_unit_depth,
+            disc_px_at_unit_depth,
             disc_px_per_tap: DENOISE_DISC_PX_PER_TAP,
         };
         for (set, direction, pipeline, output) in [
-            (term.first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
-            (&self.second, [0, 1], term.second_pipeline, term.output),
+            (first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
+            (&self.second, [0, 1], second_pipeline, output),
         ] {
             record_fullscreen(
                 &self.device,
@@ -192,15 +164,11 @@ impl DenoisePass {
     }
 }
 
-/// One term through the two directions: where the first reads, what the second writes.
-struct DenoisedTerm<'a> {
-    /// Reads the raw term (first direction).
-    first: &'a DescriptorBindings,
-    /// Writes the term's own format (second direction).
-    second_pipeline: &'a GraphicsPipeline,
-    output: &'a Image,
-    /// See [`DenoiseConstants::disc_px_at_unit_depth`].
-    disc_px_at_unit_depth: f32,
+/// Which term a denoise pass filters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DenoisedTerm {
+    Local,
+    Distant,
 }
 
 #[cfg(test)]
