@@ -273,6 +273,8 @@ impl Renderer {
             self.geometry.record_upload(&self.device, cmd);
             self.timer.end_pass(cmd);
         }
+        // r_far's radius in pixels at view depth 1: both denoise passes narrow to it.
+        let disc_px_at_unit_depth = self.params.r_far * camera.pixel_focal();
         let nd_inputs = NdInputs {
             targets: &self.sized.targets,
             geometry: &self.geometry,
@@ -322,7 +324,6 @@ impl Renderer {
             }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::Denoise)?;
-                let disc_px_at_unit_depth = self.params.r_far * camera.pixel_focal();
                 self.sized.denoise.record(
                     cmd,
                     &self.sized.targets,
@@ -386,7 +387,6 @@ impl Renderer {
             }
             if denoise {
                 self.timer.begin_pass(cmd, PassId::DistantDenoise)?;
-                let disc_px_at_unit_depth = self.params.r_far * camera.pixel_focal();
                 self.sized.denoise.record(
                     cmd,
                     &self.sized.targets,

@@ -83,24 +83,36 @@ fn distant_pass_matches_the_reference_of_its_spheres() {
     assert!(metrics.mae < 0.02, "MAE {}", metrics.mae);
 }
 
-/// The combined AO of one frame with the default parameters, and the pixels the front layer
-/// covers; checks the validation layers stayed quiet.
+/// One frame with the parameters `overrides` resolve to: its local and combined AO, and the
+/// pixels the front layer covers; checks the validation layers stayed quiet.
+fn render_frame(
+    scene: &Scene,
+    occluders: &vkao::scene::Occluders,
+    camera: &Camera,
+    overrides: &vkao::params::AoOverrides,
+) -> (vkao::float_image::FloatImage, vkao::float_image::FloatImage, Vec<bool>) {
+    let params = AoParams::resolve(overrides, scene, occluders).unwrap();
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, &params).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    renderer.render(camera).unwrap();
+    let local = renderer.read_ao_local().unwrap();
+    let combined = renderer.read_ao_combined().unwrap();
+    let mask =
+        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    (local, combined, mask)
+}
+
+/// The combined AO of one frame with the default parameters, and the covered pixels.
 fn combined_with_defaults(
     scene: &Scene,
     occluders: &vkao::scene::Occluders,
     camera: &Camera,
 ) -> (vkao::float_image::FloatImage, Vec<bool>) {
-    let params = AoParams::resolve(&Default::default(), scene, occluders).unwrap();
-    let device = common::validated_device();
-    let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
-    renderer.render(camera).unwrap();
-    let gpu = renderer.read_ao_combined().unwrap();
-    let mask =
-        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
-    drop(renderer);
-    common::assert_validation_clean(&device);
-    (gpu, mask)
+    let (_, combined, mask) = render_frame(scene, occluders, camera, &Default::default());
+    (combined, mask)
 }
 
 #[test]
@@ -168,18 +180,10 @@ fn local_ao_of_a_molecule_keeps_its_atoms_apart() {
         terms: Some(vkao::params::AoTerms { local: true, distant: false }),
         ..Default::default()
     };
-    let params = AoParams::resolve(&local_only, &scene, &occluders).unwrap();
-    let device = common::validated_device();
-    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
-    renderer.render(&camera).unwrap();
-    let gpu = renderer.read_ao_local().unwrap();
-    let gpu_mask: Vec<bool> =
-        renderer.read_nd_layer(NdLayer::Front).unwrap().depth.pixels.iter().map(|d| *d > 0.0).collect();
-    drop(renderer);
-    common::assert_validation_clean(&device);
+    let (gpu, _, gpu_mask) = render_frame(&scene, &occluders, &camera, &local_only);
+    let r_far = AoParams::resolve(&local_only, &scene, &occluders).unwrap().r_far;
 
-    let capped = ReferenceSettings { r_far: Some(params.r_far), ..settings(256) };
+    let capped = ReferenceSettings { r_far: Some(r_far), ..settings(256) };
     let reference =
         render_reference(&ReferenceGeometry::Spheres(&occluders.spheres), &camera, &capped).unwrap();
     let mask: Vec<bool> = gpu_mask.iter().zip(&reference.mask).map(|(a, b)| *a && *b).collect();

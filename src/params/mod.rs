@@ -108,8 +108,8 @@ pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
 /// occluders beside and below the picture. Local mean MAE on the tuning set 0.0293, 0.0276,
 /// 0.0267 at 0.2, 0.35, 0.5 (blocks-closeup 0.081, 0.059, 0.051; 1.0 gives 0.047 for 2.2× the
 /// memory again); held out 0.0353 → 0.0339 at 0.5 (stairs-closeup 0.036 → 0.024,
-/// courtyard-inside 0.054 → 0.046); no other case moves by more than 0.001. The targets grow
-/// as (1 + 2·band)²·4/3-ish: 250 against 133 bytes per picture pixel at 0.2.
+/// courtyard-inside 0.054 → 0.046); no other case moves by more than 0.001. At 4:3 the frame
+/// has 3.5× the picture's pixels (1.86× at 0.2): 250 against 133 target bytes per pixel.
 pub const DEFAULT_GUARD_BAND: f32 = 0.5;
 
 impl AoParams {

@@ -146,9 +146,9 @@ fn icosphere() -> (Vec<Vec3>, Vec<[usize; 3]>) {
 /// that way is thinner than its atoms: its pockets are too shallow and its visible points lie
 /// inside the exact atom spheres that the distant pass and the reference use. Chosen among
 /// the fits of equal area, equal volume or mean radius (1.038, 1.046, 1.046) and the
-/// circumscribing one (1.070) on the suite's molecules: local MAE trpcage 0.053 → 0.047,
-/// combined 0.034 → 0.021, hiv-protease combined 0.049 → 0.029; equal volume is within
-/// 0.001 locally and 0.002 worse combined, the circumscribing mesh is too open.
+/// circumscribing one (1.070) on the suite's molecules (with the denoise filter of then):
+/// local MAE trpcage 0.053 → 0.047, combined 0.034 → 0.021; equal volume is within 0.001
+/// locally and 0.002 worse combined, the circumscribing mesh is too open.
 pub fn icosphere_area_radius() -> f32 {
     let (vertices, triangles) = icosphere();
     let area: f32 = triangles
