@@ -113,6 +113,160 @@ bool narrow_on_screen(ivec2 q, vec3 front, vec3 p, float front_depth, vec2 slice
     return false;
 }
 
+// The receiver and one slice through it, as every tap of the slice is measured.
+struct Slice {
+    ivec2 pixel;     // the receiver's pixel
+    vec3 p;          // the receiver, view space
+    vec3 n;          // its normal
+    vec3 v;          // toward the camera from p
+    vec3 ortho;      // the slice's screen direction, made orthogonal to v (view space)
+    float start;     // angle of the valid half-circle's start, from v toward ortho
+    vec2 direction;  // the slice's direction on screen, this side (pixels)
+};
+
+// The run of surface along one side of a slice: the last tap that hit a surface within r_far.
+struct Run {
+    vec3 previous_point;
+    float previous_angle;
+    float previous_offset;
+    bool has_previous;
+};
+
+// What a tap found (for the search of the r_far crossing in `refine_crossing`).
+const int TAP_INSIDE = 1;  // a surface point within r_far (an occluder, or the tangent plane)
+const int TAP_BEYOND = 2;  // a surface point beyond r_far, or the background
+
+// Marks in `occluded` the sectors that the surface at pixel q, `offset_px` along the slice,
+// occludes, and extends the run. `narrow_width_px`: how far off the tap `narrow_on_screen` looks
+// (0: no narrow test, a thin surface is taken at its measured thickness).
+int occlude_tap(
+    ivec2 q, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
+) {
+    float r_far2 = params.r_far * params.r_far;
+    // A tap stands for the stretch of slice up to the previous one.
+    float spacing_px = offset_px - run.previous_offset;
+    uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
+    float front_depth = nd_depth(layers.xy);
+    if (front_depth <= 0.0) return TAP_BEYOND;
+    vec3 ray = frame_pixel_ray(q);
+    vec3 front = ray * front_depth - slice.p;
+    float front_distance2 = dot(front, front);
+    // Taps within 2° of the tangent plane are the receiver's own surface.
+    if (dot(front, slice.n) < 0.035 * sqrt(front_distance2)) {
+        return front_distance2 > r_far2 ? TAP_BEYOND : TAP_INSIDE;
+    }
+    // The tap's occluder is the stretch of its camera ray from the front point to
+    // the back point, or (no back layer, or thickness none) on to infinity:
+    // infinitely thick.
+    float back_depth = nd_depth(layers.zw);
+    // Only a *thin* object (thinner along the ray than half its distance from p) is
+    // taken at its measured thickness: a slice's few taps cannot tile the angular
+    // extent of a thick one, so their separate front-to-back intervals would leave
+    // gaps that a solid object does not have.
+    float inv_ray_length = inversesqrt(dot(ray, ray));
+    float ray_length = 1.0 / inv_ray_length;
+    bool thin = back_depth > front_depth
+        && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
+    bool beyond = front_distance2 > r_far2;
+    if (thin && !beyond && params.thickness == VKAO_GTAO_THICKNESS_NARROW && narrow_width_px > 0.0) {
+        thin = narrow_on_screen(q, front, slice.p, front_depth, slice.direction, narrow_width_px);
+    }
+    // Within r_far: the tap's stretch of camera ray from its front point to its back
+    // point when thin under layer or narrow thickness, else on to infinity.
+    // Beyond r_far the front point is no occluder of the capped term, but the object
+    // behind it can still reach into the r_far sphere (an overhang over a crevice,
+    // molecules' atoms): there its measured stretch, front to back layer, counts for
+    // the part inside the sphere. Infinite thickness is not assumed that far out: a
+    // distant pole would cast its shadow over everything behind it.
+    bool measured = beyond || (params.thickness != VKAO_GTAO_THICKNESS_NONE && thin);
+    if (beyond && !(back_depth > front_depth)) return TAP_BEYOND;
+    // Along the ray from the front point: where the occluding stretch starts and (when
+    // measured) ends.
+    float near_t = 0.0;
+    float far_t = (back_depth - front_depth) * ray_length;
+    vec3 along = ray * inv_ray_length;
+    if (beyond) {
+        float half_b = dot(front, along);
+        float discriminant = half_b * half_b - (front_distance2 - r_far2);
+        if (discriminant <= 0.0) return TAP_BEYOND;
+        float root = sqrt(discriminant);
+        near_t = max(-half_b - root, 0.0);
+        far_t = min(far_t, -half_b + root);
+        if (near_t >= far_t) return TAP_BEYOND;
+    }
+    vec3 near_point = front + along * near_t;
+    float front_angle = fast_atan2(dot(near_point, slice.ortho), dot(near_point, slice.v));
+    float end_angle;
+    if (measured) {
+        vec3 far_point = front + along * far_t;
+        end_angle = fast_atan2(dot(far_point, slice.ortho), dot(far_point, slice.v));
+    } else {
+        end_angle = front_angle >= 0.0 ? PI : -PI;
+    }
+    // The stretch heads away from the camera, toward ±π on the front point's side;
+    // keep its end on that side where atan wraps.
+    if (end_angle - front_angle < -PI) end_angle += 2.0 * PI;
+    if (end_angle - front_angle > PI) end_angle -= 2.0 * PI;
+    // A tap whose front point lies beyond r_far is no part of a surface continuous
+    // with the receiver's neighbourhood: it neither joins nor starts a run.
+    // Two consecutive taps on one continuous surface (closer in space than a few
+    // times their screen spacing at that depth) occlude every direction between
+    // them too: with measured thickness, the few taps of a slice would otherwise
+    // leave gaps in a wall or a sheet. A jump (a pole, then the floor far behind it)
+    // leaves the gap open: that is the free space behind a thin object.
+    vec3 step = front - run.previous_point;
+    float join = continuous_reach(spacing_px, front_depth) + 1e-6;
+    bool joins = !beyond && run.has_previous && dot(step, step) < join * join;
+    // The stretch and the join share the front point's angle, so together they are
+    // one interval: one sector_bits for both.
+    float joined_angle = joins ? run.previous_angle : front_angle;
+    float lo = min(min(front_angle, end_angle), joined_angle);
+    float hi = max(max(front_angle, end_angle), joined_angle);
+    occluded |= sector_bits(lo - slice.start, hi - slice.start);
+    if (beyond) return TAP_BEYOND;
+    run.previous_point = front;
+    run.previous_angle = front_angle;
+    run.previous_offset = offset_px;
+    run.has_previous = true;
+    return TAP_INSIDE;
+}
+
+// Bisection steps of `refine_crossing`: a gap of g pixels is narrowed to g/8.
+const int CROSSING_BISECTIONS = 3;
+
+// Between a tap within r_far (at `inside_px` along the slice, 0: the receiver) and the next one,
+// beyond it (`beyond_px`), a surface may reach into the r_far sphere unseen by either tap: a
+// wall seen edge-on, whose few pixels on screen stand for a large part of the receiver's
+// hemisphere (a cell of shelves seen from the front, a room's side walls). Bisects the gap for
+// the last surface point within r_far and takes it as a tap of its own. Where nothing is there
+// (a pole in front of the floor: every point between is the floor or the pole beyond), the
+// bisection finds only the tangent plane, which occludes nothing.
+void refine_crossing(float inside_px, float beyond_px, Slice slice, inout Run run, inout uint occluded) {
+    float r_far2 = params.r_far * params.r_far;
+    float lo = inside_px;
+    float hi = beyond_px;
+    float found = -1.0;
+    ivec2 found_pixel = slice.pixel;
+    for (int i = 0; i < CROSSING_BISECTIONS && hi - lo > 1.0; ++i) {
+        float mid = 0.5 * (lo + hi);
+        ivec2 q = slice.pixel + ivec2(round(slice.direction * mid));
+        float depth = nd_depth(texelFetch(nd_layers, q, 0).xy);
+        vec3 point = frame_pixel_ray(q) * depth - slice.p;
+        if (depth > 0.0 && dot(point, point) <= r_far2) {
+            lo = mid;
+            if (q != slice.pixel) {
+                found = mid;
+                found_pixel = q;
+            }
+        } else {
+            hi = mid;
+        }
+    }
+    // Under narrow thickness the point found is taken at its measured thickness when thin (as
+    // under layer thickness), without the narrow test.
+    if (found > 0.0) occlude_tap(found_pixel, found, 0.0, slice, run, occluded);
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
@@ -126,7 +280,6 @@ void main() {
     vec3 v = normalize(-p);
     float radius_px = params.r_far * params.pixel_focal / depth;
     ivec2 size = ivec2(frame.viewport.xy);
-    float r_far2 = params.r_far * params.r_far;
     float rotation = gradient_noise(vec2(pixel)) * PI;
     float jitter = gradient_noise(vec2(pixel) + vec2(31.0, 79.0));
     float visible = 0.0;
@@ -153,103 +306,26 @@ void main() {
         // Valid directions: the normal's half-circle [normal_angle - π/2, normal_angle + π/2].
         float start = normal_angle - 0.5 * PI;
         uint occluded = 0u;
+        Slice slice = Slice(pixel, p, n, v, ortho, start, dir2);
         for (int side = -1; side <= 1; side += 2) {
-            // The previous tap on this side that hit a surface: where it was and its angle.
-            vec3 previous_point = vec3(0.0);
-            float previous_angle = 0.0;
-            float previous_offset = 0.0;
-            bool has_previous = false;
+            slice.direction = dir2 * float(side);
+            Run run = Run(vec3(0.0), 0.0, 0.0, false);
+            // The last tap within r_far (the receiver to begin with), for refine_crossing.
+            float inside_offset = 0.0;
+            bool last_inside = true;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
                 float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
-                ivec2 q = pixel + ivec2(round(dir2 * offset_px * float(side)));
+                ivec2 q = pixel + ivec2(round(slice.direction * offset_px));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
-                // A tap stands for the stretch of slice up to the previous one.
-                float spacing_px = offset_px - previous_offset;
-                uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
-                float front_depth = nd_depth(layers.xy);
-                if (front_depth <= 0.0) continue;
-                vec3 ray = frame_pixel_ray(q);
-                vec3 front = ray * front_depth - p;
-                float front_distance2 = dot(front, front);
-                // Taps within 2° of the tangent plane are the receiver's own surface.
-                if (dot(front, n) < 0.035 * sqrt(front_distance2)) continue;
-                // The tap's occluder is the stretch of its camera ray from the front point to
-                // the back point, or (no back layer, or thickness none) on to infinity:
-                // infinitely thick.
-                float back_depth = nd_depth(layers.zw);
-                // Only a *thin* object (thinner along the ray than half its distance from p) is
-                // taken at its measured thickness: a slice's few taps cannot tile the angular
-                // extent of a thick one, so their separate front-to-back intervals would leave
-                // gaps that a solid object does not have.
-                float inv_ray_length = inversesqrt(dot(ray, ray));
-                float ray_length = 1.0 / inv_ray_length;
-                bool thin = back_depth > front_depth
-                    && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
-                bool beyond = front_distance2 > r_far2;
-                // Narrow thickness: the neighbours are half a tap spacing away (at least 3 pixels,
-                // so a pole a few pixels wide is crossed). Chosen on the suite's tuning cases
-                // among max(1|2|3, 0.5·spacing) and max(2, spacing).
-                if (thin && !beyond && params.thickness == VKAO_GTAO_THICKNESS_NARROW) {
-                    thin = narrow_on_screen(q, front, p, front_depth, dir2, max(3.0, 0.5 * spacing_px));
-                }
-                // Within r_far: the tap's stretch of camera ray from its front point to its back
-                // point when thin under layer or narrow thickness, else on to infinity.
-                // Beyond r_far the front point is no occluder of the capped term, but the object
-                // behind it can still reach into the r_far sphere (an overhang over a crevice,
-                // molecules' atoms): there its measured stretch, front to back layer, counts for
-                // the part inside the sphere. Infinite thickness is not assumed that far out: a
-                // distant pole would cast its shadow over everything behind it.
-                bool measured = beyond || (params.thickness != VKAO_GTAO_THICKNESS_NONE && thin);
-                if (beyond && !(back_depth > front_depth)) continue;
-                // Along the ray from the front point: where the occluding stretch starts and (when
-                // measured) ends.
-                float near_t = 0.0;
-                float far_t = (back_depth - front_depth) * ray_length;
-                vec3 along = ray * inv_ray_length;
-                if (beyond) {
-                    float half_b = dot(front, along);
-                    float discriminant = half_b * half_b - (front_distance2 - r_far2);
-                    if (discriminant <= 0.0) continue;
-                    float root = sqrt(discriminant);
-                    near_t = max(-half_b - root, 0.0);
-                    far_t = min(far_t, -half_b + root);
-                    if (near_t >= far_t) continue;
-                }
-                vec3 near_point = front + along * near_t;
-                float front_angle = fast_atan2(dot(near_point, ortho), dot(near_point, v));
-                float end_angle;
-                if (measured) {
-                    vec3 far_point = front + along * far_t;
-                    end_angle = fast_atan2(dot(far_point, ortho), dot(far_point, v));
-                } else {
-                    end_angle = front_angle >= 0.0 ? PI : -PI;
-                }
-                // The stretch heads away from the camera, toward ±π on the front point's side;
-                // keep its end on that side where atan wraps.
-                if (end_angle - front_angle < -PI) end_angle += 2.0 * PI;
-                if (end_angle - front_angle > PI) end_angle -= 2.0 * PI;
-                // A tap whose front point lies beyond r_far is no part of a surface continuous
-                // with the receiver's neighbourhood: it neither joins nor starts a run.
-                // Two consecutive taps on one continuous surface (closer in space than a few
-                // times their screen spacing at that depth) occlude every direction between
-                // them too: with measured thickness, the few taps of a slice would otherwise
-                // leave gaps in a wall or a sheet. A jump (a pole, then the floor far behind it)
-                // leaves the gap open: that is the free space behind a thin object.
-                vec3 step = front - previous_point;
-                float join = continuous_reach(spacing_px, front_depth) + 1e-6;
-                bool joins = !beyond && has_previous && dot(step, step) < join * join;
-                // The stretch and the join share the front point's angle, so together they are
-                // one interval: one sector_bits for both.
-                float joined_angle = joins ? previous_angle : front_angle;
-                float lo = min(min(front_angle, end_angle), joined_angle);
-                float hi = max(max(front_angle, end_angle), joined_angle);
-                occluded |= sector_bits(lo - start, hi - start);
-                if (beyond) continue;
-                previous_point = front;
-                previous_angle = front_angle;
-                previous_offset = offset_px;
-                has_previous = true;
+                // Narrow thickness: the neighbours are half a tap spacing away (at least 3
+                // pixels, so a pole a few pixels wide is crossed). Chosen on the suite's tuning
+                // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
+                float narrow_width = max(3.0, 0.5 * (offset_px - run.previous_offset));
+                int found = occlude_tap(q, offset_px, narrow_width, slice, run, occluded);
+                if (found == TAP_BEYOND && last_inside) refine_crossing(inside_offset, offset_px, slice, run, occluded);
+                last_inside = found == TAP_INSIDE;
+                if (last_inside) inside_offset = offset_px;
             }
         }
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
