@@ -133,8 +133,9 @@ struct Run {
 };
 
 // What a tap found (for the search of the r_far crossing in `refine_crossing`).
-const int TAP_INSIDE = 1;  // a surface point within r_far (an occluder, or the tangent plane)
-const int TAP_BEYOND = 2;  // a surface point beyond r_far, or the background
+const int TAP_INSIDE = 1;  // an occluder within r_far
+const int TAP_PLANE = 2;   // a point within r_far on the receiver's tangent plane
+const int TAP_BEYOND = 3;  // a surface point beyond r_far, or the background
 
 // Marks in `occluded` the sectors that the surface at pixel q, `offset_px` along the slice,
 // occludes, and extends the run. `narrow_width_px`: how far off the tap `narrow_on_screen` looks
@@ -153,7 +154,7 @@ int occlude_tap(
     float front_distance2 = dot(front, front);
     // Taps within 2° of the tangent plane are the receiver's own surface.
     if (dot(front, slice.n) < 0.035 * sqrt(front_distance2)) {
-        return front_distance2 > r_far2 ? TAP_BEYOND : TAP_INSIDE;
+        return front_distance2 > r_far2 ? TAP_BEYOND : TAP_PLANE;
     }
     // The tap's occluder is the stretch of its camera ray from the front point to
     // the back point, or (no back layer, or thickness none) on to infinity:
@@ -231,6 +232,36 @@ int occlude_tap(
     return TAP_INSIDE;
 }
 
+// The wall seen edge-on once more: on screen it is sampled at a few pixels, each a long step in
+// depth (at 320x240, a 35 cm deep shelf wall spans 8 pixels), so the last pixel within r_far
+// can lie well short of where the wall crosses the sphere. Where the pixel `inside` (within
+// r_far, off the tangent plane) and the one `beyond_px` along the slice lie on one plane (the
+// second within 6° of the first's tangent plane), the surface between them is taken as that
+// plane: the directions from `inside`'s point to the sphere's crossing are occluded too.
+void occlude_to_crossing(ivec2 inside, float beyond_px, Slice slice, inout uint occluded) {
+    float r_far2 = params.r_far * params.r_far;
+    ivec2 beyond = slice.pixel + ivec2(round(slice.direction * beyond_px));
+    if (inside == slice.pixel || inside == beyond) return;
+    uvec2 a_texel = texelFetch(nd_layers, inside, 0).xy;
+    float b_depth = nd_depth(texelFetch(nd_layers, beyond, 0).xy);
+    if (b_depth <= 0.0) return;
+    vec3 a = frame_pixel_ray(inside) * nd_depth(a_texel) - slice.p;
+    vec3 b = frame_pixel_ray(beyond) * b_depth - slice.p;
+    vec3 ab = b - a;
+    float ab_length = length(ab);
+    if (dot(a, slice.n) < 0.035 * length(a) || abs(dot(ab, nd_normal(a_texel))) > 0.1 * ab_length) return;
+    // |a + t·ab| = r_far for t in (0, 1]: a is within, b beyond.
+    float half_b = dot(a, ab);
+    float c = dot(a, a) - r_far2;
+    float discriminant = half_b * half_b - ab_length * ab_length * c;
+    if (discriminant < 0.0) return;
+    float t = clamp((-half_b + sqrt(discriminant)) / (ab_length * ab_length), 0.0, 1.0);
+    vec3 crossing = a + ab * t;
+    float a_angle = fast_atan2(dot(a, slice.ortho), dot(a, slice.v));
+    float crossing_angle = fast_atan2(dot(crossing, slice.ortho), dot(crossing, slice.v));
+    occluded |= sector_bits(min(a_angle, crossing_angle) - slice.start, max(a_angle, crossing_angle) - slice.start);
+}
+
 // Bisection steps of `refine_crossing`: a gap of g pixels is narrowed to g/8.
 const int CROSSING_BISECTIONS = 3;
 
@@ -243,6 +274,7 @@ const int CROSSING_BISECTIONS = 3;
 // bisection finds only the tangent plane, which occludes nothing.
 void refine_crossing(float inside_px, float beyond_px, Slice slice, inout Run run, inout uint occluded) {
     float r_far2 = params.r_far * params.r_far;
+    ivec2 inside_pixel = slice.pixel + ivec2(round(slice.direction * inside_px));
     float lo = inside_px;
     float hi = beyond_px;
     float found = -1.0;
@@ -265,6 +297,7 @@ void refine_crossing(float inside_px, float beyond_px, Slice slice, inout Run ru
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
     if (found > 0.0) occlude_tap(found_pixel, found, 0.0, slice, run, occluded);
+    occlude_to_crossing(found > 0.0 ? found_pixel : inside_pixel, hi, slice, occluded);
 }
 
 void main() {
@@ -313,6 +346,7 @@ void main() {
             // The last tap within r_far (the receiver to begin with), for refine_crossing.
             float inside_offset = 0.0;
             bool last_inside = true;
+            bool last_occluder = false;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
                 float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
@@ -323,8 +357,14 @@ void main() {
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
                 float narrow_width = max(3.0, 0.5 * (offset_px - run.previous_offset));
                 int found = occlude_tap(q, offset_px, narrow_width, slice, run, occluded);
-                if (found == TAP_BEYOND && last_inside) refine_crossing(inside_offset, offset_px, slice, run, occluded);
-                last_inside = found == TAP_INSIDE;
+                // Where the surface may leave r_far between two taps: the tap beyond it, or
+                // the receiver's plane again after an occluder (a wall, then the next cell's
+                // back panel seen past it).
+                if ((found == TAP_BEYOND && last_inside) || (found == TAP_PLANE && last_occluder)) {
+                    refine_crossing(inside_offset, offset_px, slice, run, occluded);
+                }
+                last_inside = found != TAP_BEYOND;
+                last_occluder = found == TAP_INSIDE;
                 if (last_inside) inside_offset = offset_px;
             }
         }
