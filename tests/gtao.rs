@@ -164,7 +164,7 @@ fn hidden_boards_stay_solid_with_narrow_thickness() {
     let [none, layers, narrow] =
         errors_by_thickness(&scene, Vec3::new(0.9, 1.0, 1.5), Vec3::new(0.0, 0.55, -0.05), 0.3).map(|e| e.1);
     println!("shelves: mean signed error (+: too open): thickness none {none:.4}, layers {layers:.4}, narrow {narrow:.4}");
-    // Measured on lavapipe: none 0.037, layers 0.076, narrow 0.047.
+    // Measured on lavapipe: none 0.017, layers 0.056, narrow 0.028.
     assert!(
         narrow < NARROW_SHELVES_BIAS_SHARE * layers,
         "narrow leaves the hidden boards open: {narrow} vs layers {layers}"
@@ -173,6 +173,51 @@ fn hidden_boards_stay_solid_with_narrow_thickness() {
 }
 
 const NARROW_SHELVES_BIAS_SHARE: f32 = 0.75;
+
+/// A cell of the built-in shelves seen straight from the front, at the centre of its back
+/// panel: the cell's four walls (30 cm apart, 35 cm deep) are seen edge-on, a few pixels each,
+/// yet they hide most of the receiver's hemisphere. With r_far 0.3 below the cell's depth the
+/// capped AO has a closed form: a ray at angle θ from the normal, azimuth φ, stays open iff
+/// sin θ < (a / r_far) / max(|cos φ|, |sin φ|), a = 0.15 the half-width; cosine-weighted,
+/// accessibility = (a / r_far)² · (4/π) · ∫₀^{π/4} sec² φ dφ = 0.25 · 4/π = 0.318.
+#[test]
+fn walls_seen_edge_on_occlude_a_shelf_cell() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = builtin_scene("shelves").unwrap();
+    // The middle cell's centre: x 0, y 0.6; its back panel's face at z = -0.185.
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 0.6, 1.6),
+        Vec3::new(0.0, 0.6, -0.05),
+        Vec3::Y,
+        45.0,
+        0.05,
+        20.0,
+        160,
+        120,
+    )
+    .unwrap();
+    let r_far = 0.3;
+    let half_width: f32 = 0.15;
+    let expected = (half_width / r_far).powi(2) * 4.0 / std::f32::consts::PI;
+    let params = AoParams { r_far, ..AoParams::defaults_for(&scene) };
+    let ao = render_local(&scene, &camera, &params);
+    let (col, row, _) = camera.project(Vec3::new(0.0, 0.6, -0.185));
+    let (col, row) = (col as u32, row as u32);
+    let mut sum = 0.0;
+    for y in row - 5..=row + 5 {
+        for x in col - 5..=col + 5 {
+            sum += ao.at(x, y);
+        }
+    }
+    let centre = sum / 121.0;
+    println!("shelf cell centre: gtao {centre:.4}, closed form {expected:.4}");
+    // Measured on lavapipe: 0.314. Without the search for the wall's r_far crossing between
+    // taps 0.683 (the taps land before the wall or on its part beyond r_far), with the search
+    // to the nearest pixel only 0.390 (a wall seen edge-on steps 11 cm in depth per pixel).
+    assert!((centre - expected).abs() < 0.03, "gtao {centre} vs closed form {expected}");
+}
 
 /// A ball floating just above a floor, seen from straight above: on the floor just outside its
 /// silhouette, the ball's visible top is beyond r_far, but its hidden underside is within it.
@@ -210,7 +255,7 @@ fn hidden_underside_of_an_overhang_occludes() {
     let (gpu, traced) = (gpu / ring as f32, traced / ring as f32);
     println!("overhang: mean occlusion on the ring: gtao {gpu:.4}, reference {traced:.4}");
     assert!(traced > 0.05, "the reference sees the underside ({traced})");
-    // Measured on lavapipe: gtao 0.092, reference 0.155. Skipping every tap whose front point
+    // Measured on lavapipe: gtao 0.124, reference 0.155. Skipping every tap whose front point
     // is beyond r_far (as before the clipped stretch) gives 0: the slice taps cannot reach all
     // of the hidden underside, but they must see it, and never more than is there.
     assert!(gpu > 0.45 * traced && gpu < 1.2 * traced, "gtao {gpu} vs reference {traced}");
