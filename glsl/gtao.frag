@@ -35,6 +35,7 @@ layout(push_constant) uniform GtaoConstants {
     uint steps;          // per side
     uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW
     uint use_mips;       // 1: far taps read the ND-buffer pyramid
+    uint crossing;       // 1: refine_crossing between a tap within r_far and one beyond
 } params;
 
 #include "nd_pyramid.glsl"
@@ -136,17 +137,16 @@ struct Run {
 const int TAP_INSIDE = 1;  // an occluder within r_far
 const int TAP_PLANE = 2;   // a point within r_far on the receiver's tangent plane
 const int TAP_BEYOND = 3;  // a surface point beyond r_far, or the background
+const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tangent plane
 
-// Marks in `occluded` the sectors that the surface at pixel q, `offset_px` along the slice,
-// occludes, and extends the run. `narrow_width_px`: how far off the tap `narrow_on_screen` looks
+// Marks in `occluded` the sectors that the surface at pixel q (its ND `layers`), `offset_px`
+// along the slice, occludes, and extends the run. `narrow_width_px`: how far off the tap `narrow_on_screen` looks
 // (0: no narrow test, a thin surface is taken at its measured thickness).
 int occlude_tap(
-    ivec2 q, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
+    ivec2 q, uvec4 layers, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
 ) {
     float r_far2 = params.r_far * params.r_far;
-    // A tap stands for the stretch of slice up to the previous one.
     float spacing_px = offset_px - run.previous_offset;
-    uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
     float front_depth = nd_depth(layers.xy);
     if (front_depth <= 0.0) return TAP_BEYOND;
     vec3 ray = frame_pixel_ray(q);
@@ -154,7 +154,7 @@ int occlude_tap(
     float front_distance2 = dot(front, front);
     // Taps within 2° of the tangent plane are the receiver's own surface.
     if (dot(front, slice.n) < 0.035 * sqrt(front_distance2)) {
-        return front_distance2 > r_far2 ? TAP_BEYOND : TAP_PLANE;
+        return front_distance2 > r_far2 ? TAP_BEYOND_PLANE : TAP_PLANE;
     }
     // The tap's occluder is the stretch of its camera ray from the front point to
     // the back point, or (no back layer, or thickness none) on to infinity:
@@ -235,15 +235,13 @@ int occlude_tap(
 // The wall seen edge-on once more: on screen it is sampled at a few pixels, each a long step in
 // depth (at 320x240, a 35 cm deep shelf wall spans 8 pixels), so the last pixel within r_far
 // can lie well short of where the wall crosses the sphere. Where the pixel `inside` (within
-// r_far, off the tangent plane) and the one `beyond_px` along the slice lie on one plane (the
+// r_far, off the tangent plane) and the pixel `beyond` lie on one plane (the
 // second within 6° of the first's tangent plane), the surface between them is taken as that
 // plane: the directions from `inside`'s point to the sphere's crossing are occluded too.
-void occlude_to_crossing(ivec2 inside, float beyond_px, Slice slice, inout uint occluded) {
+void occlude_to_crossing(ivec2 inside, uvec2 a_texel, ivec2 beyond, uvec2 b_texel, Slice slice, inout uint occluded) {
     float r_far2 = params.r_far * params.r_far;
-    ivec2 beyond = slice.pixel + ivec2(round(slice.direction * beyond_px));
     if (inside == slice.pixel || inside == beyond) return;
-    uvec2 a_texel = texelFetch(nd_layers, inside, 0).xy;
-    float b_depth = nd_depth(texelFetch(nd_layers, beyond, 0).xy);
+    float b_depth = nd_depth(b_texel);
     if (b_depth <= 0.0) return;
     vec3 a = frame_pixel_ray(inside) * nd_depth(a_texel) - slice.p;
     vec3 b = frame_pixel_ray(beyond) * b_depth - slice.p;
@@ -272,32 +270,40 @@ const int CROSSING_BISECTIONS = 3;
 // the last surface point within r_far and takes it as a tap of its own. Where nothing is there
 // (a pole in front of the floor: every point between is the floor or the pole beyond), the
 // bisection finds only the tangent plane, which occludes nothing.
-void refine_crossing(float inside_px, float beyond_px, Slice slice, inout Run run, inout uint occluded) {
+// The taps' texels come along (`inside`, `beyond`; the receiver's for offset 0), so that only
+// the bisection's own taps are fetched.
+void refine_crossing(
+    float inside_px, uvec4 inside, float beyond_px, uvec4 beyond, Slice slice, inout Run run, inout uint occluded
+) {
     float r_far2 = params.r_far * params.r_far;
-    ivec2 inside_pixel = slice.pixel + ivec2(round(slice.direction * inside_px));
     float lo = inside_px;
     float hi = beyond_px;
-    float found = -1.0;
-    ivec2 found_pixel = slice.pixel;
+    ivec2 lo_pixel = slice.pixel + ivec2(round(slice.direction * lo));
+    ivec2 hi_pixel = slice.pixel + ivec2(round(slice.direction * hi));
+    bool found = false;
     for (int i = 0; i < CROSSING_BISECTIONS && hi - lo > 1.0; ++i) {
         float mid = 0.5 * (lo + hi);
         ivec2 q = slice.pixel + ivec2(round(slice.direction * mid));
-        float depth = nd_depth(texelFetch(nd_layers, q, 0).xy);
+        uvec4 layers = texelFetch(nd_layers, q, 0);
+        float depth = nd_depth(layers.xy);
         vec3 point = frame_pixel_ray(q) * depth - slice.p;
         if (depth > 0.0 && dot(point, point) <= r_far2) {
             lo = mid;
             if (q != slice.pixel) {
-                found = mid;
-                found_pixel = q;
+                found = true;
+                lo_pixel = q;
+                inside = layers;
             }
         } else {
             hi = mid;
+            hi_pixel = q;
+            beyond = layers;
         }
     }
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
-    if (found > 0.0) occlude_tap(found_pixel, found, 0.0, slice, run, occluded);
-    occlude_to_crossing(found > 0.0 ? found_pixel : inside_pixel, hi, slice, occluded);
+    if (found) occlude_tap(lo_pixel, inside, lo, 0.0, slice, run, occluded);
+    occlude_to_crossing(lo_pixel, inside.xy, hi_pixel, beyond.xy, slice, occluded);
 }
 
 void main() {
@@ -345,6 +351,7 @@ void main() {
             Run run = Run(vec3(0.0), 0.0, 0.0, false);
             // The last tap within r_far (the receiver to begin with), for refine_crossing.
             float inside_offset = 0.0;
+            uvec4 inside_layers = uvec4(receiver, 0u, 0u);
             bool last_inside = true;
             bool last_occluder = false;
             for (uint j = 0u; j < params.steps; ++j) {
@@ -356,16 +363,25 @@ void main() {
                 // pixels, so a pole a few pixels wide is crossed). Chosen on the suite's tuning
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
                 float narrow_width = max(3.0, 0.5 * (offset_px - run.previous_offset));
-                int found = occlude_tap(q, offset_px, narrow_width, slice, run, occluded);
-                // Where the surface may leave r_far between two taps: the tap beyond it, or
-                // the receiver's plane again after an occluder (a wall, then the next cell's
-                // back panel seen past it).
-                if ((found == TAP_BEYOND && last_inside) || (found == TAP_PLANE && last_occluder)) {
-                    refine_crossing(inside_offset, offset_px, slice, run, occluded);
+                // A tap stands for the stretch of slice up to the previous one.
+                float spacing_px = offset_px - run.previous_offset;
+                uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
+                int found = occlude_tap(q, layers, offset_px, narrow_width, slice, run, occluded);
+                // Where a surface may leave r_far between two taps: after a tap within r_far,
+                // a tap beyond it (not the receiver's plane going on past r_far, the common
+                // case, which hides nothing), or the receiver's plane again after an
+                // occluder (a wall, then the next cell's back panel seen past it).
+                bool plane = found == TAP_PLANE || found == TAP_BEYOND_PLANE;
+                bool leaves = (found == TAP_BEYOND && last_inside) || (plane && last_occluder);
+                if (params.crossing != 0u && leaves) {
+                    refine_crossing(inside_offset, inside_layers, offset_px, layers, slice, run, occluded);
                 }
-                last_inside = found != TAP_BEYOND;
+                last_inside = found == TAP_INSIDE || found == TAP_PLANE;
                 last_occluder = found == TAP_INSIDE;
-                if (last_inside) inside_offset = offset_px;
+                if (last_inside) {
+                    inside_offset = offset_px;
+                    inside_layers = layers;
+                }
             }
         }
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid

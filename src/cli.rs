@@ -309,6 +309,10 @@ pub struct AoOptions {
     /// layers beside a distant term on occluders, narrow for the local term alone).
     #[arg(long, value_enum)]
     pub gtao_thickness: Option<GtaoThickness>,
+    /// GTAO: search between a tap within r_far and the next beyond it for where the surface
+    /// crosses r_far (walls seen edge-on): on or off (default on).
+    #[arg(long, value_parser = parse_on_off)]
+    pub gtao_crossing: Option<bool>,
     /// Far samples of the local term read the ND-buffer pyramid (nd_mips pass): on or off.
     #[arg(long, value_parser = parse_on_off)]
     pub nd_mips: Option<bool>,
@@ -387,6 +391,7 @@ impl AoOptions {
             nd_mips: self.nd_mips,
             local_method: self.local,
             gtao_thickness: self.gtao_thickness,
+            gtao_crossing: self.gtao_crossing,
             epsilon: self.epsilon,
             distant: self.distant,
             combine: self.combine,

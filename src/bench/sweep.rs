@@ -19,6 +19,7 @@ pub enum SweepKey {
     SampleSpheres,
     Local,
     GtaoThickness,
+    GtaoCrossing,
     NdMips,
     Falloff,
     DistantAccumulation,
@@ -27,7 +28,7 @@ pub enum SweepKey {
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 14] = [
+    pub const ALL: [SweepKey; 15] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -37,6 +38,7 @@ impl SweepKey {
         SweepKey::SampleSpheres,
         SweepKey::Local,
         SweepKey::GtaoThickness,
+        SweepKey::GtaoCrossing,
         SweepKey::NdMips,
         SweepKey::Falloff,
         SweepKey::DistantAccumulation,
@@ -56,6 +58,7 @@ impl SweepKey {
             SweepKey::SampleSpheres => "sample_spheres",
             SweepKey::Local => "local",
             SweepKey::GtaoThickness => "gtao_thickness",
+            SweepKey::GtaoCrossing => "gtao_crossing",
             SweepKey::NdMips => "nd_mips",
             SweepKey::Falloff => "falloff",
             SweepKey::DistantAccumulation => "distant_accumulation",
@@ -148,6 +151,7 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::GtaoThickness => params(AoOverrides { gtao_thickness: Some(mode(key, value)?), ..none() }),
         SweepKey::Denoise => params(AoOverrides { denoise: Some(on_off(key, value)?), ..none() }),
         SweepKey::NdMips => params(AoOverrides { nd_mips: Some(on_off(key, value)?), ..none() }),
+        SweepKey::GtaoCrossing => params(AoOverrides { gtao_crossing: Some(on_off(key, value)?), ..none() }),
         SweepKey::Falloff => params(AoOverrides { falloff: Some(on_off(key, value)?), ..none() }),
         SweepKey::DistantAccumulation => {
             params(AoOverrides { distant_accumulation: Some(mode(key, value)?), ..none() })

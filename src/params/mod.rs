@@ -51,6 +51,10 @@ pub struct AoParams {
     pub local_method: LocalMethod,
     /// GTAO only: how thick the surfaces found along a slice are taken to be.
     pub gtao_thickness: GtaoThickness,
+    /// GTAO only: between a tap within r_far and the next beyond it, search for where the
+    /// surface crosses the r_far sphere (a wall seen edge-on); see glsl/gtao.frag.
+    #[serde(default = "default_gtao_crossing")]
+    pub gtao_crossing: bool,
     /// Whether the edge-aware denoise pass filters the local term (`ao_local`); the raw term
     /// is `ao_local_raw` either way.
     pub denoise: bool,
@@ -81,6 +85,10 @@ pub struct AoParams {
     /// only, and the outputs are the picture. See [`guard_band_pixels`].
     #[serde(default)]
     pub guard_band: f32,
+}
+
+fn default_gtao_crossing() -> bool {
+    true
 }
 
 /// Largest `--guard-band`: a frame three times the image height tall.
@@ -145,6 +153,10 @@ impl AoParams {
             nd_mips: false,
             local_method: LocalMethod::Gtao,
             gtao_thickness: GtaoThickness::Narrow,
+            // Chosen on the suite (README, "Walls seen edge-on"): local MAE tuning 0.0243 →
+            // 0.0240, held out 0.0308 → 0.0278 (courtyard-inside 0.046 → 0.030, shelves
+            // 0.064 → 0.047), for about 1.8× the gtao pass's time on lavapipe.
+            gtao_crossing: true,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,

@@ -49,6 +49,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gtao_thickness: Option<GtaoThickness>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub gtao_crossing: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon: Option<f32>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distant: Option<DistantMode>,
@@ -87,6 +89,7 @@ impl AoOverrides {
             nd_mips: top.nd_mips.or(self.nd_mips),
             local_method: top.local_method.or(self.local_method),
             gtao_thickness: top.gtao_thickness.or(self.gtao_thickness),
+            gtao_crossing: top.gtao_crossing.or(self.gtao_crossing),
             epsilon: top.epsilon.or(self.epsilon),
             distant: top.distant.or(self.distant),
             combine: top.combine.or(self.combine),
@@ -174,6 +177,7 @@ impl AoParams {
             nd_mips: overrides.nd_mips.unwrap_or(defaults.nd_mips),
             local_method: overrides.local_method.unwrap_or(defaults.local_method),
             gtao_thickness,
+            gtao_crossing: overrides.gtao_crossing.unwrap_or(defaults.gtao_crossing),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
             distant,
             combine,

@@ -27,7 +27,7 @@ pub fn gtao_slices(max_samples: u32) -> u32 {
     (max_samples / (2 * GTAO_STEPS)).max(1)
 }
 
-/// Mirrors the push constants of `glsl/gtao.frag` (24 bytes).
+/// Mirrors the push constants of `glsl/gtao.frag` (28 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GtaoConstants {
@@ -37,6 +37,7 @@ pub struct GtaoConstants {
     pub steps: u32,
     pub thickness: u32,
     pub use_mips: u32,
+    pub crossing: u32,
 }
 
 impl GtaoConstants {
@@ -48,6 +49,7 @@ impl GtaoConstants {
             steps: GTAO_STEPS,
             thickness: params.gtao_thickness.shader_value(),
             use_mips: params.nd_mips as u32,
+            crossing: params.gtao_crossing as u32,
         }
     }
 }
@@ -128,7 +130,8 @@ mod tests {
         assert_eq!(offset_of!(GtaoConstants, steps), 12);
         assert_eq!(offset_of!(GtaoConstants, thickness), 16);
         assert_eq!(offset_of!(GtaoConstants, use_mips), 20);
-        assert_eq!(size_of::<GtaoConstants>(), 24);
+        assert_eq!(offset_of!(GtaoConstants, crossing), 24);
+        assert_eq!(size_of::<GtaoConstants>(), 28);
     }
 
     #[test]
