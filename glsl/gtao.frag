@@ -91,9 +91,25 @@ float continuous_reach(float spacing_px, float depth) {
     return 3.0 * spacing_px * depth / params.pixel_focal;
 }
 
+float r_far_squared() {
+    return params.r_far * params.r_far;
+}
+
+// The point at `depth` on pixel q's camera ray, relative to the receiver p (view space).
+vec3 offset_from(vec3 p, ivec2 q, float depth) {
+    return frame_pixel_ray(q) * depth - p;
+}
+
+// Whether the point at `offset` from the receiver lies within 2° of its tangent plane (normal
+// n): the receiver's own surface, which occludes nothing.
+bool on_tangent_plane(vec3 offset, vec3 n) {
+    return dot(offset, n) < 0.035 * length(offset);
+}
+
 // Whether the surface at tap q (its front point `front`, relative to the receiver p) is narrow on
 // screen: along the slice's direction or across it, both neighbours `width` pixels away are off
-// its surface (nothing there, or farther from its front point than `continuous_reach`). A pole or a slat is narrow one way or the other, whatever the slice; a shelf board, a
+// its surface (nothing there, or farther from its front point than `continuous_reach`). A pole
+// or a slat is narrow one way or the other, whatever the slice; a shelf board, a
 // wall or a table top is not, and what of it the camera cannot see (its hidden continuation to
 // the wall it meets, the underside over the receiver) is better taken as solid than as the thin
 // stretch between its two layers. Two fetches per axis.
@@ -106,7 +122,7 @@ bool narrow_on_screen(ivec2 q, vec3 front, vec3 p, float front_depth, vec2 slice
         for (int side = -1; side <= 1; side += 2) {
             ivec2 r = clamp(q + ivec2(round(axes[a] * (width * float(side)))), ivec2(0), last);
             float depth = nd_depth(texelFetch(nd_layers, r, 0).xy);
-            vec3 gap = frame_pixel_ray(r) * depth - p - front;
+            vec3 gap = offset_from(p, r, depth) - front;
             if (depth <= 0.0 || dot(gap, gap) > reach * reach) off_surface += 1;
         }
         if (off_surface == 2) return true;
@@ -140,20 +156,20 @@ const int TAP_BEYOND = 3;  // a surface point beyond r_far, or the background
 const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tangent plane
 
 // Marks in `occluded` the sectors that the surface at pixel q (its ND `layers`), `offset_px`
-// along the slice, occludes, and extends the run. `narrow_width_px`: how far off the tap `narrow_on_screen` looks
-// (0: no narrow test, a thin surface is taken at its measured thickness).
+// along the slice, occludes, and extends the run. `narrow_width_px`: how far off the tap
+// `narrow_on_screen` looks (0: no narrow test, a thin surface is taken at its measured
+// thickness).
 int occlude_tap(
     ivec2 q, uvec4 layers, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
 ) {
-    float r_far2 = params.r_far * params.r_far;
+    float r_far2 = r_far_squared();
     float spacing_px = offset_px - run.previous_offset;
     float front_depth = nd_depth(layers.xy);
     if (front_depth <= 0.0) return TAP_BEYOND;
     vec3 ray = frame_pixel_ray(q);
     vec3 front = ray * front_depth - slice.p;
     float front_distance2 = dot(front, front);
-    // Taps within 2° of the tangent plane are the receiver's own surface.
-    if (dot(front, slice.n) < 0.035 * sqrt(front_distance2)) {
+    if (on_tangent_plane(front, slice.n)) {
         return front_distance2 > r_far2 ? TAP_BEYOND_PLANE : TAP_PLANE;
     }
     // The tap's occluder is the stretch of its camera ray from the front point to
@@ -239,18 +255,17 @@ int occlude_tap(
 // second within 6° of the first's tangent plane), the surface between them is taken as that
 // plane: the directions from `inside`'s point to the sphere's crossing are occluded too.
 void occlude_to_crossing(ivec2 inside, uvec2 a_texel, ivec2 beyond, uvec2 b_texel, Slice slice, inout uint occluded) {
-    float r_far2 = params.r_far * params.r_far;
     if (inside == slice.pixel || inside == beyond) return;
     float b_depth = nd_depth(b_texel);
     if (b_depth <= 0.0) return;
-    vec3 a = frame_pixel_ray(inside) * nd_depth(a_texel) - slice.p;
-    vec3 b = frame_pixel_ray(beyond) * b_depth - slice.p;
+    vec3 a = offset_from(slice.p, inside, nd_depth(a_texel));
+    vec3 b = offset_from(slice.p, beyond, b_depth);
     vec3 ab = b - a;
     float ab_length = length(ab);
-    if (dot(a, slice.n) < 0.035 * length(a) || abs(dot(ab, nd_normal(a_texel))) > 0.1 * ab_length) return;
+    if (on_tangent_plane(a, slice.n) || abs(dot(ab, nd_normal(a_texel))) > 0.1 * ab_length) return;
     // |a + t·ab| = r_far for t in (0, 1]: a is within, b beyond.
     float half_b = dot(a, ab);
-    float c = dot(a, a) - r_far2;
+    float c = dot(a, a) - r_far_squared();
     float discriminant = half_b * half_b - ab_length * ab_length * c;
     if (discriminant < 0.0) return;
     float t = clamp((-half_b + sqrt(discriminant)) / (ab_length * ab_length), 0.0, 1.0);
@@ -275,7 +290,7 @@ const int CROSSING_BISECTIONS = 3;
 void refine_crossing(
     float inside_px, uvec4 inside, float beyond_px, uvec4 beyond, Slice slice, inout Run run, inout uint occluded
 ) {
-    float r_far2 = params.r_far * params.r_far;
+    float r_far2 = r_far_squared();
     float lo = inside_px;
     float hi = beyond_px;
     ivec2 lo_pixel = slice.pixel + ivec2(round(slice.direction * lo));
@@ -286,7 +301,7 @@ void refine_crossing(
         ivec2 q = slice.pixel + ivec2(round(slice.direction * mid));
         uvec4 layers = texelFetch(nd_layers, q, 0);
         float depth = nd_depth(layers.xy);
-        vec3 point = frame_pixel_ray(q) * depth - slice.p;
+        vec3 point = offset_from(slice.p, q, depth);
         if (depth > 0.0 && dot(point, point) <= r_far2) {
             lo = mid;
             if (q != slice.pixel) {
@@ -359,12 +374,12 @@ void main() {
                 float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
                 ivec2 q = pixel + ivec2(round(slice.direction * offset_px));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
+                // A tap stands for the stretch of slice up to the previous one.
+                float spacing_px = offset_px - run.previous_offset;
                 // Narrow thickness: the neighbours are half a tap spacing away (at least 3
                 // pixels, so a pole a few pixels wide is crossed). Chosen on the suite's tuning
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
-                float narrow_width = max(3.0, 0.5 * (offset_px - run.previous_offset));
-                // A tap stands for the stretch of slice up to the previous one.
-                float spacing_px = offset_px - run.previous_offset;
+                float narrow_width = max(3.0, 0.5 * spacing_px);
                 uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
                 int found = occlude_tap(q, layers, offset_px, narrow_width, slice, run, occluded);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,
