@@ -35,8 +35,12 @@ layout(push_constant) uniform GtaoConstants {
     uint steps;          // per side
     uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW
     uint use_mips;       // 1: far taps read the ND-buffer pyramid
-    uint crossing;       // 1: refine_crossing between a tap within r_far and one beyond
 } params;
+
+// `--gtao-crossing`: refine_crossing between a tap within r_far and one beyond. A
+// specialisation constant, so that the pipeline without it carries none of its code (on
+// lavapipe the code alone, switched off by a push constant, cost 1.8x the pass).
+layout(constant_id = 0) const bool CROSSING = true;
 
 #include "nd_pyramid.glsl"
 
@@ -388,7 +392,7 @@ void main() {
                 // occluder (a wall, then the next cell's back panel seen past it).
                 bool plane = found == TAP_PLANE || found == TAP_BEYOND_PLANE;
                 bool leaves = (found == TAP_BEYOND && last_inside) || (plane && last_occluder);
-                if (params.crossing != 0u && leaves) {
+                if (CROSSING && leaves) {
                     refine_crossing(inside_offset, inside_layers, offset_px, layers, slice, run, occluded);
                 }
                 last_inside = found == TAP_INSIDE || found == TAP_PLANE;

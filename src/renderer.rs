@@ -318,7 +318,15 @@ impl Renderer {
                     self.timer.begin_pass(cmd, PassId::Gtao)?;
                     let constants = GtaoConstants::new(&self.params, camera);
                     let output = image_space_inputs.output;
-                    self.sized.gtao.record(cmd, output, visible, self.frame.bindings.set, &constants);
+                    let crossing = self.params.gtao_crossing;
+                    self.sized.gtao.record(
+                        cmd,
+                        output,
+                        visible,
+                        self.frame.bindings.set,
+                        &constants,
+                        crossing,
+                    );
                     self.timer.end_pass(cmd);
                 }
             }

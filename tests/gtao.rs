@@ -201,22 +201,28 @@ fn walls_seen_edge_on_occlude_a_shelf_cell() {
     let r_far = 0.3;
     let half_width: f32 = 0.15;
     let expected = (half_width / r_far).powi(2) * 4.0 / std::f32::consts::PI;
-    let params = AoParams { r_far, ..AoParams::defaults_for(&scene) };
-    let ao = render_local(&scene, &camera, &params);
     let (col, row, _) = camera.project(Vec3::new(0.0, 0.6, -0.185));
     let (col, row) = (col as u32, row as u32);
-    let mut sum = 0.0;
-    for y in row - 5..=row + 5 {
-        for x in col - 5..=col + 5 {
-            sum += ao.at(x, y);
+    let centre_with = |gtao_crossing: bool| {
+        let params = AoParams { r_far, gtao_crossing, ..AoParams::defaults_for(&scene) };
+        let ao = render_local(&scene, &camera, &params);
+        let mut sum = 0.0;
+        for y in row - 5..=row + 5 {
+            for x in col - 5..=col + 5 {
+                sum += ao.at(x, y);
+            }
         }
-    }
-    let centre = sum / 121.0;
-    println!("shelf cell centre: gtao {centre:.4}, closed form {expected:.4}");
+        sum / 121.0
+    };
+    let centre = centre_with(true);
+    let without = centre_with(false);
+    println!("shelf cell centre: gtao {centre:.4} ({without:.4} with --gtao-crossing off), closed form {expected:.4}");
     // Measured on lavapipe: 0.314. Without the search for the wall's r_far crossing between
     // taps 0.683 (the taps land before the wall or on its part beyond r_far), with the search
     // to the nearest pixel only 0.390 (a wall seen edge-on steps 11 cm in depth per pixel).
     assert!((centre - expected).abs() < 0.03, "gtao {centre} vs closed form {expected}");
+    // The switch selects the pipeline specialised without the search.
+    assert!(without > expected + 0.2, "--gtao-crossing off still searches: {without}");
 }
 
 /// A ball floating just above a floor, seen from straight above: on the floor just outside its

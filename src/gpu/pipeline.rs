@@ -34,6 +34,10 @@ pub struct GraphicsPipelineDesc<'a> {
     /// Per colour attachment; empty means all channels of every attachment.
     pub write_masks: &'a [vk::ColorComponentFlags],
     pub depth: Option<DepthState>,
+    /// The fragment shader's specialisation constants: entry i sets `constant_id = i` (32 bits
+    /// each; a GLSL `bool` reads 0 as false). A branch on one is compiled out of the pipeline,
+    /// where a push constant's costs its code in every fragment on a software rasteriser.
+    pub fragment_constants: &'a [u32],
 }
 
 /// Depth attachment format and test of a pipeline.
@@ -101,6 +105,12 @@ impl GraphicsPipeline {
 
         let vertex = ShaderModule::new(device, desc.vertex)?;
         let fragment = ShaderModule::new(device, desc.fragment)?;
+        let constant_entries: Vec<vk::SpecializationMapEntry> = (0..desc.fragment_constants.len() as u32)
+            .map(|i| vk::SpecializationMapEntry { constant_id: i, offset: 4 * i, size: 4 })
+            .collect();
+        let constant_bytes: &[u8] = bytemuck::cast_slice(desc.fragment_constants);
+        let specialization =
+            vk::SpecializationInfo::default().map_entries(&constant_entries).data(constant_bytes);
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
@@ -109,7 +119,8 @@ impl GraphicsPipeline {
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::FRAGMENT)
                 .module(fragment.raw)
-                .name(c"main"),
+                .name(c"main")
+                .specialization_info(&specialization),
         ];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(desc.vertex_bindings)

@@ -240,6 +240,7 @@ impl DistantPass {
             blend,
             write_masks: &[],
             depth,
+            fragment_constants: &[],
         };
         // Billboards bound in depth the receivers their occluder can reach, so that the early
         // depth test rejects the others (and background) before any fragment shading

@@ -118,6 +118,28 @@ pub fn fullscreen_pipeline(
     push_constant_bytes: u32,
     color_formats: &[vk::Format],
 ) -> Result<GraphicsPipeline> {
+    fullscreen_pipeline_specialized(
+        device,
+        name,
+        fragment,
+        set_layouts,
+        push_constant_bytes,
+        color_formats,
+        &[],
+    )
+}
+
+/// [`fullscreen_pipeline`] with the fragment shader's specialisation constants
+/// (`GraphicsPipelineDesc::fragment_constants`).
+pub fn fullscreen_pipeline_specialized(
+    device: &Arc<Device>,
+    name: &str,
+    fragment: &'static Spirv,
+    set_layouts: &[vk::DescriptorSetLayout],
+    push_constant_bytes: u32,
+    color_formats: &[vk::Format],
+    fragment_constants: &[u32],
+) -> Result<GraphicsPipeline> {
     GraphicsPipeline::new(
         device,
         &GraphicsPipelineDesc {
@@ -134,6 +156,7 @@ pub fn fullscreen_pipeline(
             blend: Blend::Replace,
             write_masks: &[],
             depth: None,
+            fragment_constants,
         },
     )
 }

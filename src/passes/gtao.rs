@@ -8,7 +8,7 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
-use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
+use super::fullscreen::{fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
@@ -27,7 +27,7 @@ pub fn gtao_slices(max_samples: u32) -> u32 {
     (max_samples / (2 * GTAO_STEPS)).max(1)
 }
 
-/// Mirrors the push constants of `glsl/gtao.frag` (28 bytes).
+/// Mirrors the push constants of `glsl/gtao.frag` (24 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GtaoConstants {
@@ -37,7 +37,6 @@ pub struct GtaoConstants {
     pub steps: u32,
     pub thickness: u32,
     pub use_mips: u32,
-    pub crossing: u32,
 }
 
 impl GtaoConstants {
@@ -49,14 +48,14 @@ impl GtaoConstants {
             steps: GTAO_STEPS,
             thickness: params.gtao_thickness.shader_value(),
             use_mips: params.nd_mips as u32,
-            crossing: params.gtao_crossing as u32,
         }
     }
 }
 
 pub struct GtaoPass {
     device: Arc<Device>,
-    pipeline: GraphicsPipeline,
+    with_crossing: GraphicsPipeline,
+    without_crossing: GraphicsPipeline,
     bindings: DescriptorBindings,
     _sampler: Sampler,
 }
@@ -85,19 +84,28 @@ impl GtaoPass {
             let pyramid = targets.nd_layers.all_levels_view;
             write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PYRAMID, pyramid, &sampler);
         }
-        let pipeline = fullscreen_pipeline(
-            device,
-            "gtao",
-            &shaders::GTAO_FRAG,
-            &[frame_layout.raw, bindings.layout.raw],
-            std::mem::size_of::<GtaoConstants>() as u32,
-            &[AO_LOCAL_FORMAT],
-        )?;
-        Ok(GtaoPass { device: device.clone(), pipeline, bindings, _sampler: sampler })
+        // One pipeline per setting of `--gtao-crossing` (specialisation constant 0), so that
+        // the search's code is compiled out when it is off; lavapipe compiles each on its first
+        // draw only.
+        let pipeline = |name, crossing: bool| {
+            fullscreen_pipeline_specialized(
+                device,
+                name,
+                &shaders::GTAO_FRAG,
+                &[frame_layout.raw, bindings.layout.raw],
+                std::mem::size_of::<GtaoConstants>() as u32,
+                &[AO_LOCAL_FORMAT],
+                &[crossing as u32],
+            )
+        };
+        let with_crossing = pipeline("gtao", true)?;
+        let without_crossing = pipeline("gtao without crossing", false)?;
+        Ok(GtaoPass { device: device.clone(), with_crossing, without_crossing, bindings, _sampler: sampler })
     }
 
     /// Writes the local term into `output` (`ao_local`, or `ao_local_raw` before denoising)
-    /// over `area` (the picture; its slices march into the guard band around it).
+    /// over `area` (the picture; its slices march into the guard band around it), with the
+    /// r_far crossing search when `crossing` (`--gtao-crossing`).
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -105,11 +113,12 @@ impl GtaoPass {
         area: vk::Rect2D,
         frame_set: vk::DescriptorSet,
         constants: &GtaoConstants,
+        crossing: bool,
     ) {
         record_fullscreen(
             &self.device,
             cmd,
-            &self.pipeline,
+            if crossing { &self.with_crossing } else { &self.without_crossing },
             &[frame_set, self.bindings.set],
             bytemuck::bytes_of(constants),
             FullscreenTarget { images: &[output], clear: None, area },
@@ -130,8 +139,7 @@ mod tests {
         assert_eq!(offset_of!(GtaoConstants, steps), 12);
         assert_eq!(offset_of!(GtaoConstants, thickness), 16);
         assert_eq!(offset_of!(GtaoConstants, use_mips), 20);
-        assert_eq!(offset_of!(GtaoConstants, crossing), 24);
-        assert_eq!(size_of::<GtaoConstants>(), 28);
+        assert_eq!(size_of::<GtaoConstants>(), 24);
     }
 
     #[test]

@@ -74,6 +74,7 @@ impl NdBufferPass {
             blend: Blend::Replace,
             write_masks,
             depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
+            fragment_constants: &[],
         };
         let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
         let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
