@@ -373,6 +373,15 @@ void main() {
             uvec4 inside_layers = uvec4(receiver, 0u, 0u);
             bool last_inside = true;
             bool last_occluder = false;
+            // The first place on this side where a surface may leave r_far, searched after the
+            // taps: once per side rather than inside the tap loop, where (pixels leaving at
+            // different taps) the search's code would run at every tap for the group.
+            bool leaves_found = false;
+            float leave_inside_offset = 0.0;
+            uvec4 leave_inside_layers = uvec4(0u);
+            float leave_beyond_offset = 0.0;
+            uvec4 leave_beyond_layers = uvec4(0u);
+            Run leave_run = run;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
                 float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
@@ -392,8 +401,13 @@ void main() {
                 // occluder (a wall, then the next cell's back panel seen past it).
                 bool plane = found == TAP_PLANE || found == TAP_BEYOND_PLANE;
                 bool leaves = (found == TAP_BEYOND && last_inside) || (plane && last_occluder);
-                if (CROSSING && leaves) {
-                    refine_crossing(inside_offset, inside_layers, offset_px, layers, slice, run, occluded);
+                if (CROSSING && leaves && !leaves_found) {
+                    leaves_found = true;
+                    leave_inside_offset = inside_offset;
+                    leave_inside_layers = inside_layers;
+                    leave_beyond_offset = offset_px;
+                    leave_beyond_layers = layers;
+                    leave_run = run;
                 }
                 last_inside = found == TAP_INSIDE || found == TAP_PLANE;
                 last_occluder = found == TAP_INSIDE;
@@ -401,6 +415,12 @@ void main() {
                     inside_offset = offset_px;
                     inside_layers = layers;
                 }
+            }
+            if (CROSSING && leaves_found) {
+                refine_crossing(
+                    leave_inside_offset, leave_inside_layers, leave_beyond_offset, leave_beyond_layers, slice,
+                    leave_run, occluded
+                );
             }
         }
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
