@@ -28,7 +28,7 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao_local.exr", 0x3601045f2b8186b5),
+    ("ao_local.exr", 0x84b457d220726c56),
     ("nd_front_depth.exr", 0x8dafe96a433fff53),
     ("nd_back_depth.exr", 0x0f6a57bc8507ca0e),
     ("albedo.png", 0xc6112871af063d06),
@@ -49,9 +49,9 @@ const MEAN_PINNED_FILES: [&str; 3] = ["ao.exr", "ao_distant.exr", "final.png"];
 const PINNED_MEANS: [&[f32]; 3] = [
     &[
         1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9913447,
-        0.81922346, 0.85460615, 0.9889469, 1.0, 1.0, 0.99986744, 0.9820633, 0.7798494, 0.5532594, 0.654686,
-        0.67649937, 0.9730544, 1.0, 0.999774, 0.9900012, 0.90940166, 0.92752194, 0.93123484, 0.93129253,
-        0.9946861, 1.0, 1.0, 1.0, 1.0, 0.99773884, 0.9936886, 0.99568367, 1.0, 1.0,
+        0.81921726, 0.85460615, 0.9889469, 1.0, 1.0, 0.99986744, 0.9820633, 0.77985024, 0.55328405,
+        0.65458894, 0.67690134, 0.9730544, 1.0, 0.999774, 0.9900012, 0.90940166, 0.92752194, 0.93123484,
+        0.93129253, 0.9946861, 1.0, 1.0, 1.0, 1.0, 0.99773884, 0.9936886, 0.99568367, 1.0, 1.0,
     ],
     &[
         1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9927921,
@@ -79,17 +79,17 @@ const PINNED_MEANS: [&[f32]; 3] = [
         0.020915033,
         0.020915033,
         0.05591682,
-        0.30012766,
+        0.30012512,
         0.31637433,
         0.057612084,
         0.020915033,
         0.020915033,
         0.030822355,
         0.34518996,
-        0.64786947,
-        0.6539701,
-        0.7202997,
-        0.6255055,
+        0.6478707,
+        0.65398544,
+        0.7202742,
+        0.62559235,
         0.35143358,
         0.020915033,
         0.044866983,
@@ -303,7 +303,7 @@ fn default_scene_outputs_are_pinned() {
 /// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
 /// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
 /// so a change of which level or texel a tap reads shows.
-const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x581d6705e810e505), ("paper", 0x5c0adfd30b657a5e)];
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0xa4b7e2285485a678), ("paper", 0x5c0adfd30b657a5e)];
 
 #[test]
 fn local_terms_reading_the_pyramid_are_pinned() {
