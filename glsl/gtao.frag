@@ -33,14 +33,18 @@ layout(push_constant) uniform GtaoConstants {
     float pixel_focal;  // pixels per world unit at view depth 1
     uint slices;
     uint steps;          // per side
-    uint thickness;      // VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW
     uint use_mips;       // 1: far taps read the ND-buffer pyramid
 } params;
 
-// `--gtao-crossing`: refine_crossing between a tap within r_far and one beyond. A
-// specialisation constant, so that the pipeline without it carries none of its code (on
-// lavapipe the code alone, switched off by a push constant, cost 1.8x the pass).
+// The modes are specialisation constants, one pipeline per setting, so that each carries only
+// its own code: a SIMD rasteriser such as lavapipe runs every branch of a tap for the group of
+// pixels whether or not a pixel takes it, so code behind a push-constant switch costs nearly
+// as much off as on (the crossing search: 1.8x the pass; the narrow test under layer
+// thickness: 1.4x).
+// `--gtao-crossing`: refine_crossing between a tap within r_far and one beyond.
 layout(constant_id = 0) const bool CROSSING = true;
+// `--gtao-thickness`: VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW.
+layout(constant_id = 1) const uint THICKNESS = VKAO_GTAO_THICKNESS_NARROW;
 
 #include "nd_pyramid.glsl"
 
@@ -61,8 +65,10 @@ float gradient_noise(vec2 pixel) {
 // Sets the sectors between angles a and b (any order), angles measured from the start of the
 // valid range, which spans π.
 uint sector_bits(float a, float b) {
-    float lo = clamp(min(a, b) / PI, 0.0, 1.0);
-    float hi = clamp(max(a, b) / PI, 0.0, 1.0);
+    // Multiplied by 1/π rather than divided: a SIMD division costs many multiplications, and
+    // this runs for every tap.
+    float lo = clamp(min(a, b) * (1.0 / PI), 0.0, 1.0);
+    float hi = clamp(max(a, b) * (1.0 / PI), 0.0, 1.0);
     uint first = uint(lo * float(SECTORS));
     uint last = uint(ceil(hi * float(SECTORS)));
     if (last <= first) return 0u;
@@ -189,7 +195,7 @@ int occlude_tap(
     bool thin = back_depth > front_depth
         && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
     bool beyond = front_distance2 > r_far2;
-    if (thin && !beyond && params.thickness == VKAO_GTAO_THICKNESS_NARROW && narrow_width_px > 0.0) {
+    if (thin && !beyond && THICKNESS == VKAO_GTAO_THICKNESS_NARROW && narrow_width_px > 0.0) {
         thin = narrow_on_screen(q, front, slice.p, front_depth, slice.direction, narrow_width_px);
     }
     // Within r_far: the tap's stretch of camera ray from its front point to its back
@@ -199,7 +205,7 @@ int occlude_tap(
     // molecules' atoms): there its measured stretch, front to back layer, counts for
     // the part inside the sphere. Infinite thickness is not assumed that far out: a
     // distant pole would cast its shadow over everything behind it.
-    bool measured = beyond || (params.thickness != VKAO_GTAO_THICKNESS_NONE && thin);
+    bool measured = beyond || (THICKNESS != VKAO_GTAO_THICKNESS_NONE && thin);
     if (beyond && !(back_depth > front_depth)) return TAP_BEYOND;
     // Along the ray from the front point: where the occluding stretch starts and (when
     // measured) ends.

@@ -41,7 +41,7 @@ use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::targets::FrameTargets;
 use crate::passes::{
     CombineConstants, CombinePass, DenoisePass, DistantInputs, DistantPass, GtaoConstants, GtaoPass,
-    ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer, NdMipsPass,
+    GtaoVariant, ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer, NdMipsPass,
 };
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
@@ -318,14 +318,14 @@ impl Renderer {
                     self.timer.begin_pass(cmd, PassId::Gtao)?;
                     let constants = GtaoConstants::new(&self.params, camera);
                     let output = image_space_inputs.output;
-                    let crossing = self.params.gtao_crossing;
+                    let variant = GtaoVariant::new(&self.params);
                     self.sized.gtao.record(
                         cmd,
                         output,
                         visible,
                         self.frame.bindings.set,
                         &constants,
-                        crossing,
+                        variant,
                     );
                     self.timer.end_pass(cmd);
                 }

@@ -13,7 +13,7 @@ use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
-use crate::params::AoParams;
+use crate::params::{AoParams, GtaoThickness};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PYRAMID};
@@ -27,7 +27,7 @@ pub fn gtao_slices(max_samples: u32) -> u32 {
     (max_samples / (2 * GTAO_STEPS)).max(1)
 }
 
-/// Mirrors the push constants of `glsl/gtao.frag` (24 bytes).
+/// Mirrors the push constants of `glsl/gtao.frag` (20 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GtaoConstants {
@@ -35,7 +35,6 @@ pub struct GtaoConstants {
     pub pixel_focal: f32,
     pub slices: u32,
     pub steps: u32,
-    pub thickness: u32,
     pub use_mips: u32,
 }
 
@@ -46,16 +45,44 @@ impl GtaoConstants {
             pixel_focal: camera.pixel_focal(),
             slices: gtao_slices(params.max_samples),
             steps: GTAO_STEPS,
-            thickness: params.gtao_thickness.shader_value(),
             use_mips: params.nd_mips as u32,
         }
     }
 }
 
+/// The modes compiled into a GTAO pipeline (the shader's specialisation constants): a SIMD
+/// rasteriser runs every branch a tap has for all its pixels, so a mode switched by a push
+/// constant would cost its code even when off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GtaoVariant {
+    /// `--gtao-thickness` (constant 1).
+    pub thickness: GtaoThickness,
+    /// `--gtao-crossing` (constant 0).
+    pub crossing: bool,
+}
+
+impl GtaoVariant {
+    pub fn new(params: &AoParams) -> Self {
+        GtaoVariant { thickness: params.gtao_thickness, crossing: params.gtao_crossing }
+    }
+
+    /// Every variant, each once: the order of `GtaoPass::pipelines`.
+    fn all() -> impl Iterator<Item = GtaoVariant> {
+        [GtaoThickness::Layers, GtaoThickness::None, GtaoThickness::Narrow]
+            .into_iter()
+            .flat_map(|thickness| [false, true].map(|crossing| GtaoVariant { thickness, crossing }))
+    }
+
+    /// The specialisation constants, in `constant_id` order.
+    fn constants(self) -> [u32; 2] {
+        [self.crossing as u32, self.thickness.shader_value()]
+    }
+}
+
 pub struct GtaoPass {
     device: Arc<Device>,
-    with_crossing: GraphicsPipeline,
-    without_crossing: GraphicsPipeline,
+    /// One pipeline per variant, in `GtaoVariant::all` order.
+    pipelines: Vec<(GtaoVariant, GraphicsPipeline)>,
     bindings: DescriptorBindings,
     _sampler: Sampler,
 }
@@ -84,28 +111,33 @@ impl GtaoPass {
             let pyramid = targets.nd_layers.all_levels_view;
             write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PYRAMID, pyramid, &sampler);
         }
-        // One pipeline per setting of `--gtao-crossing` (specialisation constant 0), so that
-        // the search's code is compiled out when it is off; lavapipe compiles each on its first
-        // draw only.
-        let pipeline = |name, crossing: bool| {
-            fullscreen_pipeline_specialized(
-                device,
-                name,
-                &shaders::GTAO_FRAG,
-                &[frame_layout.raw, bindings.layout.raw],
-                std::mem::size_of::<GtaoConstants>() as u32,
-                &[AO_LOCAL_FORMAT],
-                &[crossing as u32],
-            )
-        };
-        let with_crossing = pipeline("gtao", true)?;
-        let without_crossing = pipeline("gtao without crossing", false)?;
-        Ok(GtaoPass { device: device.clone(), with_crossing, without_crossing, bindings, _sampler: sampler })
+        // Lavapipe compiles each pipeline on its first draw only, so the variants not drawn
+        // cost nothing there.
+        let pipelines = GtaoVariant::all()
+            .map(|variant| {
+                let name = format!(
+                    "gtao {:?}{}",
+                    variant.thickness,
+                    if variant.crossing { " crossing" } else { "" }
+                );
+                let pipeline = fullscreen_pipeline_specialized(
+                    device,
+                    &name.to_lowercase(),
+                    &shaders::GTAO_FRAG,
+                    &[frame_layout.raw, bindings.layout.raw],
+                    std::mem::size_of::<GtaoConstants>() as u32,
+                    &[AO_LOCAL_FORMAT],
+                    &variant.constants(),
+                )?;
+                Ok((variant, pipeline))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(GtaoPass { device: device.clone(), pipelines, bindings, _sampler: sampler })
     }
 
     /// Writes the local term into `output` (`ao_local`, or `ao_local_raw` before denoising)
     /// over `area` (the picture; its slices march into the guard band around it), with the
-    /// r_far crossing search when `crossing` (`--gtao-crossing`).
+    /// pipeline of `variant`.
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -113,12 +145,14 @@ impl GtaoPass {
         area: vk::Rect2D,
         frame_set: vk::DescriptorSet,
         constants: &GtaoConstants,
-        crossing: bool,
+        variant: GtaoVariant,
     ) {
+        let (_, pipeline) =
+            self.pipelines.iter().find(|(v, _)| *v == variant).expect("GtaoPass::new builds every variant");
         record_fullscreen(
             &self.device,
             cmd,
-            if crossing { &self.with_crossing } else { &self.without_crossing },
+            pipeline,
             &[frame_set, self.bindings.set],
             bytemuck::bytes_of(constants),
             FullscreenTarget { images: &[output], clear: None, area },
@@ -137,9 +171,8 @@ mod tests {
         assert_eq!(offset_of!(GtaoConstants, pixel_focal), 4);
         assert_eq!(offset_of!(GtaoConstants, slices), 8);
         assert_eq!(offset_of!(GtaoConstants, steps), 12);
-        assert_eq!(offset_of!(GtaoConstants, thickness), 16);
-        assert_eq!(offset_of!(GtaoConstants, use_mips), 20);
-        assert_eq!(size_of::<GtaoConstants>(), 24);
+        assert_eq!(offset_of!(GtaoConstants, use_mips), 16);
+        assert_eq!(size_of::<GtaoConstants>(), 20);
     }
 
     #[test]

@@ -19,7 +19,7 @@ pub use combine::{CombineConstants, CombinePass};
 pub use denoise::DenoisePass;
 pub use display::{DisplayInputs, DisplayPass, Panel, ViewBuffer};
 pub use distant::{DistantInputs, DistantPass};
-pub use gtao::{GtaoConstants, GtaoPass};
+pub use gtao::{GtaoConstants, GtaoPass, GtaoVariant};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};
 pub use nd_mips::NdMipsPass;
