@@ -264,7 +264,10 @@ int occlude_tap(
 // r_far, off the tangent plane) and the pixel `beyond` lie on one plane (the
 // second within 6° of the first's tangent plane), the surface between them is taken as that
 // plane: the directions from `inside`'s point to the sphere's crossing are occluded too.
-void occlude_to_crossing(ivec2 inside, uvec2 a_texel, ivec2 beyond, uvec2 b_texel, Slice slice, inout uint occluded) {
+// `a_angle`: the angle `occlude_tap` found for `inside`'s point (the run's last).
+void occlude_to_crossing(
+    ivec2 inside, uvec2 a_texel, float a_angle, ivec2 beyond, uvec2 b_texel, Slice slice, inout uint occluded
+) {
     if (inside == slice.pixel || inside == beyond) return;
     float b_depth = nd_depth(b_texel);
     if (b_depth <= 0.0) return;
@@ -280,7 +283,6 @@ void occlude_to_crossing(ivec2 inside, uvec2 a_texel, ivec2 beyond, uvec2 b_texe
     if (discriminant < 0.0) return;
     float t = clamp((-half_b + sqrt(discriminant)) / (ab_length * ab_length), 0.0, 1.0);
     vec3 crossing = a + ab * t;
-    float a_angle = fast_atan2(dot(a, slice.ortho), dot(a, slice.v));
     float crossing_angle = fast_atan2(dot(crossing, slice.ortho), dot(crossing, slice.v));
     occluded |= sector_bits(min(a_angle, crossing_angle) - slice.start, max(a_angle, crossing_angle) - slice.start);
 }
@@ -328,7 +330,9 @@ void refine_crossing(
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
     if (found) occlude_tap(lo_pixel, inside, lo, 0.0, slice, run, occluded);
-    occlude_to_crossing(lo_pixel, inside.xy, hi_pixel, beyond.xy, slice, occluded);
+    // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
+    // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
+    occlude_to_crossing(lo_pixel, inside.xy, run.previous_angle, hi_pixel, beyond.xy, slice, occluded);
 }
 
 void main() {
