@@ -297,10 +297,10 @@ const int CROSSING_BISECTIONS = 3;
 // the last surface point within r_far and takes it as a tap of its own. Where nothing is there
 // (a pole in front of the floor: every point between is the floor or the pole beyond), the
 // bisection finds only the tangent plane, which occludes nothing.
-// The taps' texels come along (`inside`, `beyond`; the receiver's for offset 0), so that only
-// the bisection's own taps are fetched.
+// The taps' front layers come along (`inside`, `beyond`; the receiver's for offset 0), so that
+// only the bisection's own taps are fetched.
 void refine_crossing(
-    float inside_px, uvec4 inside, float beyond_px, uvec4 beyond, Slice slice, inout Run run, inout uint occluded
+    float inside_px, uvec2 inside, float beyond_px, uvec2 beyond, Slice slice, inout Run run, inout uint occluded
 ) {
     float r_far2 = r_far_squared();
     float lo = inside_px;
@@ -308,6 +308,7 @@ void refine_crossing(
     ivec2 lo_pixel = slice.pixel + ivec2(round(slice.direction * lo));
     ivec2 hi_pixel = slice.pixel + ivec2(round(slice.direction * hi));
     bool found = false;
+    uvec4 found_layers = uvec4(0u);
     for (int i = 0; i < CROSSING_BISECTIONS && hi - lo > 1.0; ++i) {
         float mid = 0.5 * (lo + hi);
         ivec2 q = slice.pixel + ivec2(round(slice.direction * mid));
@@ -319,20 +320,21 @@ void refine_crossing(
             if (q != slice.pixel) {
                 found = true;
                 lo_pixel = q;
-                inside = layers;
+                found_layers = layers;
+                inside = layers.xy;
             }
         } else {
             hi = mid;
             hi_pixel = q;
-            beyond = layers;
+            beyond = layers.xy;
         }
     }
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
-    if (found) occlude_tap(lo_pixel, inside, lo, 0.0, slice, run, occluded);
+    if (found) occlude_tap(lo_pixel, found_layers, lo, 0.0, slice, run, occluded);
     // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
     // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
-    occlude_to_crossing(lo_pixel, inside.xy, run.previous_angle, hi_pixel, beyond.xy, slice, occluded);
+    occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
 }
 
 void main() {
@@ -380,7 +382,7 @@ void main() {
             Run run = Run(vec3(0.0), 0.0, 0.0, false);
             // The last tap within r_far (the receiver to begin with), for refine_crossing.
             float inside_offset = 0.0;
-            uvec4 inside_layers = uvec4(receiver, 0u, 0u);
+            uvec2 inside_front = receiver;
             bool last_inside = true;
             bool last_occluder = false;
             // The first place on this side where a surface may leave r_far, searched after the
@@ -388,9 +390,9 @@ void main() {
             // different taps) the search's code would run at every tap for the group.
             bool leaves_found = false;
             float leave_inside_offset = 0.0;
-            uvec4 leave_inside_layers = uvec4(0u);
+            uvec2 leave_inside_front = uvec2(0u);
             float leave_beyond_offset = 0.0;
-            uvec4 leave_beyond_layers = uvec4(0u);
+            uvec2 leave_beyond_front = uvec2(0u);
             Run leave_run = run;
             for (uint j = 0u; j < params.steps; ++j) {
                 float t = (float(j) + jitter) / float(params.steps);
@@ -414,21 +416,21 @@ void main() {
                 if (CROSSING && leaves && !leaves_found) {
                     leaves_found = true;
                     leave_inside_offset = inside_offset;
-                    leave_inside_layers = inside_layers;
+                    leave_inside_front = inside_front;
                     leave_beyond_offset = offset_px;
-                    leave_beyond_layers = layers;
+                    leave_beyond_front = layers.xy;
                     leave_run = run;
                 }
                 last_inside = found == TAP_INSIDE || found == TAP_PLANE;
                 last_occluder = found == TAP_INSIDE;
                 if (last_inside) {
                     inside_offset = offset_px;
-                    inside_layers = layers;
+                    inside_front = layers.xy;
                 }
             }
             if (CROSSING && leaves_found) {
                 refine_crossing(
-                    leave_inside_offset, leave_inside_layers, leave_beyond_offset, leave_beyond_layers, slice,
+                    leave_inside_offset, leave_inside_front, leave_beyond_offset, leave_beyond_front, slice,
                     leave_run, occluded
                 );
             }
