@@ -287,8 +287,11 @@ void occlude_to_crossing(
     occluded |= sector_bits(min(a_angle, crossing_angle) - slice.start, max(a_angle, crossing_angle) - slice.start);
 }
 
-// Bisection steps of `refine_crossing`: a gap of g pixels is narrowed to g/8.
-const int CROSSING_BISECTIONS = 3;
+// Bisection steps of `refine_crossing`: a gap of g pixels is narrowed to g/4. Chosen on the
+// suite among 0, 1, 2, 3 and 4: 2, 3 and 4 give the same figures in every case (the point's
+// angle is what counts, and the plane's crossing carries the rest), 1 leaves the shelves
+// 0.002 brighter, 0 (the plane's crossing from the taps alone) loses most of the gain.
+const int CROSSING_BISECTIONS = 2;
 
 // Between a tap within r_far (at `inside_px` along the slice, 0: the receiver) and the next one,
 // beyond it (`beyond_px`), a surface may reach into the r_far sphere unseen by either tap: a

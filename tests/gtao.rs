@@ -217,7 +217,7 @@ fn walls_seen_edge_on_occlude_a_shelf_cell() {
     let centre = centre_with(true);
     let without = centre_with(false);
     println!("shelf cell centre: gtao {centre:.4} ({without:.4} with --gtao-crossing off), closed form {expected:.4}");
-    // Measured on lavapipe: 0.314. Without the search for the wall's r_far crossing between
+    // Measured on lavapipe: 0.315. Without the search for the wall's r_far crossing between
     // taps 0.683 (the taps land before the wall or on its part beyond r_far), with the search
     // to the nearest pixel only 0.390 (a wall seen edge-on steps 11 cm in depth per pixel).
     assert!((centre - expected).abs() < 0.03, "gtao {centre} vs closed form {expected}");
