@@ -32,7 +32,7 @@ layout(push_constant) uniform GtaoConstants {
     float r_far;
     float pixel_focal;  // pixels per world unit at view depth 1
     uint slices;
-    uint steps;          // per side
+    uint steps;          // per side: VKAO_GTAO_STEPS
     uint use_mips;       // 1: far taps read the ND-buffer pyramid
 } params;
 
@@ -355,6 +355,15 @@ void main() {
     ivec2 size = ivec2(frame.viewport.xy);
     float rotation = gradient_noise(vec2(pixel)) * PI;
     float jitter = gradient_noise(vec2(pixel) + vec2(31.0, 79.0));
+    // Every slice and side takes its taps at the same offsets: computed once per pixel.
+    // The loops run to the push constant `steps` rather than to VKAO_GTAO_STEPS itself: a
+    // bound known at compile time gets the tap loop unrolled, which made the pass 1.3x slower
+    // on lavapipe (with or without [[dont_unroll]]).
+    float tap_offsets[VKAO_GTAO_STEPS];
+    for (uint j = 0u; j < params.steps; ++j) {
+        float t = (float(j) + jitter) / float(params.steps);
+        tap_offsets[j] = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
+    }
     float visible = 0.0;
     float total = 0.0;
     // Slice s looks along rotation + π·s/slices: the first direction turned by a fixed step
@@ -398,8 +407,7 @@ void main() {
             uvec2 leave_beyond_front = uvec2(0u);
             Run leave_run = run;
             for (uint j = 0u; j < params.steps; ++j) {
-                float t = (float(j) + jitter) / float(params.steps);
-                float offset_px = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
+                float offset_px = tap_offsets[j];
                 ivec2 q = pixel + ivec2(round(slice.direction * offset_px));
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
                 // A tap stands for the stretch of slice up to the previous one.

@@ -45,7 +45,11 @@ shader_constants! {
     /// The same, bounded so it occludes what a disc of that area occludes (never contains P).
     SAMPLE_SPHERES_DISC = 1;
 
-    /// `GtaoConstants::thickness`: how far behind its front point a tap is solid.
+    /// Taps per side of a GTAO slice (`slices` comes from the tap budget, `gtao_slices`).
+    GTAO_STEPS = 6;
+
+    /// `GtaoVariant::thickness` (specialisation constant 1 of gtao.frag): how far behind its
+    /// front point a tap is solid.
     /// To its back point (the ND-buffer's second layer).
     GTAO_THICKNESS_LAYERS = 0;
     /// Infinitely (classic GTAO).

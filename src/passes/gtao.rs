@@ -18,8 +18,8 @@ use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PYRAMID};
 
-/// Taps per side of a slice.
-pub const GTAO_STEPS: u32 = 6;
+/// Taps per side of a slice (a constant of the shader too).
+pub use crate::shader_interface::GTAO_STEPS;
 
 /// Slices for a tap budget: 2 · slices · steps taps ≤ `max_samples` (at least one slice), so
 /// `max_samples` means the same number of ND fetches as for the paper's pass.
@@ -34,6 +34,8 @@ pub struct GtaoConstants {
     pub r_far: f32,
     pub pixel_focal: f32,
     pub slices: u32,
+    /// Taps per side: always `GTAO_STEPS` (the size of the shader's array of tap offsets),
+    /// passed at run time so that the shader's tap loop is not unrolled.
     pub steps: u32,
     pub use_mips: u32,
 }
