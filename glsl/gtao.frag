@@ -151,12 +151,28 @@ struct Slice {
     vec2 direction;  // the slice's direction on screen, this side (pixels)
 };
 
+// The pixel `offset_px` along the slice from the receiver, this side.
+ivec2 slice_pixel(Slice slice, float offset_px) {
+    return slice.pixel + ivec2(round(slice.direction * offset_px));
+}
+
 // The run of surface along one side of a slice: the last tap that hit a surface within r_far.
 struct Run {
     vec3 previous_point;
     float previous_angle;
     float previous_offset;
     bool has_previous;
+};
+
+// Where a surface may leave r_far along one side of a slice, for `refine_crossing`: the last
+// tap within r_far before it (the receiver, at offset 0, to begin with) and the tap beyond,
+// their front layers, and the run as it stood there.
+struct Gap {
+    float inside_offset;
+    uvec2 inside_front;
+    float beyond_offset;
+    uvec2 beyond_front;
+    Run run;
 };
 
 // What a tap found (for the search of the r_far crossing in `refine_crossing`).
@@ -191,9 +207,8 @@ int occlude_tap(
     // extent of a thick one, so their separate front-to-back intervals would leave
     // gaps that a solid object does not have.
     float inv_ray_length = inversesqrt(dot(ray, ray));
-    float ray_length = 1.0 / inv_ray_length;
-    bool thin = back_depth > front_depth
-        && (back_depth - front_depth) * ray_length < 0.5 * sqrt(front_distance2);
+    float thickness = (back_depth - front_depth) * (1.0 / inv_ray_length);  // along the ray
+    bool thin = back_depth > front_depth && thickness < 0.5 * sqrt(front_distance2);
     bool beyond = front_distance2 > r_far2;
     if (thin && !beyond && THICKNESS == VKAO_GTAO_THICKNESS_NARROW && narrow_width_px > 0.0) {
         thin = narrow_on_screen(q, front, slice.p, front_depth, slice.direction, narrow_width_px);
@@ -210,7 +225,7 @@ int occlude_tap(
     // Along the ray from the front point: where the occluding stretch starts and (when
     // measured) ends.
     float near_t = 0.0;
-    float far_t = (back_depth - front_depth) * ray_length;
+    float far_t = thickness;
     vec3 along = ray * inv_ray_length;
     if (beyond) {
         float half_b = dot(front, along);
@@ -293,28 +308,28 @@ void occlude_to_crossing(
 // 0.002 brighter, 0 (the plane's crossing from the taps alone) loses most of the gain.
 const int CROSSING_BISECTIONS = 2;
 
-// Between a tap within r_far (at `inside_px` along the slice, 0: the receiver) and the next one,
-// beyond it (`beyond_px`), a surface may reach into the r_far sphere unseen by either tap: a
+// Between a tap within r_far and the next one beyond it (the `gap`), a surface may reach into the r_far sphere unseen by either tap: a
 // wall seen edge-on, whose few pixels on screen stand for a large part of the receiver's
 // hemisphere (a cell of shelves seen from the front, a room's side walls). Bisects the gap for
 // the last surface point within r_far and takes it as a tap of its own. Where nothing is there
 // (a pole in front of the floor: every point between is the floor or the pole beyond), the
 // bisection finds only the tangent plane, which occludes nothing.
-// The taps' front layers come along (`inside`, `beyond`; the receiver's for offset 0), so that
-// only the bisection's own taps are fetched.
-void refine_crossing(
-    float inside_px, uvec2 inside, float beyond_px, uvec2 beyond, Slice slice, inout Run run, inout uint occluded
-) {
+// The taps' front layers come along in the gap, so that only the bisection's own taps are
+// fetched.
+void refine_crossing(Gap gap, Slice slice, inout uint occluded) {
     float r_far2 = r_far_squared();
-    float lo = inside_px;
-    float hi = beyond_px;
-    ivec2 lo_pixel = slice.pixel + ivec2(round(slice.direction * lo));
-    ivec2 hi_pixel = slice.pixel + ivec2(round(slice.direction * hi));
+    float lo = gap.inside_offset;
+    float hi = gap.beyond_offset;
+    uvec2 inside = gap.inside_front;
+    uvec2 beyond = gap.beyond_front;
+    Run run = gap.run;
+    ivec2 lo_pixel = slice_pixel(slice, lo);
+    ivec2 hi_pixel = slice_pixel(slice, hi);
     bool found = false;
     uvec4 found_layers = uvec4(0u);
     for (int i = 0; i < CROSSING_BISECTIONS && hi - lo > 1.0; ++i) {
         float mid = 0.5 * (lo + hi);
-        ivec2 q = slice.pixel + ivec2(round(slice.direction * mid));
+        ivec2 q = slice_pixel(slice, mid);
         uvec4 layers = texelFetch(nd_layers, q, 0);
         float depth = nd_depth(layers.xy);
         vec3 point = offset_from(slice.p, q, depth);
@@ -400,15 +415,11 @@ void main() {
             // The first place on this side where a surface may leave r_far, searched after the
             // taps: once per side rather than inside the tap loop, where (pixels leaving at
             // different taps) the search's code would run at every tap for the group.
-            bool leaves_found = false;
-            float leave_inside_offset = 0.0;
-            uvec2 leave_inside_front = uvec2(0u);
-            float leave_beyond_offset = 0.0;
-            uvec2 leave_beyond_front = uvec2(0u);
-            Run leave_run = run;
+            bool gap_found = false;
+            Gap gap = Gap(0.0, uvec2(0u), 0.0, uvec2(0u), run);
             for (uint j = 0u; j < params.steps; ++j) {
                 float offset_px = tap_offsets[j];
-                ivec2 q = pixel + ivec2(round(slice.direction * offset_px));
+                ivec2 q = slice_pixel(slice, offset_px);
                 if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) || q == pixel) continue;
                 // A tap stands for the stretch of slice up to the previous one.
                 float spacing_px = offset_px - run.previous_offset;
@@ -424,13 +435,9 @@ void main() {
                 // occluder (a wall, then the next cell's back panel seen past it).
                 bool plane = found == TAP_PLANE || found == TAP_BEYOND_PLANE;
                 bool leaves = (found == TAP_BEYOND && last_inside) || (plane && last_occluder);
-                if (CROSSING && leaves && !leaves_found) {
-                    leaves_found = true;
-                    leave_inside_offset = inside_offset;
-                    leave_inside_front = inside_front;
-                    leave_beyond_offset = offset_px;
-                    leave_beyond_front = layers.xy;
-                    leave_run = run;
+                if (CROSSING && leaves && !gap_found) {
+                    gap_found = true;
+                    gap = Gap(inside_offset, inside_front, offset_px, layers.xy, run);
                 }
                 last_inside = found == TAP_INSIDE || found == TAP_PLANE;
                 last_occluder = found == TAP_INSIDE;
@@ -439,12 +446,7 @@ void main() {
                     inside_front = layers.xy;
                 }
             }
-            if (CROSSING && leaves_found) {
-                refine_crossing(
-                    leave_inside_offset, leave_inside_front, leave_beyond_offset, leave_beyond_front, slice,
-                    leave_run, occluded
-                );
-            }
+            if (CROSSING && gap_found) refine_crossing(gap, slice, occluded);
         }
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
         // half-circle, and subtract the occluded sectors' share: runs of set bits, each one
