@@ -58,6 +58,18 @@ const uint SECTORS = 32u;
 // pixel, as before) and 3: nearer taps (larger e) miss the wider occluders of close-ups and
 // rooms, even ones miss contact creases. e = 1.25 is written t·√√t (no pow per tap).
 
+// Where a pixel's taps lie along every slice and side (see the exponent's note above).
+struct TapSpacing {
+    float jitter;     // the pixel's shift of the first tap, 0..1 of a step
+    float radius_px;  // r_far's projection at the receiver, pixels
+};
+
+// Offset of tap j, pixels: 1 + (radius − 1)·t^1.25, t = (j + jitter)/steps.
+float tap_offset(TapSpacing spacing, uint j) {
+    float t = (float(j) + spacing.jitter) / float(params.steps);
+    return 1.0 + max(spacing.radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));
+}
+
 float gradient_noise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
@@ -164,16 +176,22 @@ struct Run {
     bool has_previous;
 };
 
-// Where a surface may leave r_far along one side of a slice, for `refine_crossing`: the last
-// tap within r_far before it (the receiver, at offset 0, to begin with) and the tap beyond,
-// their front layers, and the run as it stood there.
-struct Gap {
-    float inside_offset;
-    uvec2 inside_front;
-    float beyond_offset;
-    uvec2 beyond_front;
-    Run run;
-};
+// A tap of one side of a slice, as `refine_crossing` fetches it again: its index j + 1 (0: none,
+// or the receiver) and the pyramid level it was read from, in 6 bits. The tap loop carries
+// these small references rather than the taps' texels, points and the run: on a SIMD
+// rasteriser every variable assigned in the loop costs a masked store at every tap, whichever
+// pixels take the branch, and carrying the gap's twelve values cost lavapipe about as many
+// instructions as the search itself (callgrind, README "The GTAO pass on a SIMD rasteriser").
+uint tap_ref(uint j, int level) {
+    return (j + 1u) | (uint(level) << 3);
+}
+
+// Where a surface may leave r_far along one side of a slice, for `refine_crossing`: the last tap
+// within r_far before it (bits 0-5; 0: the receiver), the run's last tap there (bits 6-11; 0:
+// no run yet) and the tap beyond (bits 12-17). 0: no gap.
+uint gap_of(uint inside_ref, uint run_ref, uint beyond_ref) {
+    return inside_ref | (run_ref << 6) | (beyond_ref << 12);
+}
 
 // What a tap found (for the search of the r_far crossing in `refine_crossing`).
 const int TAP_INSIDE = 1;  // an occluder within r_far
@@ -314,15 +332,24 @@ const int CROSSING_BISECTIONS = 2;
 // the last surface point within r_far and takes it as a tap of its own. Where nothing is there
 // (a pole in front of the floor: every point between is the floor or the pole beyond), the
 // bisection finds only the tangent plane, which occludes nothing.
-// The taps' front layers come along in the gap, so that only the bisection's own taps are
-// fetched.
-void refine_crossing(Gap gap, Slice slice, inout uint occluded) {
+// The gap's taps are fetched again (see `tap_ref`).
+void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, inout uint occluded) {
     float r_far2 = r_far_squared();
-    float lo = gap.inside_offset;
-    float hi = gap.beyond_offset;
-    uvec2 inside = gap.inside_front;
-    uvec2 beyond = gap.beyond_front;
-    Run run = gap.run;
+    uint inside_ref = gap & 63u;
+    uint run_ref = (gap >> 6) & 63u;
+    uint beyond_ref = gap >> 12;
+    float lo = inside_ref == 0u ? 0.0 : tap_offset(spacing, (inside_ref & 7u) - 1u);
+    float hi = tap_offset(spacing, (beyond_ref & 7u) - 1u);
+    uvec2 inside = inside_ref == 0u ? receiver : fetch_nd_level(slice_pixel(slice, lo), int(inside_ref >> 3)).xy;
+    uvec2 beyond = fetch_nd_level(slice_pixel(slice, hi), int(beyond_ref >> 3)).xy;
+    // The run as it stood at the gap: its last tap's front point, as `occlude_tap` took it.
+    Run run = Run(vec3(0.0), 0.0, 0.0, false);
+    if (run_ref != 0u) {
+        float run_offset = tap_offset(spacing, (run_ref & 7u) - 1u);
+        ivec2 q = slice_pixel(slice, run_offset);
+        vec3 front = offset_from(slice.p, q, nd_depth(fetch_nd_level(q, int(run_ref >> 3)).xy));
+        run = Run(front, fast_atan2(dot(front, slice.ortho), dot(front, slice.v)), run_offset, true);
+    }
     ivec2 lo_pixel = slice_pixel(slice, lo);
     ivec2 hi_pixel = slice_pixel(slice, hi);
     bool found = false;
@@ -355,6 +382,39 @@ void refine_crossing(Gap gap, Slice slice, inout uint occluded) {
     occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
 }
 
+// A slice's plane through the receiver, spanned by v and the screen direction `dir2`, and the
+// valid half-circle of directions in it. weight: the length of the normal projected into the
+// plane (the slice's share of the cosine lobe); 0 when the normal is nearly perpendicular to it.
+struct SliceFrame {
+    vec3 ortho;      // the screen direction made orthogonal to v (view space)
+    float start;     // the half-circle's start: the projected normal's angle from v, − π/2
+    float normal_x;  // cos and sin of that angle
+    float normal_y;
+    float weight;
+};
+
+SliceFrame slice_frame(vec2 dir2, vec3 n, vec3 v) {
+    // View space: screen y points down, view y up.
+    vec3 direction = vec3(dir2.x, -dir2.y, 0.0);
+    vec3 ortho = normalize(direction - dot(direction, v) * v);
+    vec3 axis = cross(ortho, v);
+    vec3 projected = n - axis * dot(n, axis);
+    float projected_length = length(projected);
+    if (projected_length < 1e-4) return SliceFrame(ortho, 0.0, 1.0, 0.0, 0.0);
+    // Angle of the projected normal from v, positive toward `ortho`.
+    float normal_x = dot(projected, v) / projected_length;
+    float normal_y = dot(projected, ortho) / projected_length;
+    float normal_angle = fast_atan2(normal_y, normal_x);
+    // Valid directions: the normal's half-circle [normal_angle − π/2, normal_angle + π/2].
+    return SliceFrame(ortho, normal_angle - 0.5 * PI, normal_x, normal_y, projected_length);
+}
+
+// A gap as the pixel keeps it until the search: bits 0-17 as `gap_of` packs them, bit 18 the
+// side it lies on (set: the slice's direction; clear: the opposite one), bits 19-23 its slice.
+const uint GAP_BITS = 0x3FFFFu;
+const uint GAP_ON_POSITIVE_SIDE = 1u << 18;
+const uint GAP_SLICE_SHIFT = 19u;
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
@@ -374,49 +434,38 @@ void main() {
     // The loops run to the push constant `steps` rather than to VKAO_GTAO_STEPS itself: a
     // bound known at compile time gets the tap loop unrolled, which made the pass 1.3x slower
     // on lavapipe (with or without [[dont_unroll]]).
+    TapSpacing spacing = TapSpacing(jitter, radius_px);
     float tap_offsets[VKAO_GTAO_STEPS];
-    for (uint j = 0u; j < params.steps; ++j) {
-        float t = (float(j) + jitter) / float(params.steps);
-        tap_offsets[j] = 1.0 + max(radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));  // t^1.25
-    }
-    float visible = 0.0;
-    float total = 0.0;
+    for (uint j = 0u; j < params.steps; ++j) tap_offsets[j] = tap_offset(spacing, j);
     // Slice s looks along rotation + π·s/slices: the first direction turned by a fixed step
     // (one cos/sin pair per pixel rather than per slice).
+    vec2 slice_directions[VKAO_GTAO_MAX_SLICES];
+    uint slice_sectors[VKAO_GTAO_MAX_SLICES];  // each slice's occluded sectors
+    // The gaps of all slices and sides, searched after all taps (below).
+    uint gaps[2 * VKAO_GTAO_MAX_SLICES];
+    uint gap_count = 0u;
     vec2 next_direction = vec2(cos(rotation), sin(rotation));
     vec2 turn = vec2(cos(PI / float(params.slices)), sin(PI / float(params.slices)));
     for (uint s = 0u; s < params.slices; ++s) {
         vec2 dir2 = next_direction;
         next_direction = vec2(dir2.x * turn.x - dir2.y * turn.y, dir2.x * turn.y + dir2.y * turn.x);
-        // The slice plane through p spanned by v and the screen direction (view space; screen
-        // y points down, view y up).
-        vec3 direction = vec3(dir2.x, -dir2.y, 0.0);
-        vec3 ortho = normalize(direction - dot(direction, v) * v);
-        vec3 axis = cross(ortho, v);
-        vec3 projected = n - axis * dot(n, axis);
-        float projected_length = length(projected);
-        if (projected_length < 1e-4) continue;
-        // Angle of the projected normal from v, positive toward `ortho`.
-        float normal_x = dot(projected, v) / projected_length;  // cos and sin of that angle
-        float normal_y = dot(projected, ortho) / projected_length;
-        float normal_angle = fast_atan2(normal_y, normal_x);
-        // Valid directions: the normal's half-circle [normal_angle - π/2, normal_angle + π/2].
-        float start = normal_angle - 0.5 * PI;
+        slice_directions[s] = dir2;
+        slice_sectors[s] = 0u;
+        SliceFrame slice_plane = slice_frame(dir2, n, v);
+        if (slice_plane.weight == 0.0) continue;
         uint occluded = 0u;
-        Slice slice = Slice(pixel, p, n, v, ortho, start, dir2);
+        Slice slice = Slice(pixel, p, n, v, slice_plane.ortho, slice_plane.start, dir2);
         for (int side = -1; side <= 1; side += 2) {
             slice.direction = dir2 * float(side);
             Run run = Run(vec3(0.0), 0.0, 0.0, false);
-            // The last tap within r_far (the receiver to begin with), for refine_crossing.
-            float inside_offset = 0.0;
-            uvec2 inside_front = receiver;
-            bool last_inside = true;
-            bool last_occluder = false;
-            // The first place on this side where a surface may leave r_far, searched after the
-            // taps: once per side rather than inside the tap loop, where (pixels leaving at
+            // For refine_crossing: the last tap within r_far (the receiver to begin with), the
+            // run's last tap, and the first place on this side where a surface may leave r_far,
+            // searched after all taps rather than inside the tap loop, where (pixels leaving at
             // different taps) the search's code would run at every tap for the group.
-            bool gap_found = false;
-            Gap gap = Gap(0.0, uvec2(0u), 0.0, uvec2(0u), run);
+            uint inside_ref = 0u;
+            uint run_ref = 0u;
+            uint gap = 0u;
+            int last_found = TAP_PLANE;  // the receiver: within r_far, no occluder
             for (uint j = 0u; j < params.steps; ++j) {
                 float offset_px = tap_offsets[j];
                 ivec2 q = slice_pixel(slice, offset_px);
@@ -427,33 +476,59 @@ void main() {
                 // pixels, so a pole a few pixels wide is crossed). Chosen on the suite's tuning
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
                 float narrow_width = max(3.0, 0.5 * spacing_px);
-                uvec4 layers = fetch_nd_level(q, nd_level_for_area(spacing_px * spacing_px, params.use_mips));
+                int level = nd_level_for_area(spacing_px * spacing_px, params.use_mips);
+                uvec4 layers = fetch_nd_level(q, level);
                 int found = occlude_tap(q, layers, offset_px, narrow_width, slice, run, occluded);
+                uint ref = tap_ref(j, level);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,
                 // a tap beyond it (not the receiver's plane going on past r_far, the common
                 // case, which hides nothing), or the receiver's plane again after an
                 // occluder (a wall, then the next cell's back panel seen past it).
                 bool plane = found == TAP_PLANE || found == TAP_BEYOND_PLANE;
-                bool leaves = (found == TAP_BEYOND && last_inside) || (plane && last_occluder);
-                if (CROSSING && leaves && !gap_found) {
-                    gap_found = true;
-                    gap = Gap(inside_offset, inside_front, offset_px, layers.xy, run);
-                }
-                last_inside = found == TAP_INSIDE || found == TAP_PLANE;
-                last_occluder = found == TAP_INSIDE;
-                if (last_inside) {
-                    inside_offset = offset_px;
-                    inside_front = layers.xy;
-                }
+                bool last_inside = last_found == TAP_INSIDE || last_found == TAP_PLANE;
+                bool leaves = (found == TAP_BEYOND && last_inside) || (plane && last_found == TAP_INSIDE);
+                if (CROSSING && leaves && gap == 0u) gap = gap_of(inside_ref, run_ref, ref);
+                last_found = found;
+                if (found == TAP_INSIDE || found == TAP_PLANE) inside_ref = ref;
+                if (found == TAP_INSIDE) run_ref = ref;
             }
-            if (CROSSING && gap_found) refine_crossing(gap, slice, occluded);
+            if (CROSSING && gap != 0u) {
+                gaps[gap_count] = gap | (side > 0 ? GAP_ON_POSITIVE_SIDE : 0u) | (s << GAP_SLICE_SHIFT);
+                gap_count += 1u;
+            }
         }
+        slice_sectors[s] = occluded;
+    }
+    // The search runs in a loop of its own over the pixel's gaps, after all slices' taps: a
+    // SIMD rasteriser runs the body of an `if` for its whole group of pixels whether or not a
+    // pixel takes it, but a loop only as many times as the group's busiest pixel needs (once
+    // at least). Searched after each side's taps, it ran once per side.
+    for (uint g = 0u; g < gap_count; ++g) {
+        uint gap = gaps[g];
+        uint s = gap >> GAP_SLICE_SHIFT;
+        vec2 dir2 = slice_directions[s];
+        SliceFrame slice_plane = slice_frame(dir2, n, v);
+        vec2 direction = (gap & GAP_ON_POSITIVE_SIDE) != 0u ? dir2 : -dir2;
+        Slice slice = Slice(pixel, p, n, v, slice_plane.ortho, slice_plane.start, direction);
+        uint occluded = slice_sectors[s];
+        refine_crossing(gap & GAP_BITS, slice, spacing, receiver, occluded);
+        slice_sectors[s] = occluded;
+    }
+    float visible = 0.0;
+    float total = 0.0;
+    for (uint s = 0u; s < params.slices; ++s) {
+        SliceFrame slice_plane = slice_frame(slice_directions[s], n, v);
+        if (slice_plane.weight == 0.0) continue;
+        float start = slice_plane.start;
+        float normal_x = slice_plane.normal_x;
+        float normal_y = slice_plane.normal_y;
+        float projected_length = slice_plane.weight;
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
         // half-circle, and subtract the occluded sectors' share: runs of set bits, each one
         // closed-form integral (no per-sector loop).
         float slice_total = arc_integral(start, start + PI, normal_x, normal_y);
         float slice_occluded = 0.0;
-        uint bits = occluded;
+        uint bits = slice_sectors[s];
         while (bits != 0u) {
             int first = findLSB(bits);
             uint shifted = bits >> uint(first);

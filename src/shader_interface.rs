@@ -47,6 +47,9 @@ shader_constants! {
 
     /// Taps per side of a GTAO slice (`slices` comes from the tap budget, `gtao_slices`).
     GTAO_STEPS = 6;
+    /// Most slices per GTAO pixel: the tap budget's (`max_samples` ≤ 256) over 2·GTAO_STEPS; sizes
+    /// the shader's per-slice arrays.
+    GTAO_MAX_SLICES = 21;
 
     /// `GtaoVariant::thickness` (specialisation constant 1 of gtao.frag): how far behind its
     /// front point a tap is solid.

@@ -303,7 +303,7 @@ fn default_scene_outputs_are_pinned() {
 /// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
 /// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
 /// so a change of which level or texel a tap reads shows.
-const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0xa4b7e2285485a678), ("paper", 0x5c0adfd30b657a5e)];
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x456a96fd48c38518), ("paper", 0x5c0adfd30b657a5e)];
 
 #[test]
 fn local_terms_reading_the_pyramid_are_pinned() {

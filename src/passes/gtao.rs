@@ -19,12 +19,13 @@ use crate::scene::camera::Camera;
 use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PYRAMID};
 
 /// Taps per side of a slice (a constant of the shader too).
-pub use crate::shader_interface::GTAO_STEPS;
+pub use crate::shader_interface::{GTAO_MAX_SLICES, GTAO_STEPS};
 
-/// Slices for a tap budget: 2 · slices · steps taps ≤ `max_samples` (at least one slice), so
-/// `max_samples` means the same number of ND fetches as for the paper's pass.
+/// Slices for a tap budget: 2 · slices · steps taps ≤ `max_samples` (at least one slice, at
+/// most the shader's `GTAO_MAX_SLICES`), so `max_samples` means the same number of ND fetches
+/// as for the paper's pass.
 pub fn gtao_slices(max_samples: u32) -> u32 {
-    (max_samples / (2 * GTAO_STEPS)).max(1)
+    (max_samples / (2 * GTAO_STEPS)).clamp(1, GTAO_MAX_SLICES)
 }
 
 /// Mirrors the push constants of `glsl/gtao.frag` (20 bytes).
@@ -183,5 +184,7 @@ mod tests {
         assert_eq!(2 * gtao_slices(36) * GTAO_STEPS, 36);
         assert_eq!(gtao_slices(4), 1);
         assert!(2 * gtao_slices(100) * GTAO_STEPS <= 100);
+        // The largest budget the CLI accepts fills the shader's per-slice arrays, no more.
+        assert_eq!(gtao_slices(crate::shader_interface::PATTERN_SIZE), GTAO_MAX_SLICES);
     }
 }
