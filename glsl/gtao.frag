@@ -206,16 +206,18 @@ const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tange
 int occlude_tap(
     ivec2 q, uvec4 layers, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
 ) {
+    // Straight-line code, every case computed and the result selected at the end, rather than
+    // an early return per case: a SIMD rasteriser runs all cases for the group anyway, and an
+    // early return costs it a masked store for every value assigned after it.
     float r_far2 = r_far_squared();
     float spacing_px = offset_px - run.previous_offset;
     float front_depth = nd_depth(layers.xy);
-    if (front_depth <= 0.0) return TAP_BEYOND;
+    bool background = front_depth <= 0.0;
     vec3 ray = frame_pixel_ray(q);
     vec3 front = ray * front_depth - slice.p;
     float front_distance2 = dot(front, front);
-    if (on_tangent_plane(front, slice.n)) {
-        return front_distance2 > r_far2 ? TAP_BEYOND_PLANE : TAP_PLANE;
-    }
+    bool plane = on_tangent_plane(front, slice.n);
+    bool beyond = front_distance2 > r_far2;
     // The tap's occluder is the stretch of its camera ray from the front point to
     // the back point, or (no back layer, or thickness none) on to infinity:
     // infinitely thick.
@@ -226,9 +228,9 @@ int occlude_tap(
     // gaps that a solid object does not have.
     float inv_ray_length = inversesqrt(dot(ray, ray));
     float thickness = (back_depth - front_depth) * (1.0 / inv_ray_length);  // along the ray
-    bool thin = back_depth > front_depth && thickness < 0.5 * sqrt(front_distance2);
-    bool beyond = front_distance2 > r_far2;
-    if (thin && !beyond && THICKNESS == VKAO_GTAO_THICKNESS_NARROW && narrow_width_px > 0.0) {
+    bool has_back = back_depth > front_depth;
+    bool thin = has_back && thickness < 0.5 * sqrt(front_distance2);
+    if (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin && !beyond && !background && !plane && narrow_width_px > 0.0) {
         thin = narrow_on_screen(q, front, slice.p, front_depth, slice.direction, narrow_width_px);
     }
     // Within r_far: the tap's stretch of camera ray from its front point to its back
@@ -239,30 +241,21 @@ int occlude_tap(
     // the part inside the sphere. Infinite thickness is not assumed that far out: a
     // distant pole would cast its shadow over everything behind it.
     bool measured = beyond || (THICKNESS != VKAO_GTAO_THICKNESS_NONE && thin);
-    if (beyond && !(back_depth > front_depth)) return TAP_BEYOND;
     // Along the ray from the front point: where the occluding stretch starts and (when
-    // measured) ends.
-    float near_t = 0.0;
-    float far_t = thickness;
+    // measured) ends; beyond r_far, clipped to the sphere.
     vec3 along = ray * inv_ray_length;
-    if (beyond) {
-        float half_b = dot(front, along);
-        float discriminant = half_b * half_b - (front_distance2 - r_far2);
-        if (discriminant <= 0.0) return TAP_BEYOND;
-        float root = sqrt(discriminant);
-        near_t = max(-half_b - root, 0.0);
-        far_t = min(far_t, -half_b + root);
-        if (near_t >= far_t) return TAP_BEYOND;
-    }
+    float half_b = dot(front, along);
+    float discriminant = half_b * half_b - (front_distance2 - r_far2);
+    float root = sqrt(max(discriminant, 0.0));
+    float near_t = beyond ? max(-half_b - root, 0.0) : 0.0;
+    float far_t = beyond ? min(thickness, -half_b + root) : thickness;
+    // Beyond r_far, no back layer or a stretch that misses the sphere occludes nothing.
+    bool misses = beyond && (!has_back || discriminant <= 0.0 || near_t >= far_t);
     vec3 near_point = front + along * near_t;
     float front_angle = fast_atan2(dot(near_point, slice.ortho), dot(near_point, slice.v));
-    float end_angle;
-    if (measured) {
-        vec3 far_point = front + along * far_t;
-        end_angle = fast_atan2(dot(far_point, slice.ortho), dot(far_point, slice.v));
-    } else {
-        end_angle = front_angle >= 0.0 ? PI : -PI;
-    }
+    vec3 far_point = front + along * far_t;
+    float far_angle = fast_atan2(dot(far_point, slice.ortho), dot(far_point, slice.v));
+    float end_angle = measured ? far_angle : (front_angle >= 0.0 ? PI : -PI);
     // The stretch heads away from the camera, toward ±π on the front point's side;
     // keep its end on that side where atan wraps.
     if (end_angle - front_angle < -PI) end_angle += 2.0 * PI;
@@ -282,12 +275,12 @@ int occlude_tap(
     float joined_angle = joins ? run.previous_angle : front_angle;
     float lo = min(min(front_angle, end_angle), joined_angle);
     float hi = max(max(front_angle, end_angle), joined_angle);
-    occluded |= sector_bits(lo - slice.start, hi - slice.start);
+    bool occludes = !background && !plane && !misses;
+    occluded |= occludes ? sector_bits(lo - slice.start, hi - slice.start) : 0u;
+    if (background) return TAP_BEYOND;
+    if (plane) return beyond ? TAP_BEYOND_PLANE : TAP_PLANE;
     if (beyond) return TAP_BEYOND;
-    run.previous_point = front;
-    run.previous_angle = front_angle;
-    run.previous_offset = offset_px;
-    run.has_previous = true;
+    run = Run(front, front_angle, offset_px, true);
     return TAP_INSIDE;
 }
 
