@@ -39,8 +39,8 @@ layout(push_constant) uniform GtaoConstants {
 // The modes are specialisation constants, one pipeline per setting, so that each carries only
 // its own code: a SIMD rasteriser such as lavapipe runs every branch of a tap for the group of
 // pixels whether or not a pixel takes it, so code behind a push-constant switch costs nearly
-// as much off as on (the crossing search: 1.8x the pass; the narrow test under layer
-// thickness: 1.4x).
+// as much off as on (measured when they were push constants: the crossing search 1.8x the
+// pass, the narrow test under layer thickness 1.4x).
 // `--gtao-crossing`: refine_crossing between a tap within r_far and one beyond.
 layout(constant_id = 0) const bool CROSSING = true;
 // `--gtao-thickness`: VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW.

@@ -155,7 +155,7 @@ impl AoParams {
             gtao_thickness: GtaoThickness::Narrow,
             // Chosen on the suite (README, "Walls seen edge-on"): local MAE tuning 0.0243 →
             // 0.0240, held out 0.0308 → 0.0278 (courtyard-inside 0.046 → 0.030, shelves
-            // 0.064 → 0.047); on lavapipe it costs the gtao pass about 1.5× (README, "The
+            // 0.064 → 0.047); on lavapipe it costs the gtao pass about 1.4× (README, "The
             // GTAO pass on a SIMD rasteriser").
             gtao_crossing: true,
             epsilon: DEFAULT_EPSILON,
