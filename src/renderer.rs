@@ -5,7 +5,7 @@
 //! nd_back         ─► nd_layers.zw (normal+depth of nearest back face)
 //! nd_mips         nd_layers ─► its levels 1..4 (`--nd-mips on`)         paper §8
 //! image_space     nd_layers, sampling pattern ─► ao_local(_raw)        paper §4.2
-//!   or gtao       nd_layers ─► ao_local(_raw)
+//!   or gtao       nd_layers, depth_front (pixels with a surface) ─► ao_local(_raw)
 //!                 (`--combine union`: image_space also ─► ao_distant_mask)
 //! denoise         ao_local_raw ─► ao_local
 //! distant         nd_layers, spheres, surfels ─► ao_distant (sum or product), or
@@ -322,6 +322,7 @@ impl Renderer {
                     self.sized.gtao.record(
                         cmd,
                         output,
+                        &self.sized.targets.depth_front,
                         visible,
                         self.frame.bindings.set,
                         &constants,

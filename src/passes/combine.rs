@@ -113,6 +113,7 @@ impl CombinePass {
                 images: &[&targets.ao_combined, &targets.final_color],
                 clear: None,
                 area: targets.visible,
+                coverage: None,
             },
         );
     }

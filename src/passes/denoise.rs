@@ -158,7 +158,7 @@ impl DenoisePass {
                 pipeline,
                 &[frame_set, set.set],
                 bytemuck::bytes_of(&constants(direction)),
-                FullscreenTarget { images: &[output], clear: None, area: targets.visible },
+                FullscreenTarget { images: &[output], clear: None, area: targets.visible, coverage: None },
             );
         }
     }

@@ -277,7 +277,7 @@ impl DisplayPass {
             &self.pipeline,
             &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&constants),
-            FullscreenTarget { images: &[&self.view], clear: None, area: self.view.rect() },
+            FullscreenTarget { images: &[&self.view], clear: None, area: self.view.rect(), coverage: None },
         );
         Ok(())
     }

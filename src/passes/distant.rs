@@ -533,13 +533,20 @@ impl DistantPass {
     /// pass), then those seen from behind (receivers beyond it pass). Without depth clamping
     /// every occluder stays at its far side, in one draw.
     fn billboard_tests<'t>(&self, targets: &'t FrameTargets, reduced: bool) -> Vec<BillboardTest<'t>> {
-        let test = |receiver_depth, compare, bounds| BillboardTest { receiver_depth, compare, bounds };
+        let test = |receiver_depth, compare, bounds| BillboardTest {
+            receiver_depth,
+            last_use: Use::DEPTH_ATTACHMENT,
+            compare,
+            bounds,
+        };
         if !reduced {
-            return vec![test(
-                &targets.depth_front,
-                vk::CompareOp::GREATER_OR_EQUAL,
-                BILLBOARD_BOUNDS_FAR_SIDE,
-            )];
+            let front = BillboardTest {
+                receiver_depth: &targets.depth_front,
+                last_use: Use::DEPTH_TEST_READ,
+                compare: vk::CompareOp::GREATER_OR_EQUAL,
+                bounds: BILLBOARD_BOUNDS_FAR_SIDE,
+            };
+            return vec![front];
         }
         if !self.device.info.depth_clamp {
             return vec![test(&targets.depth_reduced, vk::CompareOp::LESS, BILLBOARD_BOUNDS_FAR_SIDE)];
@@ -640,7 +647,12 @@ impl DistantPass {
             &self.resolve,
             &[frame_set, self.resolve_bindings.set],
             &[],
-            FullscreenTarget { images: &[output], clear: None, area: reduced_region(visible, downsample) },
+            FullscreenTarget {
+                images: &[output],
+                clear: None,
+                area: reduced_region(visible, downsample),
+                coverage: None,
+            },
         );
     }
 
@@ -668,7 +680,7 @@ impl DistantPass {
             &self.upsample,
             &[frame_set, set],
             bytemuck::bytes_of(&constants),
-            FullscreenTarget { images: &[output], clear: None, area: targets.visible },
+            FullscreenTarget { images: &[output], clear: None, area: targets.visible, coverage: None },
         );
     }
 
@@ -695,11 +707,8 @@ impl DistantPass {
             }
         };
         let mut barriers = vec![image_barrier(target, from, Use::COLOR_ATTACHMENT)];
-        barriers.extend(
-            tests
-                .iter()
-                .map(|t| image_barrier(t.receiver_depth, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ)),
-        );
+        barriers
+            .extend(tests.iter().map(|t| image_barrier(t.receiver_depth, t.last_use, Use::DEPTH_TEST_READ)));
         transition(device, cmd, &barriers);
         let (pipeline, vertices, instances) = match draw {
             Draw::Billboards(pipeline) => (Some(pipeline), 4, self.sphere_count),
@@ -796,6 +805,9 @@ impl DistantPass {
 #[derive(Clone, Copy)]
 struct BillboardTest<'a> {
     receiver_depth: &'a Image,
+    /// How `receiver_depth` was last used: the ND pass leaves the front layer's depth in
+    /// `Use::DEPTH_TEST_READ`; the reduced-resolution depths are written here.
+    last_use: Use,
     compare: vk::CompareOp,
     bounds: u32,
 }

@@ -6,9 +6,12 @@ use std::sync::Arc;
 
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
-use crate::gpu::pipeline::{set_viewport_and_scissor, Blend, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{
+    set_viewport_and_scissor, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc,
+};
 use crate::gpu::shaders::{self, Spirv};
 use crate::gpu::{Device, Image};
+use crate::passes::targets::DEPTH_FORMAT;
 
 pub struct FullscreenTarget<'a> {
     /// The colour attachments, in the fragment shader's output order (all the same size).
@@ -19,7 +22,24 @@ pub struct FullscreenTarget<'a> {
     /// top-left blocks of a reduced-resolution pass. The viewport is the whole target either
     /// way, so `gl_FragCoord` is a pixel of the target; the rest of it is left untouched.
     pub area: vk::Rect2D,
+    /// The front layer's depth buffer (`FrameTargets::depth_front`, in `Use::DEPTH_TEST_READ`),
+    /// for a pipeline made with [`COVERAGE_TEST`]: only pixels where a surface was drawn are
+    /// shaded, the others keep `clear`. The rasteriser's early depth test drops them before
+    /// the fragment shader runs, which an early return in the shader does not do on a SIMD
+    /// rasteriser (its loops still run once for a group of background pixels).
+    pub coverage: Option<&'a Image>,
 }
+
+/// The depth test of a full-screen pass that shades only pixels with a surface: the triangle
+/// lies at the far plane (depth 1, fullscreen.vert), and the front layer's depth buffer holds
+/// 1 where nothing was drawn, less where a surface was.
+pub const COVERAGE_TEST: DepthState = DepthState {
+    format: DEPTH_FORMAT,
+    compare: vk::CompareOp::GREATER,
+    write: false,
+    compare_per_draw: false,
+    clamp: false,
+};
 
 /// Records: targets → colour attachments, one full-screen triangle over `target.area`,
 /// targets → sampled.
@@ -36,8 +56,13 @@ pub fn record_fullscreen(
         images.iter().map(|i| image_barrier(i, Use::DISCARD, Use::COLOR_ATTACHMENT)).collect();
     transition(device, cmd, &to_attachment);
     let views: Vec<_> = images.iter().map(|image| image.view).collect();
-    let attachments =
-        FullscreenViews { views: &views, extent: images[0].extent, clear: target.clear, area: target.area };
+    let attachments = FullscreenViews {
+        views: &views,
+        extent: images[0].extent,
+        clear: target.clear,
+        area: target.area,
+        coverage: target.coverage.map(|depth| depth.view),
+    };
     draw_fullscreen(device, cmd, pipeline, sets, push_constants, attachments);
     let to_sampled: Vec<_> =
         images.iter().map(|i| image_barrier(i, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)).collect();
@@ -52,6 +77,8 @@ pub struct FullscreenViews<'a> {
     /// As in [`FullscreenTarget`].
     pub clear: Option<vk::ClearColorValue>,
     pub area: vk::Rect2D,
+    /// As in [`FullscreenTarget`].
+    pub coverage: Option<vk::ImageView>,
 }
 
 /// The draw of [`record_fullscreen`], without its barriers.
@@ -63,7 +90,7 @@ pub fn draw_fullscreen(
     push_constants: &[u8],
     attachments: FullscreenViews<'_>,
 ) {
-    let FullscreenViews { views, extent, clear, area } = attachments;
+    let FullscreenViews { views, extent, clear, area, coverage } = attachments;
     let (load_op, clear) = match clear {
         Some(color) => (vk::AttachmentLoadOp::CLEAR, vk::ClearValue { color }),
         None => (vk::AttachmentLoadOp::DONT_CARE, vk::ClearValue::default()),
@@ -79,8 +106,18 @@ pub fn draw_fullscreen(
                 .clear_value(clear)
         })
         .collect();
-    let rendering =
+    let depth_attachment = coverage.map(|view| {
+        vk::RenderingAttachmentInfo::default()
+            .image_view(view)
+            .image_layout(vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::LOAD)
+            .store_op(vk::AttachmentStoreOp::NONE)
+    });
+    let mut rendering =
         vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
+    if let Some(depth) = depth_attachment.as_ref() {
+        rendering = rendering.depth_attachment(depth);
+    }
     // SAFETY: cmd is recording; pipeline, sets and image outlive the submission.
     unsafe {
         device.raw.cmd_begin_rendering(cmd, &rendering);
@@ -126,11 +163,13 @@ pub fn fullscreen_pipeline(
         push_constant_bytes,
         color_formats,
         &[],
+        None,
     )
 }
 
 /// [`fullscreen_pipeline`] with the fragment shader's specialisation constants
-/// (`GraphicsPipelineDesc::fragment_constants`).
+/// (`GraphicsPipelineDesc::fragment_constants`) and a depth test (such as [`COVERAGE_TEST`]).
+#[allow(clippy::too_many_arguments)] // the pipeline description's fields, one each
 pub fn fullscreen_pipeline_specialized(
     device: &Arc<Device>,
     name: &str,
@@ -139,6 +178,7 @@ pub fn fullscreen_pipeline_specialized(
     push_constant_bytes: u32,
     color_formats: &[vk::Format],
     fragment_constants: &[u32],
+    depth: Option<DepthState>,
 ) -> Result<GraphicsPipeline> {
     GraphicsPipeline::new(
         device,
@@ -155,7 +195,7 @@ pub fn fullscreen_pipeline_specialized(
             color_formats,
             blend: Blend::Replace,
             write_masks: &[],
-            depth: None,
+            depth,
             fragment_constants,
         },
     )

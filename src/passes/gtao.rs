@@ -8,7 +8,9 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
-use super::fullscreen::{fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget};
+use super::fullscreen::{
+    fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST,
+};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
@@ -131,6 +133,7 @@ impl GtaoPass {
                     std::mem::size_of::<GtaoConstants>() as u32,
                     &[AO_LOCAL_FORMAT],
                     &variant.constants(),
+                    Some(COVERAGE_TEST),
                 )?;
                 Ok((variant, pipeline))
             })
@@ -140,11 +143,14 @@ impl GtaoPass {
 
     /// Writes the local term into `output` (`ao_local`, or `ao_local_raw` before denoising)
     /// over `area` (the picture; its slices march into the guard band around it), with the
-    /// pipeline of `variant`.
+    /// pipeline of `variant`. Only pixels with a surface in `depth_front` are shaded (see
+    /// `COVERAGE_TEST`); the background is cleared to 1, fully open.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
         output: &Image,
+        depth_front: &Image,
         area: vk::Rect2D,
         frame_set: vk::DescriptorSet,
         constants: &GtaoConstants,
@@ -158,7 +164,12 @@ impl GtaoPass {
             pipeline,
             &[frame_set, self.bindings.set],
             bytemuck::bytes_of(constants),
-            FullscreenTarget { images: &[output], clear: None, area },
+            FullscreenTarget {
+                images: &[output],
+                clear: Some(vk::ClearColorValue { float32: [1.0; 4] }),
+                area,
+                coverage: Some(depth_front),
+            },
         );
     }
 }

@@ -187,7 +187,7 @@ impl ImageSpacePass {
             pipeline,
             &[inputs.frame_set, self.bindings.set],
             bytemuck::bytes_of(&inputs.constants),
-            FullscreenTarget { images, clear: None, area: inputs.targets.visible },
+            FullscreenTarget { images, clear: None, area: inputs.targets.visible, coverage: None },
         );
     }
 }

@@ -110,8 +110,8 @@ impl NdBufferPass {
         if layer == NdLayer::Front {
             barriers.push(image_barrier(&targets.albedo, Use::DISCARD, Use::COLOR_ATTACHMENT));
         }
-        // Each layer has its own depth buffer; the front one is kept for the distant pass's
-        // early depth test.
+        // Each layer has its own depth buffer; the front one is kept for the early depth tests
+        // of the gtao pass (pixels with a surface) and the distant pass.
         let depth = match layer {
             NdLayer::Front => &targets.depth_front,
             NdLayer::Back => &targets.depth_back,
@@ -193,11 +193,14 @@ impl NdBufferPass {
             device.raw.cmd_end_rendering(cmd);
         }
 
-        // The ND image is complete (and sampled by later passes) only after the back layer.
+        // The ND image is complete (and sampled by later passes) only after the back layer. The
+        // front layer's depth is only tested from here on (gtao's coverage, the distant
+        // billboards).
         let done: Vec<_> = match layer {
-            NdLayer::Front => {
-                vec![image_barrier(&targets.albedo, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]
-            }
+            NdLayer::Front => vec![
+                image_barrier(&targets.albedo, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED),
+                image_barrier(&targets.depth_front, Use::DEPTH_ATTACHMENT, Use::DEPTH_TEST_READ),
+            ],
             NdLayer::Back => vec![image_barrier(nd, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)],
         };
         transition(device, cmd, &done);

@@ -73,7 +73,8 @@ impl NdMipsPass {
             }
             let extent = nd.level_extent(level);
             let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
-            let attachments = FullscreenViews { views: &[nd.level_view(level)], extent, clear: None, area };
+            let attachments =
+                FullscreenViews { views: &[nd.level_view(level)], extent, clear: None, area, coverage: None };
             draw_fullscreen(&self.device, cmd, &self.pipeline, &[frame_set, bindings.set], &[], attachments);
             if level < last {
                 transition(&self.device, cmd, &[to_sampled(level), to_attachment(level + 1)]);

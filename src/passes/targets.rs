@@ -8,7 +8,7 @@
 //! | nd_layers level 0 | R32G32B32A32_UINT | 16 | nd_front (.xy), nd_back (.zw) | image_space, gtao, distant, combine |
 //! | nd_layers levels 1..4 | R32G32B32A32_UINT | 16/4ᵏ | nd_mips (one of 4 children per level) | image_space, gtao |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
-//! | depth_front | D32_SFLOAT    | 4    | nd_front          | distant (early depth test) |
+//! | depth_front | D32_SFLOAT    | 4    | nd_front          | gtao, distant (early depth tests) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
 //! | depth_reduced | D32_SFLOAT  | 1 (¼ size) | distant (reduced resolution: each block's receiver, reverse depth) | distant (early depth test) |
 //! | depth_reduced_beyond | D32_SFLOAT | 1 (¼ size) | distant (the same, background near) | distant (reversed depth test) |
@@ -24,9 +24,10 @@
 //! Both ND layers live in one texel (front .xy, back .zw, see `glsl/include/nd_encoding.glsl`),
 //! so a sample of both layers is one 16-byte fetch instead of two.
 //! Each ND layer has its own depth test (the back layer's sees back faces only and keeps the
-//! nearest one). The front layer's depth buffer is kept: the distant pass's billboards test
-//! against it, so the rasteriser drops background pixels and receivers behind a sphere of
-//! influence before any fragment shading.
+//! nearest one). The front layer's depth buffer is kept: the gtao pass tests against it so that
+//! only pixels with a surface are shaded, and the distant pass's billboards do, so the
+//! rasteriser drops background pixels and receivers behind a sphere of influence before any
+//! fragment shading.
 
 use ash::vk;
 use std::sync::Arc;
