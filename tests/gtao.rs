@@ -2,7 +2,8 @@
 //! a flat plane is open, a floor–wall crease follows its integral, with the ND-buffer's back
 //! layer as thickness a thin pole casts no halo on the floor behind it (and with narrow
 //! thickness, which keeps the boards of shelves solid behind), and an overhang's hidden
-//! underside within r_far occludes though its visible top is beyond it.
+//! underside within r_far occludes though its visible top is beyond it; and only pixels with a
+//! surface are shaded.
 
 mod common;
 
@@ -265,4 +266,54 @@ fn hidden_underside_of_an_overhang_occludes() {
     // is beyond r_far (as before the clipped stretch) gives 0: the slice taps cannot reach all
     // of the hidden underside, but they must see it, and never more than is there.
     assert!(gpu > 0.45 * traced && gpu < 1.2 * traced, "gtao {gpu} vs reference {traced}");
+}
+
+/// The pass shades only pixels with a surface (an early depth test against the front layer):
+/// on a SIMD rasteriser a group of background pixels would otherwise still run every loop of
+/// the shader once. The samples passing its depth test, where the device counts them, are the
+/// covered pixels; the background reads fully open.
+#[test]
+fn only_pixels_with_a_surface_are_shaded() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = builtin_scene("sphere-on-plane").unwrap();
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 0.6, 3.0),
+        Vec3::new(0.0, 0.9, 0.0),
+        Vec3::Y,
+        45.0,
+        0.05,
+        40.0,
+        96,
+        72,
+    )
+    .unwrap();
+    let mut params = gtao(&scene, 0.5, GtaoThickness::Layers);
+    params.guard_band = 0.0;
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
+    let stats = renderer.render(&camera).unwrap();
+    let gtao_pass = stats.passes.iter().find(|p| p.name == vkao::PassId::Gtao).expect("the gtao pass ran");
+    let front = renderer.read_nd_layer(vkao::passes::NdLayer::Front).unwrap();
+    let ao = renderer.read_ao_local().unwrap();
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let covered = front.depth.pixels.iter().filter(|&&d| d > 0.0).count();
+    let total = front.depth.pixels.len();
+    assert!(
+        covered > total / 10 && covered < total * 9 / 10,
+        "the view shows ground and sky ({covered} of {total})"
+    );
+    for (depth, value) in front.depth.pixels.iter().zip(&ao.pixels) {
+        if *depth <= 0.0 {
+            assert_eq!(*value, 1.0, "a background pixel is not fully open");
+        }
+    }
+    if let Some(passed) = gtao_pass.samples_passed {
+        assert_eq!(
+            passed as usize, covered,
+            "the gtao pass's depth test let pixels without a surface through"
+        );
+    }
 }
