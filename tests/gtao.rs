@@ -268,7 +268,8 @@ fn hidden_underside_of_an_overhang_occludes() {
     assert!(gpu > 0.45 * traced && gpu < 1.2 * traced, "gtao {gpu} vs reference {traced}");
 }
 
-/// The pass shades only pixels with a surface (an early depth test against the front layer):
+/// The pass shades only pixels with a surface (an early depth test against the front layer),
+/// and so does the denoise of the local term:
 /// on a SIMD rasteriser a group of background pixels would otherwise still run every loop of
 /// the shader once. The samples passing its depth test, where the device counts them, are the
 /// covered pixels; the background reads fully open.
@@ -315,5 +316,11 @@ fn only_pixels_with_a_surface_are_shaded() {
             passed as usize, covered,
             "the gtao pass's depth test let pixels without a surface through"
         );
+    }
+    // The denoise pass filters the local term the same way, in two directions.
+    let denoise =
+        stats.passes.iter().find(|p| p.name == vkao::PassId::Denoise).expect("the denoise pass ran");
+    if let Some(passed) = denoise.samples_passed {
+        assert_eq!(passed as usize, 2 * covered, "the denoise pass filtered pixels without a surface");
     }
 }

@@ -13,7 +13,9 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
-use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
+use super::fullscreen::{
+    fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST,
+};
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
@@ -60,8 +62,12 @@ pub struct DenoiseConstants {
 
 pub struct DenoisePass {
     device: Arc<Device>,
-    /// Writes the R16 targets (`ao_denoise_tmp`, `ao_local`).
+    /// Writes the R16 targets (`ao_denoise_tmp`, `ao_local`) of the local term, shading only
+    /// pixels with a surface (`COVERAGE_TEST`: the background of the local term is 1, which
+    /// the targets are cleared to).
     pipeline: GraphicsPipeline,
+    /// Writes `ao_denoise_tmp` for the distant term's first direction, every pixel.
+    distant_first_pipeline: GraphicsPipeline,
     /// Writes the R32 `ao_distant`.
     distant_pipeline: GraphicsPipeline,
     /// Reads `ao_local_raw` (first direction) and `ao_denoise_tmp` (second direction).
@@ -101,21 +107,25 @@ impl DenoisePass {
         let first = bindings("denoise (horizontal)", &targets.ao_local_raw)?;
         let second = bindings("denoise (vertical)", &targets.ao_denoise_tmp)?;
         let distant_first = bindings("distant denoise (horizontal)", &targets.ao_distant_raw)?;
-        let pipeline_for = |name, format| {
-            fullscreen_pipeline(
+        let pipeline_for = |name, format, depth| {
+            fullscreen_pipeline_specialized(
                 device,
                 name,
                 &shaders::DENOISE_FRAG,
                 &[frame_layout.raw, first.layout.raw],
                 std::mem::size_of::<DenoiseConstants>() as u32,
                 &[format],
+                &[],
+                depth,
             )
         };
-        let pipeline = pipeline_for("denoise", AO_LOCAL_FORMAT)?;
-        let distant_pipeline = pipeline_for("distant denoise", AO_DISTANT_FORMAT)?;
+        let pipeline = pipeline_for("denoise", AO_LOCAL_FORMAT, Some(COVERAGE_TEST))?;
+        let distant_first_pipeline = pipeline_for("distant denoise (horizontal)", AO_LOCAL_FORMAT, None)?;
+        let distant_pipeline = pipeline_for("distant denoise", AO_DISTANT_FORMAT, None)?;
         Ok(DenoisePass {
             device: device.clone(),
             pipeline,
+            distant_first_pipeline,
             distant_pipeline,
             first,
             second,
@@ -136,9 +146,22 @@ impl DenoisePass {
         term: DenoisedTerm,
         disc_px_at_unit_depth: f32,
     ) {
-        let (first, second_pipeline, output) = match term {
-            DenoisedTerm::Local => (&self.first, &self.pipeline, &targets.ao_local),
-            DenoisedTerm::Distant => (&self.distant_first, &self.distant_pipeline, &targets.ao_distant),
+        let (first, first_pipeline, second_pipeline, output) = match term {
+            DenoisedTerm::Local => (&self.first, &self.pipeline, &self.pipeline, &targets.ao_local),
+            DenoisedTerm::Distant => (
+                &self.distant_first,
+                &self.distant_first_pipeline,
+                &self.distant_pipeline,
+                &targets.ao_distant,
+            ),
+        };
+        // The local term: background pixels are 1 (fully open, as gtao and image_space leave
+        // them), so only pixels with a surface are filtered.
+        let (clear, coverage) = match term {
+            DenoisedTerm::Local => {
+                (Some(vk::ClearColorValue { float32: [1.0; 4] }), Some(&targets.depth_front))
+            }
+            DenoisedTerm::Distant => (None, None),
         };
         let constants = |direction| DenoiseConstants {
             direction,
@@ -149,7 +172,7 @@ impl DenoisePass {
             disc_px_per_tap: DENOISE_DISC_PX_PER_TAP,
         };
         for (set, direction, pipeline, output) in [
-            (first, [1, 0], &self.pipeline, &targets.ao_denoise_tmp),
+            (first, [1, 0], first_pipeline, &targets.ao_denoise_tmp),
             (&self.second, [0, 1], second_pipeline, output),
         ] {
             record_fullscreen(
@@ -158,7 +181,7 @@ impl DenoisePass {
                 pipeline,
                 &[frame_set, set.set],
                 bytemuck::bytes_of(&constants(direction)),
-                FullscreenTarget { images: &[output], clear: None, area: targets.visible, coverage: None },
+                FullscreenTarget { images: &[output], clear, area: targets.visible, coverage },
             );
         }
     }
