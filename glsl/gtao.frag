@@ -182,15 +182,22 @@ struct Run {
 // rasteriser every variable assigned in the loop costs a masked store at every tap, whichever
 // pixels take the branch, and carrying the gap's twelve values cost lavapipe about as many
 // instructions as the search itself (callgrind, README "The GTAO pass on a SIMD rasteriser").
+const uint TAP_REF_BITS = 6u;
+const uint TAP_REF_MASK = (1u << TAP_REF_BITS) - 1u;
+
 uint tap_ref(uint j, int level) {
     return (j + 1u) | (uint(level) << 3);
 }
 
 // Where a surface may leave r_far along one side of a slice, for `refine_crossing`: the last tap
-// within r_far before it (bits 0-5; 0: the receiver), the run's last tap there (bits 6-11; 0:
-// no run yet) and the tap beyond (bits 12-17). 0: no gap.
+// within r_far before it (0: the receiver), the run's last tap there (0: no run yet) and the
+// tap beyond, a tap reference each (`gap_ref` k = 0, 1, 2). 0: no gap.
 uint gap_of(uint inside_ref, uint run_ref, uint beyond_ref) {
-    return inside_ref | (run_ref << 6) | (beyond_ref << 12);
+    return inside_ref | (run_ref << TAP_REF_BITS) | (beyond_ref << (2u * TAP_REF_BITS));
+}
+
+uint gap_ref(uint gap, uint k) {
+    return (gap >> (k * TAP_REF_BITS)) & TAP_REF_MASK;
 }
 
 // What a tap found (for the search of the r_far crossing in `refine_crossing`).
@@ -326,25 +333,40 @@ const int CROSSING_BISECTIONS = 2;
 // (a pole in front of the floor: every point between is the floor or the pole beyond), the
 // bisection finds only the tangent plane, which occludes nothing.
 // The gap's taps are fetched again (see `tap_ref`).
+// A tap of a slice's side again, from its reference (not 0): its offset, pixel and front layer,
+// read from the pyramid level the tap loop read it from.
+struct TapAgain {
+    float offset;
+    ivec2 pixel;
+    uvec2 front;
+};
+
+TapAgain fetch_tap(uint ref, Slice slice, TapSpacing spacing) {
+    float offset = tap_offset(spacing, (ref & 7u) - 1u);
+    ivec2 q = slice_pixel(slice, offset);
+    return TapAgain(offset, q, fetch_nd_level(q, int(ref >> 3)).xy);
+}
+
 void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, inout uint occluded) {
     float r_far2 = r_far_squared();
-    uint inside_ref = gap & 63u;
-    uint run_ref = (gap >> 6) & 63u;
-    uint beyond_ref = gap >> 12;
-    float lo = inside_ref == 0u ? 0.0 : tap_offset(spacing, (inside_ref & 7u) - 1u);
-    float hi = tap_offset(spacing, (beyond_ref & 7u) - 1u);
-    uvec2 inside = inside_ref == 0u ? receiver : fetch_nd_level(slice_pixel(slice, lo), int(inside_ref >> 3)).xy;
-    uvec2 beyond = fetch_nd_level(slice_pixel(slice, hi), int(beyond_ref >> 3)).xy;
+    uint inside_ref = gap_ref(gap, 0u);
+    uint run_ref = gap_ref(gap, 1u);
+    // The receiver, when no tap within r_far came before the gap.
+    TapAgain inside_tap = inside_ref == 0u ? TapAgain(0.0, slice.pixel, receiver) : fetch_tap(inside_ref, slice, spacing);
+    TapAgain beyond_tap = fetch_tap(gap_ref(gap, 2u), slice, spacing);
+    float lo = inside_tap.offset;
+    float hi = beyond_tap.offset;
+    uvec2 inside = inside_tap.front;
+    uvec2 beyond = beyond_tap.front;
     // The run as it stood at the gap: its last tap's front point, as `occlude_tap` took it.
     Run run = Run(vec3(0.0), 0.0, 0.0, false);
     if (run_ref != 0u) {
-        float run_offset = tap_offset(spacing, (run_ref & 7u) - 1u);
-        ivec2 q = slice_pixel(slice, run_offset);
-        vec3 front = offset_from(slice.p, q, nd_depth(fetch_nd_level(q, int(run_ref >> 3)).xy));
-        run = Run(front, fast_atan2(dot(front, slice.ortho), dot(front, slice.v)), run_offset, true);
+        TapAgain last = fetch_tap(run_ref, slice, spacing);
+        vec3 front = offset_from(slice.p, last.pixel, nd_depth(last.front));
+        run = Run(front, fast_atan2(dot(front, slice.ortho), dot(front, slice.v)), last.offset, true);
     }
-    ivec2 lo_pixel = slice_pixel(slice, lo);
-    ivec2 hi_pixel = slice_pixel(slice, hi);
+    ivec2 lo_pixel = inside_tap.pixel;
+    ivec2 hi_pixel = beyond_tap.pixel;
     bool found = false;
     uvec4 found_layers = uvec4(0u);
     for (int i = 0; i < CROSSING_BISECTIONS && hi - lo > 1.0; ++i) {
@@ -404,9 +426,9 @@ SliceFrame slice_frame(vec2 dir2, vec3 n, vec3 v) {
 
 // A gap as the pixel keeps it until the search: bits 0-17 as `gap_of` packs them, bit 18 the
 // side it lies on (set: the slice's direction; clear: the opposite one), bits 19-23 its slice.
-const uint GAP_BITS = 0x3FFFFu;
-const uint GAP_ON_POSITIVE_SIDE = 1u << 18;
-const uint GAP_SLICE_SHIFT = 19u;
+const uint GAP_BITS = (1u << (3u * TAP_REF_BITS)) - 1u;
+const uint GAP_ON_POSITIVE_SIDE = 1u << (3u * TAP_REF_BITS);
+const uint GAP_SLICE_SHIFT = 3u * TAP_REF_BITS + 1u;
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);

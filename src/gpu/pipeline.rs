@@ -56,7 +56,7 @@ pub struct DepthState {
 
 impl DepthState {
     /// A fixed test, no clamping.
-    pub fn test(format: vk::Format, compare: vk::CompareOp, write: bool) -> Self {
+    pub const fn test(format: vk::Format, compare: vk::CompareOp, write: bool) -> Self {
         DepthState { format, compare, write, compare_per_draw: false, clamp: false }
     }
 }

@@ -14,7 +14,7 @@ use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
 use super::fullscreen::{
-    fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST,
+    fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST, FULLY_OPEN,
 };
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
@@ -146,22 +146,25 @@ impl DenoisePass {
         term: DenoisedTerm,
         disc_px_at_unit_depth: f32,
     ) {
-        let (first, first_pipeline, second_pipeline, output) = match term {
-            DenoisedTerm::Local => (&self.first, &self.pipeline, &self.pipeline, &targets.ao_local),
+        // The local term's background pixels are 1 (fully open, as gtao and image_space leave
+        // them), so only pixels with a surface are filtered; the distant term filters all.
+        let (first, first_pipeline, second_pipeline, output, clear, coverage) = match term {
+            DenoisedTerm::Local => (
+                &self.first,
+                &self.pipeline,
+                &self.pipeline,
+                &targets.ao_local,
+                Some(FULLY_OPEN),
+                Some(&targets.depth_front),
+            ),
             DenoisedTerm::Distant => (
                 &self.distant_first,
                 &self.distant_first_pipeline,
                 &self.distant_pipeline,
                 &targets.ao_distant,
+                None,
+                None,
             ),
-        };
-        // The local term: background pixels are 1 (fully open, as gtao and image_space leave
-        // them), so only pixels with a surface are filtered.
-        let (clear, coverage) = match term {
-            DenoisedTerm::Local => {
-                (Some(vk::ClearColorValue { float32: [1.0; 4] }), Some(&targets.depth_front))
-            }
-            DenoisedTerm::Distant => (None, None),
         };
         let constants = |direction| DenoiseConstants {
             direction,

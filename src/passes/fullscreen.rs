@@ -33,13 +33,11 @@ pub struct FullscreenTarget<'a> {
 /// The depth test of a full-screen pass that shades only pixels with a surface: the triangle
 /// lies at the far plane (depth 1, fullscreen.vert), and the front layer's depth buffer holds
 /// 1 where nothing was drawn, less where a surface was.
-pub const COVERAGE_TEST: DepthState = DepthState {
-    format: DEPTH_FORMAT,
-    compare: vk::CompareOp::GREATER,
-    write: false,
-    compare_per_draw: false,
-    clamp: false,
-};
+pub const COVERAGE_TEST: DepthState = DepthState::test(DEPTH_FORMAT, vk::CompareOp::GREATER, false);
+
+/// What a local-term target is cleared to under [`COVERAGE_TEST`]: accessibility 1, fully
+/// open, the value the local passes give a pixel without a surface.
+pub const FULLY_OPEN: vk::ClearColorValue = vk::ClearColorValue { float32: [1.0; 4] };
 
 /// Records: targets → colour attachments, one full-screen triangle over `target.area`,
 /// targets → sampled.

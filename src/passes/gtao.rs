@@ -9,7 +9,7 @@ use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
 use super::fullscreen::{
-    fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST,
+    fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST, FULLY_OPEN,
 };
 use crate::error::Result;
 use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
@@ -166,7 +166,7 @@ impl GtaoPass {
             bytemuck::bytes_of(constants),
             FullscreenTarget {
                 images: &[output],
-                clear: Some(vk::ClearColorValue { float32: [1.0; 4] }),
+                clear: Some(FULLY_OPEN),
                 area,
                 coverage: Some(depth_front),
             },
