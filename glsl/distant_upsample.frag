@@ -24,6 +24,10 @@ layout(push_constant) uniform UpsampleConstants {
 
 layout(location = 0) out float out_value;
 
+// The fallback's floor on the cosine between normals (cos⁸ = 2⁻¹⁶⁰, still a normal float's
+// logarithm): below it, blocks differ by their distance off the tangent plane alone.
+const float MIN_COSINE = 1.0 / 1048576.0;
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
@@ -44,7 +48,7 @@ void main() {
     ivec2 blocks_end = (frame.visible.zw + s - 1) / s;
     float sum = 0.0;
     float weights = 0.0;
-    float best_similarity = -1.0;
+    float best_similarity = -1e30;
     float best_value = 0.0;
     for (int j = 0; j < 4; ++j) {
         for (int i = 0; i < 4; ++i) {
@@ -56,16 +60,23 @@ void main() {
             if (tap_depth <= 0.0) continue;
             float value = texelFetch(source, block, 0).r;
             float off_plane = dot(n, frame_pixel_ray(centre) * tap_depth - p) * inv_tolerance;
-            float facing = max(dot(n, nd_normal(tap)), 0.0);
+            float cosine = dot(n, nd_normal(tap));
+            float facing = max(cosine, 0.0);
             facing *= facing;
             facing *= facing;
-            float similarity = facing * facing / (1.0 + off_plane * off_plane);
+            float off_plane_weight = 1.0 + off_plane * off_plane;
+            float similarity = facing * facing / off_plane_weight;
             vec2 distance = abs(vec2(block) - at);
             float w = (2.0 - distance.x) * (2.0 - distance.y) * similarity;
             sum += w * value;
             weights += w;
-            if (similarity > best_similarity) {
-                best_similarity = similarity;
+            // The same similarity in the log domain, with the cosine floored: where every
+            // block is on another surface their similarities are products of tiny factors
+            // (cos⁸ of nearly perpendicular normals) that underflow to denormals or zero,
+            // and which block wins must not depend on whether the rasteriser flushes them.
+            float log_similarity = 8.0 * log2(max(cosine, MIN_COSINE)) - log2(off_plane_weight);
+            if (log_similarity > best_similarity) {
+                best_similarity = log_similarity;
                 best_value = value;
             }
         }

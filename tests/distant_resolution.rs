@@ -7,7 +7,9 @@ mod common;
 
 use glam::Vec3;
 use vkao::float_image::FloatImage;
-use vkao::params::{AoOverrides, AoParams, DistantAccumulation, DistantMode, DistantResolution};
+use vkao::params::{
+    AoOverrides, AoParams, AoTerms, DistantAccumulation, DistantMode, DistantResolution, LocalMethod,
+};
 use vkao::renderer::Renderer;
 use vkao::scene::camera::Camera;
 use vkao::scene::{load_scene_with_occluders, OccluderArgs, Occluders, Scene};
@@ -209,4 +211,45 @@ fn surfel_planes_bound_the_billboards_in_depth_without_changing_a_bit() {
             "the planes rejected too little: {planes_passed} against {far_passed}"
         );
     }
+}
+
+/// The distant term of a frame is the same bit for bit whichever local term ran before it (or
+/// none): the passes share no image, so anything else is a pass reading state it does not own.
+/// The upsample's fallback (every block on another surface) once compared similarities that
+/// underflow (cos⁸ of nearly perpendicular normals) and picked another block after a local
+/// pass with an early depth test: 39 of the default render's pixels moved by up to 0.5.
+#[test]
+fn the_distant_term_does_not_depend_on_the_local_pass() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, occluders) = load_scene_with_occluders("default", &OccluderArgs::default()).unwrap();
+    let (width, height) = (512, 384);
+    let camera = Camera::framing(&scene.bounds(), width, height, 45.0).unwrap();
+    let device = common::validated_device();
+    let with = |local: bool, method: LocalMethod| {
+        let terms = AoTerms { local, distant: true };
+        params(
+            &scene,
+            &occluders,
+            AoOverrides { terms: Some(terms), local_method: Some(method), ..Default::default() },
+        )
+    };
+    let alone = with(false, LocalMethod::Gtao);
+    assert_ne!(alone.distant_resolution, DistantResolution::Full, "the default scene's term is reduced");
+    let mut renderer = Renderer::new(&device, &scene, width, height, &alone).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    let distant = |renderer: &mut Renderer, params: &AoParams| {
+        renderer.set_params(params).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_ao_distant().unwrap().pixels
+    };
+    let reference = distant(&mut renderer, &alone);
+    for method in [LocalMethod::Gtao, LocalMethod::Paper] {
+        let after_local = distant(&mut renderer, &with(true, method));
+        let moved = reference.iter().zip(&after_local).filter(|(a, b)| a != b).count();
+        assert_eq!(moved, 0, "after the {method:?} local term, {moved} pixels of the distant term moved");
+    }
+    drop(renderer);
+    common::assert_validation_clean(&device);
 }
