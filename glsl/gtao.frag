@@ -26,6 +26,10 @@
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
 // The same image with all its levels: the pyramid (nd_pyramid.glsl).
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PYRAMID) uniform usampler2D nd_pyramid;
+// The peeled pair of layers (src/passes/nd_peel.rs): the next solid behind the first along
+// the ray, its front (.xy) and back (.zw) faces. Read at level 0 even where the tap reads the
+// pyramid: it is another real solid at that pixel either way.
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PEEL) uniform usampler2D nd_peel;
 
 // Mirrors `GtaoConstants` in src/passes/gtao.rs.
 layout(push_constant) uniform GtaoConstants {
@@ -45,6 +49,9 @@ layout(push_constant) uniform GtaoConstants {
 layout(constant_id = 0) const bool CROSSING = true;
 // `--gtao-thickness`: VKAO_GTAO_THICKNESS_LAYERS, _NONE or _NARROW.
 layout(constant_id = 1) const uint THICKNESS = VKAO_GTAO_THICKNESS_NARROW;
+// `--gtao-peel`: the taps also read the peeled pair of layers and occlude with the next solid
+// behind the first.
+layout(constant_id = 2) const bool PEEL = true;
 
 #include "nd_pyramid.glsl"
 
@@ -211,7 +218,7 @@ const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tange
 // `narrow_on_screen` looks (0: no narrow test, a thin surface is taken at its measured
 // thickness).
 int occlude_tap(
-    ivec2 q, uvec4 layers, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
+    ivec2 q, uvec4 layers, uvec4 peel, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
 ) {
     // Straight-line code, every case computed and the result selected at the end, rather than
     // an early return per case: a SIMD rasteriser runs all cases for the group anyway, and an
@@ -284,6 +291,26 @@ int occlude_tap(
     float hi = max(max(front_angle, end_angle), joined_angle);
     bool occludes = !background && !plane && !misses;
     occluded |= occludes ? sector_bits(lo - slice.start, hi - slice.start) : 0u;
+    // The peeled solid behind the first (an atom hidden behind the front one): its stretch of the same ray, front to back
+    // face, the part inside the r_far sphere. A solid hidden behind an infinitely thick first
+    // one adds nothing; one behind a thin one is what the first two layers miss.
+    float ray_length = 1.0 / inv_ray_length;
+    float sphere_near_t = -half_b - root;
+    float sphere_far_t = -half_b + root;
+    float peel_front_depth = nd_depth(peel.xy);
+    float peel_near_t = max((peel_front_depth - front_depth) * ray_length, sphere_near_t);
+    float peel_far_t = min((nd_depth(peel.zw) - front_depth) * ray_length, sphere_far_t);
+    bool peel_occludes =
+        PEEL && !background && peel_front_depth > 0.0 && discriminant > 0.0 && peel_near_t < peel_far_t;
+    vec3 peel_near = front + along * peel_near_t;
+    vec3 peel_far = front + along * peel_far_t;
+    float peel_near_angle = fast_atan2(dot(peel_near, slice.ortho), dot(peel_near, slice.v));
+    float peel_far_angle = fast_atan2(dot(peel_far, slice.ortho), dot(peel_far, slice.v));
+    if (peel_far_angle - peel_near_angle < -PI) peel_far_angle += 2.0 * PI;
+    if (peel_far_angle - peel_near_angle > PI) peel_far_angle -= 2.0 * PI;
+    float peel_lo = min(peel_near_angle, peel_far_angle) - slice.start;
+    float peel_hi = max(peel_near_angle, peel_far_angle) - slice.start;
+    occluded |= peel_occludes ? sector_bits(peel_lo, peel_hi) : 0u;
     if (background) return TAP_BEYOND;
     if (plane) return beyond ? TAP_BEYOND_PLANE : TAP_PLANE;
     if (beyond) return TAP_BEYOND;
@@ -391,7 +418,7 @@ void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, 
     }
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
-    if (found) occlude_tap(lo_pixel, found_layers, lo, 0.0, slice, run, occluded);
+    if (found) occlude_tap(lo_pixel, found_layers, uvec4(0u), lo, 0.0, slice, run, occluded);
     // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
     // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
     occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
@@ -493,7 +520,8 @@ void main() {
                 float narrow_width = max(3.0, 0.5 * spacing_px);
                 int level = nd_level_for_area(spacing_px * spacing_px, params.use_mips);
                 uvec4 layers = fetch_nd_level(q, level);
-                int found = occlude_tap(q, layers, offset_px, narrow_width, slice, run, occluded);
+                uvec4 peel = PEEL ? texelFetch(nd_peel, q, 0) : uvec4(0u);
+                int found = occlude_tap(q, layers, peel, offset_px, narrow_width, slice, run, occluded);
                 uint ref = tap_ref(j, level);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,
                 // a tap beyond it (not the receiver's plane going on past r_far, the common

@@ -313,6 +313,11 @@ pub struct AoOptions {
     /// crosses r_far (walls seen edge-on): on or off (default on).
     #[arg(long, value_parser = parse_on_off)]
     pub gtao_crossing: Option<bool>,
+    /// GTAO: taps also see the next solid behind the first along their ray (an atom hidden
+    /// behind another), from two more ND layers by depth peeling (nd_peel pass): on or off
+    /// (default on).
+    #[arg(long, value_parser = parse_on_off)]
+    pub gtao_peel: Option<bool>,
     /// Far samples of the local term read the ND-buffer pyramid (nd_mips pass): on or off.
     #[arg(long, value_parser = parse_on_off)]
     pub nd_mips: Option<bool>,
@@ -392,6 +397,7 @@ impl AoOptions {
             local_method: self.local,
             gtao_thickness: self.gtao_thickness,
             gtao_crossing: self.gtao_crossing,
+            gtao_peel: self.gtao_peel,
             epsilon: self.epsilon,
             distant: self.distant,
             combine: self.combine,

@@ -16,6 +16,8 @@ pub enum PassId {
     NdFront,
     /// ND-buffer, nearest back faces (paper §4.1).
     NdBack,
+    /// The peeled pair of ND layers behind the first (`--gtao-peel on`).
+    NdPeel,
     /// The ND-buffer pyramid (`--nd-mips on`), paper §8.
     NdMips,
     /// The image-space pass's taps without its maths (benchmarks only): a bandwidth probe.
@@ -46,10 +48,11 @@ pub enum PassId {
 
 impl PassId {
     /// Every pass, in frame order.
-    pub const ALL: [PassId; 15] = [
+    pub const ALL: [PassId; 16] = [
         PassId::VertexUpdate,
         PassId::NdFront,
         PassId::NdBack,
+        PassId::NdPeel,
         PassId::NdMips,
         PassId::FetchProbe,
         PassId::ImageSpace,
@@ -70,6 +73,7 @@ impl PassId {
             PassId::VertexUpdate => "vertex_update",
             PassId::NdFront => "nd_front",
             PassId::NdBack => "nd_back",
+            PassId::NdPeel => "nd_peel",
             PassId::NdMips => "nd_mips",
             PassId::FetchProbe => "fetch_probe",
             PassId::ImageSpace => "image_space",
@@ -92,6 +96,7 @@ impl PassId {
             PassId::VertexUpdate
             | PassId::NdFront
             | PassId::NdBack
+            | PassId::NdPeel
             | PassId::NdMips
             | PassId::ImageSpace
             | PassId::Gtao
@@ -134,6 +139,7 @@ mod tests {
                 "vertex_update",
                 "nd_front",
                 "nd_back",
+                "nd_peel",
                 "nd_mips",
                 "fetch_probe",
                 "image_space",

@@ -41,7 +41,7 @@ use crate::passes::image_space::ImageSpaceConstants;
 use crate::passes::targets::FrameTargets;
 use crate::passes::{
     CombineConstants, CombinePass, DenoisePass, DistantInputs, DistantPass, GtaoConstants, GtaoPass,
-    GtaoVariant, ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer, NdMipsPass,
+    GtaoVariant, ImageSpaceInputs, ImageSpacePass, NdBufferPass, NdInputs, NdLayer, NdMipsPass, NdPeelPass,
 };
 use crate::scene::camera::Camera;
 use crate::scene::Scene;
@@ -285,6 +285,11 @@ impl Renderer {
             self.nd_pass.record(cmd, layer, &nd_inputs);
             self.timer.end_pass(cmd);
         }
+        if self.params.local && self.params.local_method == LocalMethod::Gtao && self.params.gtao_peel {
+            self.timer.begin_pass(cmd, PassId::NdPeel)?;
+            self.sized.nd_peel.record(cmd, &self.sized.targets, &self.geometry, self.frame.bindings.set);
+            self.timer.end_pass(cmd);
+        }
 
         if self.params.local && self.params.nd_mips {
             self.timer.begin_pass(cmd, PassId::NdMips)?;
@@ -461,6 +466,7 @@ struct FrameSized {
     gtao: GtaoPass,
     nd_mips: NdMipsPass,
     distant: DistantPass,
+    nd_peel: NdPeelPass,
     combine: CombinePass,
     targets: FrameTargets,
 }
@@ -477,11 +483,12 @@ impl FrameSized {
     ) -> Result<Self> {
         let targets = FrameTargets::new(device, vk::Extent2D { width, height }, border)?;
         // The union of occluders' targets are bound whether or not a frame writes them (only
-        // `bitmask` frames do): they start in the sampled layout, as every pass leaves its
-        // outputs, so any frame binds valid images. (The pyramid's levels are the ND-buffer's
+        // `bitmask` frames do), and so are the peeled layers (only `--gtao-peel on` frames):
+        // they start in the sampled layout, as every pass leaves its outputs, so any frame
+        // binds valid images. (The pyramid's levels are the ND-buffer's
         // mip levels: the ND pass moves them all with level 0, so with `--nd-mips off` they
         // are in the sampled layout too, and never read.)
-        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw]
+        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw, &targets.nd_peel]
             .into_iter()
             .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
             .collect();
@@ -492,6 +499,7 @@ impl FrameSized {
             denoise: DenoisePass::new(device, layout, &targets)?,
             gtao: GtaoPass::new(device, layout, &targets)?,
             nd_mips: NdMipsPass::new(device, layout, &targets)?,
+            nd_peel: NdPeelPass::new(device, layout, &targets)?,
             distant: DistantPass::new(device, layout, &targets)?,
             combine: CombinePass::new(device, layout, &targets)?,
             targets,

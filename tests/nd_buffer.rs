@@ -144,3 +144,77 @@ fn every_pass_is_timed_in_order() {
     drop(renderer);
     common::assert_validation_clean(&device);
 }
+
+/// The peeled layers (`--gtao-peel on`) of two unit spheres on the view axis, one hidden
+/// behind the other: the front pair holds the near sphere, the peeled pair the far one (its
+/// front face and far side), and only where a ray meets both spheres.
+#[test]
+fn peeled_layers_hold_the_sphere_hidden_behind_the_first() {
+    if !common::gpu_available() {
+        return;
+    }
+    let device = common::validated_device();
+    let (near_centre, far_centre) = (Vec3::ZERO, Vec3::new(0.0, 0.0, -3.0));
+    let near = vkao::scene::uv_sphere("near", near_centre, 1.0, 96, 192, Vec3::splat(0.8));
+    let far = vkao::scene::uv_sphere("far", far_centre, 1.0, 96, 192, Vec3::splat(0.8));
+    let scene = vkao::scene::Scene { source: "two spheres".into(), objects: vec![near, far] };
+    let eye = Vec3::new(0.0, 0.0, 5.0);
+    let camera = Camera::look_at(eye, Vec3::ZERO, Vec3::Y, 30.0, 1.0, 20.0, SIZE, SIZE).unwrap();
+    let params = AoParams { gtao_peel: true, ..AoParams::defaults_for(&scene) };
+    let mut renderer = Renderer::new(&device, &scene, SIZE, SIZE, &params).unwrap();
+    renderer.render(&camera).unwrap();
+    let [front, back] = renderer.read_nd_layers().unwrap();
+    let [peeled_front, peeled_back] = renderer.read_nd_peel().unwrap();
+
+    // As in the test above: flat facets inside the sphere, checked where cosθ ≥ 0.5.
+    let depth_bound = 2.0 * uv_sphere_max_deviation(1.0, 96, 192) + 1e-5;
+    let rotation = glam::Mat3::from_mat4(camera.view);
+    let view_depth = |p: Vec3| -camera.view.transform_point3(p).z;
+    let (mut both, mut near_only, mut worst) = (0, 0, 0.0f32);
+    for row in 0..SIZE {
+        for col in 0..SIZE {
+            let dir = rotation.transpose() * camera.unproject(col as f32, row as f32, 1.0).normalize();
+            let hits = |centre: Vec3| ray_unit_sphere(eye - centre, dir);
+            let steep = |centre: Vec3, t: f32| (eye + dir * t - centre).dot(-dir) >= 0.5;
+            match (hits(near_centre), hits(far_centre)) {
+                (Some((n0, n1)), Some((f0, f1))) if steep(near_centre, n0) && steep(far_centre, f0) => {
+                    assert!(front.covered(col, row) && back.covered(col, row), "near sphere at {col},{row}");
+                    assert!(peeled_front.covered(col, row), "hidden sphere missing at {col},{row}");
+                    let errors = [
+                        (front.depth.at(col, row), n0),
+                        (back.depth.at(col, row), n1),
+                        (peeled_front.depth.at(col, row), f0),
+                        (peeled_back.depth.at(col, row), f1),
+                    ]
+                    .map(|(depth, t)| (depth - view_depth(eye + dir * t)).abs());
+                    worst = errors.into_iter().fold(worst, f32::max);
+                    // Facing: the hidden sphere's front toward the camera, its far side away.
+                    assert!(peeled_front.normal(col, row).z > 0.0 && peeled_back.normal(col, row).z < 0.0);
+                    both += 1;
+                }
+                (Some((n0, _)), None) if steep(near_centre, n0) => {
+                    let distance = (eye - far_centre).cross(dir).length();
+                    if distance > 1.05 {
+                        assert!(
+                            !peeled_front.covered(col, row),
+                            "nothing behind the near sphere at {col},{row}"
+                        );
+                        assert!(
+                            !peeled_back.covered(col, row),
+                            "nothing behind the near sphere at {col},{row}"
+                        );
+                        near_only += 1;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    println!(
+        "{both} pixels with both spheres (worst depth error {worst:.2e}), {near_only} with the near one only"
+    );
+    assert!(both > 500 && near_only > 200, "too few pixels checked: {both}, {near_only}");
+    assert!(worst <= depth_bound, "depth error {worst} > {depth_bound}");
+    drop(renderer);
+    common::assert_validation_clean(&device);
+}

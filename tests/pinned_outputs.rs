@@ -28,7 +28,7 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao_local.exr", 0x84b457d220726c56),
+    ("ao_local.exr", 0xc97b08be4a125c4a),
     ("nd_front_depth.exr", 0x8dafe96a433fff53),
     ("nd_back_depth.exr", 0x0f6a57bc8507ca0e),
     ("albedo.png", 0xc6112871af063d06),
@@ -48,10 +48,10 @@ const PINNED_PAPER: &[(&str, u64)] =
 const MEAN_PINNED_FILES: [&str; 3] = ["ao.exr", "ao_distant.exr", "final.png"];
 const PINNED_MEANS: [&[f32]; 3] = [
     &[
-        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9913447,
-        0.81921726, 0.85460615, 0.9889469, 1.0, 1.0, 0.99986744, 0.9820633, 0.77985024, 0.55328405,
-        0.65458894, 0.67690134, 0.9730544, 1.0, 0.999774, 0.9900012, 0.90940166, 0.92752194, 0.93123484,
-        0.93129253, 0.9946861, 1.0, 1.0, 1.0, 1.0, 0.99773884, 0.9936886, 0.99568367, 1.0, 1.0,
+        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9912741,
+        0.8189865, 0.85460615, 0.9889469, 1.0, 1.0, 0.99986744, 0.9820633, 0.77985024, 0.5519277, 0.65240645,
+        0.6677529, 0.9730544, 1.0, 0.999774, 0.9900012, 0.90940166, 0.92752194, 0.93123484, 0.93129253,
+        0.9946861, 1.0, 1.0, 1.0, 1.0, 0.99773884, 0.9936886, 0.99568367, 1.0, 1.0,
     ],
     &[
         1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9927921,
@@ -78,8 +78,8 @@ const PINNED_MEANS: [&[f32]; 3] = [
         0.020915033,
         0.020915033,
         0.020915033,
-        0.05591682,
-        0.30012512,
+        0.05589767,
+        0.30005106,
         0.31637433,
         0.057612084,
         0.020915033,
@@ -87,9 +87,9 @@ const PINNED_MEANS: [&[f32]; 3] = [
         0.030822355,
         0.34518996,
         0.6478707,
-        0.65398544,
-        0.7202742,
-        0.62559235,
+        0.65355396,
+        0.7196487,
+        0.6229371,
         0.35143358,
         0.020915033,
         0.044866983,
@@ -303,7 +303,7 @@ fn default_scene_outputs_are_pinned() {
 /// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
 /// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
 /// so a change of which level or texel a tap reads shows.
-const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x456a96fd48c38518), ("paper", 0x5c0adfd30b657a5e)];
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x4115a48df135f8a2), ("paper", 0x5c0adfd30b657a5e)];
 
 #[test]
 fn local_terms_reading_the_pyramid_are_pinned() {

@@ -168,7 +168,8 @@ fn combined_ao_of_a_molecule_keeps_its_pockets() {
 
 /// The built-in molecule's local term (alone, as `--passes local` computes it) against the
 /// reference of its exact atoms capped at r_far: the denoise narrows to the disc, a dozen
-/// pixels here, so the atoms' shading and the pockets between them are not blurred together.
+/// pixels here, so the atoms' shading and the pockets between them are not blurred together,
+/// and the taps see the atoms hidden behind the front ones (the peeled layers).
 #[test]
 fn local_ao_of_a_molecule_keeps_its_atoms_apart() {
     if !common::gpu_available() {
@@ -192,9 +193,10 @@ fn local_ao_of_a_molecule_keeps_its_atoms_apart() {
         "molecule local vs its atoms' capped reference: MAE {:.4}, RMSE {:.4}, SSIM {:.3}, bias {:+.4}",
         metrics.mae, metrics.rmse, metrics.ssim, metrics.mean_signed
     );
-    // Measured on lavapipe: MAE 0.0415 (SSIM 0.861); 0.052 with the full-width denoise, 0.052
-    // with the atoms' vertices on their spheres. Deterministic.
-    assert!(metrics.mae < 0.046, "MAE {}", metrics.mae);
+    // Measured on lavapipe: MAE 0.0339 (SSIM 0.908); 0.0415 (SSIM 0.861) without the peeled
+    // layers (`--gtao-peel off`: the atoms hidden behind the front ones are missed), 0.052 with
+    // the full-width denoise, 0.052 with the atoms' vertices on their spheres. Deterministic.
+    assert!(metrics.mae < 0.037, "MAE {}", metrics.mae);
 }
 
 /// A 160×120 view of the whole molecule from above and to the side.

@@ -113,6 +113,7 @@ impl FrameShape<'_> {
             PassId::VertexUpdate
             | PassId::NdFront
             | PassId::NdBack
+            | PassId::NdPeel
             | PassId::NdMips
             | PassId::Denoise
             | PassId::Distant
@@ -144,6 +145,12 @@ impl FrameShape<'_> {
             PassId::NdBack => Traffic {
                 bytes_read: geometry + fragments * DEPTH + self.frame_pixels() * ND_TEXEL,
                 bytes_written: self.frame_pixels() * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
+            },
+            // Two more geometry passes (front and back faces), each reading the depth its
+            // fragments must lie behind, writing half an ND texel and a depth per fragment.
+            PassId::NdPeel => Traffic {
+                bytes_read: 2 * (geometry + fragments * 2 * DEPTH),
+                bytes_written: self.frame_pixels() * (ND_TEXEL + 2 * DEPTH) + fragments * (DEPTH + ND_HALF),
             },
             // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
             // 2 · slices · steps per covered pixel.

@@ -20,6 +20,7 @@ pub enum SweepKey {
     Local,
     GtaoThickness,
     GtaoCrossing,
+    GtaoPeel,
     NdMips,
     Falloff,
     DistantAccumulation,
@@ -28,7 +29,7 @@ pub enum SweepKey {
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 15] = [
+    pub const ALL: [SweepKey; 16] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -39,6 +40,7 @@ impl SweepKey {
         SweepKey::Local,
         SweepKey::GtaoThickness,
         SweepKey::GtaoCrossing,
+        SweepKey::GtaoPeel,
         SweepKey::NdMips,
         SweepKey::Falloff,
         SweepKey::DistantAccumulation,
@@ -59,6 +61,7 @@ impl SweepKey {
             SweepKey::Local => "local",
             SweepKey::GtaoThickness => "gtao_thickness",
             SweepKey::GtaoCrossing => "gtao_crossing",
+            SweepKey::GtaoPeel => "gtao_peel",
             SweepKey::NdMips => "nd_mips",
             SweepKey::Falloff => "falloff",
             SweepKey::DistantAccumulation => "distant_accumulation",
@@ -152,6 +155,7 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::Denoise => params(AoOverrides { denoise: Some(on_off(key, value)?), ..none() }),
         SweepKey::NdMips => params(AoOverrides { nd_mips: Some(on_off(key, value)?), ..none() }),
         SweepKey::GtaoCrossing => params(AoOverrides { gtao_crossing: Some(on_off(key, value)?), ..none() }),
+        SweepKey::GtaoPeel => params(AoOverrides { gtao_peel: Some(on_off(key, value)?), ..none() }),
         SweepKey::Falloff => params(AoOverrides { falloff: Some(on_off(key, value)?), ..none() }),
         SweepKey::DistantAccumulation => {
             params(AoOverrides { distant_accumulation: Some(mode(key, value)?), ..none() })

@@ -55,6 +55,10 @@ pub struct AoParams {
     /// surface crosses the r_far sphere (a wall seen edge-on); see glsl/gtao.frag.
     #[serde(default = "default_gtao_crossing")]
     pub gtao_crossing: bool,
+    /// GTAO only: the taps also see the next solid behind the first along their ray, from the
+    /// peeled pair of ND layers (`nd_peel` pass); see src/passes/nd_peel.rs.
+    #[serde(default = "default_gtao_peel")]
+    pub gtao_peel: bool,
     /// Whether the edge-aware denoise pass filters the local term (`ao_local`); the raw term
     /// is `ao_local_raw` either way.
     pub denoise: bool,
@@ -88,6 +92,10 @@ pub struct AoParams {
 }
 
 fn default_gtao_crossing() -> bool {
+    true
+}
+
+fn default_gtao_peel() -> bool {
     true
 }
 
@@ -158,6 +166,10 @@ impl AoParams {
             // 0.064 → 0.047); on lavapipe it costs the gtao pass about 1.4× (README, "The
             // GTAO pass on a SIMD rasteriser").
             gtao_crossing: true,
+            // Chosen on the suite (README, "Peeled layers"): local MAE tuning 0.0240 → 0.0208,
+            // held out 0.0277 → 0.0241 (the proteins 0.044–0.075 → 0.034–0.056, the shelving
+            // pod 0.047 → 0.032), no case worse by more than 0.0001.
+            gtao_peel: true,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,

@@ -51,6 +51,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gtao_crossing: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub gtao_peel: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon: Option<f32>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distant: Option<DistantMode>,
@@ -90,6 +92,7 @@ impl AoOverrides {
             local_method: top.local_method.or(self.local_method),
             gtao_thickness: top.gtao_thickness.or(self.gtao_thickness),
             gtao_crossing: top.gtao_crossing.or(self.gtao_crossing),
+            gtao_peel: top.gtao_peel.or(self.gtao_peel),
             epsilon: top.epsilon.or(self.epsilon),
             distant: top.distant.or(self.distant),
             combine: top.combine.or(self.combine),
@@ -178,6 +181,7 @@ impl AoParams {
             local_method: overrides.local_method.unwrap_or(defaults.local_method),
             gtao_thickness,
             gtao_crossing: overrides.gtao_crossing.unwrap_or(defaults.gtao_crossing),
+            gtao_peel: overrides.gtao_peel.unwrap_or(defaults.gtao_peel),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
             distant,
             combine,

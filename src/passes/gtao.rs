@@ -18,7 +18,7 @@ use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, GtaoThickness};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
-use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PYRAMID};
+use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PEEL, BINDING_GTAO_ND_PYRAMID};
 
 /// Taps per side of a slice (a constant of the shader too).
 pub use crate::shader_interface::{GTAO_MAX_SLICES, GTAO_STEPS};
@@ -64,23 +64,32 @@ pub struct GtaoVariant {
     pub thickness: GtaoThickness,
     /// `--gtao-crossing` (constant 0).
     pub crossing: bool,
+    /// `--gtao-peel` (constant 2).
+    pub peel: bool,
 }
 
 impl GtaoVariant {
     pub fn new(params: &AoParams) -> Self {
-        GtaoVariant { thickness: params.gtao_thickness, crossing: params.gtao_crossing }
+        GtaoVariant {
+            thickness: params.gtao_thickness,
+            crossing: params.gtao_crossing,
+            peel: params.gtao_peel,
+        }
     }
 
     /// Every variant, each once: the order of `GtaoPass::pipelines`.
     fn all() -> impl Iterator<Item = GtaoVariant> {
-        [GtaoThickness::Layers, GtaoThickness::None, GtaoThickness::Narrow]
-            .into_iter()
-            .flat_map(|thickness| [false, true].map(|crossing| GtaoVariant { thickness, crossing }))
+        [GtaoThickness::Layers, GtaoThickness::None, GtaoThickness::Narrow].into_iter().flat_map(
+            |thickness| {
+                [(false, false), (true, false), (false, true), (true, true)]
+                    .map(|(crossing, peel)| GtaoVariant { thickness, crossing, peel })
+            },
+        )
     }
 
     /// The specialisation constants, in `constant_id` order.
-    fn constants(self) -> [u32; 2] {
-        [self.crossing as u32, self.thickness.shader_value()]
+    fn constants(self) -> [u32; 3] {
+        [self.crossing as u32, self.thickness.shader_value(), self.peel as u32]
     }
 }
 
@@ -100,8 +109,11 @@ impl GtaoPass {
     ) -> Result<Self> {
         let (sampled, fragment) =
             (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT);
-        let layout =
-            [(BINDING_GTAO_ND_LAYERS, sampled, fragment), (BINDING_GTAO_ND_PYRAMID, sampled, fragment)];
+        let layout = [
+            (BINDING_GTAO_ND_LAYERS, sampled, fragment),
+            (BINDING_GTAO_ND_PYRAMID, sampled, fragment),
+            (BINDING_GTAO_ND_PEEL, sampled, fragment),
+        ];
         let bindings = DescriptorBindings::new(device, "gtao", &layout)?;
         let sampler = Sampler::nearest_clamp(device, "gtao nearest sampler")?;
         // SAFETY: the set was just allocated; no command buffer has bound it yet.
@@ -115,15 +127,17 @@ impl GtaoPass {
             );
             let pyramid = targets.nd_layers.all_levels_view;
             write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PYRAMID, pyramid, &sampler);
+            write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PEEL, targets.nd_peel.view, &sampler);
         }
         // Lavapipe compiles each pipeline on its first draw only, so the variants not drawn
         // cost nothing there.
         let pipelines = GtaoVariant::all()
             .map(|variant| {
                 let name = format!(
-                    "gtao {:?}{}",
+                    "gtao {:?}{}{}",
                     variant.thickness,
-                    if variant.crossing { " crossing" } else { "" }
+                    if variant.crossing { " crossing" } else { "" },
+                    if variant.peel { " peel" } else { "" }
                 );
                 let pipeline = fullscreen_pipeline_specialized(
                     device,

@@ -12,6 +12,7 @@ pub mod gtao;
 pub mod image_space;
 pub mod nd_buffer;
 pub mod nd_mips;
+pub mod nd_peel;
 pub mod sampling_pattern;
 pub mod targets;
 
@@ -23,3 +24,4 @@ pub use gtao::{GtaoConstants, GtaoPass, GtaoVariant};
 pub use image_space::{ImageSpaceInputs, ImageSpacePass};
 pub use nd_buffer::{NdBufferPass, NdInputs, NdLayer};
 pub use nd_mips::NdMipsPass;
+pub use nd_peel::NdPeelPass;

@@ -64,6 +64,11 @@ pub struct FrameTargets {
     pub albedo: Image,
     pub depth_front: Image,
     pub depth_back: Image,
+    /// The second pair of ND layers (depth peeling): the nearest front face behind the back
+    /// layer (.xy) and the nearest back face behind that (.zw), level 0 only.
+    pub nd_peel: Image,
+    /// The peeled front layer's depth test (sampled by the peeled back layer).
+    pub depth_peel: Image,
     /// The distant pass at reduced resolution: the depth of the receiver each block evaluates,
     /// for its billboards' depth test. Half the frame's size on each side (enough for a factor
     /// of 2 or 4: the pass rasterises into the top-left of its targets).
@@ -100,6 +105,11 @@ impl FrameTargets {
         let depth = |name, size| {
             Image::new_2d(device, name, DEPTH_FORMAT, size, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT)
         };
+        // Depths the peeled layers compare their fragments against.
+        let sampled_depth = |name, size| {
+            let usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
+            Image::new_2d(device, name, DEPTH_FORMAT, size, usage)
+        };
         // Half the frame on each side: enough for a distant pass at ½ or ¼ resolution.
         let reduced = vk::Extent2D { width: extent.width.div_ceil(2), height: extent.height.div_ceil(2) };
         Ok(FrameTargets {
@@ -115,7 +125,9 @@ impl FrameTargets {
             )?,
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
             depth_front: depth("depth_front", extent)?,
-            depth_back: depth("depth_back", extent)?,
+            depth_back: sampled_depth("depth_back", extent)?,
+            nd_peel: Image::new_2d(device, "nd_peel", ND_FORMAT, extent, sampled)?,
+            depth_peel: sampled_depth("depth_peel", extent)?,
             depth_reduced: depth("depth_reduced", reduced)?,
             depth_reduced_beyond: depth("depth_reduced_beyond", reduced)?,
             ao_local: Image::new_2d(device, "ao_local", AO_LOCAL_FORMAT, extent, sampled)?,
@@ -151,6 +163,8 @@ impl FrameTargets {
             &self.albedo,
             &self.depth_front,
             &self.depth_back,
+            &self.nd_peel,
+            &self.depth_peel,
             &self.depth_reduced,
             &self.depth_reduced_beyond,
             &self.ao_local,

@@ -227,6 +227,15 @@ impl Renderer {
         Ok([frame.nd_front.expect("requested"), frame.nd_back.expect("requested")])
     }
 
+    /// The peeled pair of ND layers of the last frame, [front, back] (`--gtao-peel on` frames;
+    /// otherwise whatever the last such frame left, or empty).
+    pub fn read_nd_peel(&self) -> Result<[NdLayerImage; 2]> {
+        let targets = &self.sized.targets;
+        let request = [(&targets.nd_peel, Use::FRAGMENT_SAMPLED, targets.visible)];
+        let bytes = self.readback.borrow_mut().read(&request)?;
+        Ok(nd_layers(targets.visible.extent, &bytes[0]))
+    }
+
     /// Local (image-space) accessibility of the last frame.
     pub fn read_ao_local(&self) -> Result<FloatImage> {
         Ok(self.read_back(TargetSet { ao_local: true, ..TargetSet::NONE })?.ao_local.expect("requested"))

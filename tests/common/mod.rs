@@ -79,9 +79,10 @@ pub fn assert_pinned(what: &str, values: &[f32], pinned: &[f32], max_mae: f32) {
 }
 
 /// The passes of a default frame, in order (frame.json's `passes`, the timer's scopes).
-pub const DEFAULT_FRAME_PASSES: [&str; 9] = [
+pub const DEFAULT_FRAME_PASSES: [&str; 10] = [
     "nd_front",
     "nd_back",
+    "nd_peel",
     "gtao",
     "denoise",
     "distant",

@@ -1,0 +1,198 @@
+//! The peeled pair of ND layers (depth peeling, Everitt 2001): behind the solid that the front
+//! and back layers bound along each ray, the next one, its nearest front face (.xy of
+//! `nd_peel`) and the nearest back face behind that (.zw). Molecules need it: the atoms that
+//! occlude a receiver just beside a front atom's silhouette are hidden behind that atom, between
+//! its back face and the receiver, where neither of the first two layers sees them.
+//!
+//! Two geometry passes, each dropping the fragments at or in front of a depth it samples: the
+//! front faces against the back layer's depth buffer, then the back faces against the peeled
+//! front faces' own (`depth_peel`). The second pass tests its depth in `depth_back`, which the
+//! first has finished reading.
+
+use ash::vk;
+use std::sync::Arc;
+
+use crate::error::Result;
+use crate::gpu::barrier::{image_barrier, transition, Use};
+use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::{shaders, Device, Image};
+use crate::passes::geometry::{SceneGeometry, Vertex};
+use crate::passes::targets::{FrameTargets, DEPTH_FORMAT, ND_FORMAT};
+use crate::shader_interface::BINDING_ND_PEEL_DEPTH;
+
+pub struct NdPeelPass {
+    device: Arc<Device>,
+    /// Front faces behind the back layer (back faces culled).
+    front: GraphicsPipeline,
+    /// Back faces behind the peeled front faces (front faces culled).
+    back: GraphicsPipeline,
+    /// Samples `depth_back` (the front pass).
+    behind_back_layer: DescriptorBindings,
+    /// Samples `depth_peel` (the back pass).
+    behind_peeled_front: DescriptorBindings,
+    _sampler: Sampler,
+}
+
+impl NdPeelPass {
+    pub fn new(
+        device: &Arc<Device>,
+        frame_layout: &DescriptorSetLayout,
+        targets: &FrameTargets,
+    ) -> Result<Self> {
+        let layout = [(
+            BINDING_ND_PEEL_DEPTH,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            vk::ShaderStageFlags::FRAGMENT,
+        )];
+        let sampler = Sampler::nearest_clamp(device, "nd_peel nearest sampler")?;
+        let bindings = |name: &str, depth: &Image| -> Result<DescriptorBindings> {
+            let bindings = DescriptorBindings::new(device, name, &layout)?;
+            // SAFETY: the set was just allocated; no command buffer has bound it yet.
+            unsafe { write_sampled_image(device, bindings.set, BINDING_ND_PEEL_DEPTH, depth.view, &sampler) };
+            Ok(bindings)
+        };
+        let behind_back_layer = bindings("nd_peel (front faces)", &targets.depth_back)?;
+        let behind_peeled_front = bindings("nd_peel (back faces)", &targets.depth_peel)?;
+        let set_layouts = [frame_layout.raw, behind_back_layer.layout.raw];
+        let pipeline = |name, fragment, cull_mode, write_mask| {
+            GraphicsPipeline::new(
+                device,
+                &GraphicsPipelineDesc {
+                    name,
+                    vertex: &shaders::ND_BUFFER_VERT,
+                    fragment,
+                    set_layouts: &set_layouts,
+                    push_constant_bytes: 0,
+                    vertex_bindings: &Vertex::BINDINGS,
+                    vertex_attributes: &Vertex::ATTRIBUTES,
+                    topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                    cull_mode,
+                    color_formats: &[ND_FORMAT],
+                    blend: Blend::Replace,
+                    write_masks: &[write_mask],
+                    depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
+                    fragment_constants: &[],
+                },
+            )
+        };
+        let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
+        let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
+        let front =
+            pipeline("nd_peel front", &shaders::ND_PEEL_FRONT_FRAG, vk::CullModeFlags::BACK, front_half)?;
+        let back =
+            pipeline("nd_peel back", &shaders::ND_PEEL_BACK_FRAG, vk::CullModeFlags::FRONT, back_half)?;
+        Ok(NdPeelPass {
+            device: device.clone(),
+            front,
+            back,
+            behind_back_layer,
+            behind_peeled_front,
+            _sampler: sampler,
+        })
+    }
+
+    /// Records both peeled layers into `nd_peel`, after the ND pass's back layer (whose depth
+    /// buffer it reads), leaving `nd_peel` sampled.
+    pub fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        targets: &FrameTargets,
+        geometry: &SceneGeometry,
+        frame_set: vk::DescriptorSet,
+    ) {
+        let device = &*self.device;
+        let peel = &targets.nd_peel;
+        transition(
+            device,
+            cmd,
+            &[
+                image_barrier(peel, Use::DISCARD, Use::COLOR_ATTACHMENT),
+                image_barrier(&targets.depth_back, Use::DEPTH_ATTACHMENT, Use::FRAGMENT_SAMPLED),
+                image_barrier(&targets.depth_peel, Use::DISCARD, Use::DEPTH_ATTACHMENT),
+            ],
+        );
+        let front =
+            Layer { pipeline: &self.front, set: self.behind_back_layer.set, depth: &targets.depth_peel };
+        self.record_layer(cmd, targets, geometry, frame_set, front, vk::AttachmentLoadOp::CLEAR);
+        // The back layer's depth has been read: it becomes the second layer's depth test.
+        transition(
+            device,
+            cmd,
+            &[
+                image_barrier(&targets.depth_peel, Use::DEPTH_ATTACHMENT, Use::FRAGMENT_SAMPLED),
+                image_barrier(&targets.depth_back, Use::FRAGMENT_SAMPLED, Use::DEPTH_ATTACHMENT),
+            ],
+        );
+        let back =
+            Layer { pipeline: &self.back, set: self.behind_peeled_front.set, depth: &targets.depth_back };
+        self.record_layer(cmd, targets, geometry, frame_set, back, vk::AttachmentLoadOp::LOAD);
+        transition(device, cmd, &[image_barrier(peel, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
+    }
+
+    /// One layer: the geometry drawn into `nd_peel` (cleared or loaded) with `layer`'s test.
+    fn record_layer(
+        &self,
+        cmd: vk::CommandBuffer,
+        targets: &FrameTargets,
+        geometry: &SceneGeometry,
+        frame_set: vk::DescriptorSet,
+        layer: Layer<'_>,
+        load: vk::AttachmentLoadOp,
+    ) {
+        let device = &*self.device;
+        let color = [vk::RenderingAttachmentInfo::default()
+            .image_view(targets.nd_peel.view)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(load)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } })];
+        let depth = vk::RenderingAttachmentInfo::default()
+            .image_view(layer.depth.view)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
+            });
+        let rendering = vk::RenderingInfo::default()
+            .render_area(targets.whole())
+            .layer_count(1)
+            .color_attachments(&color)
+            .depth_attachment(&depth);
+        // SAFETY: cmd is recording; all bound objects outlive the submission (owned by the renderer).
+        unsafe {
+            device.raw.cmd_begin_rendering(cmd, &rendering);
+            device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, layer.pipeline.raw);
+            set_full_viewport(device, cmd, targets.extent);
+            device.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                layer.pipeline.layout,
+                0,
+                &[frame_set, layer.set],
+                &[],
+            );
+            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[geometry.vertices.raw], &[0]);
+            device.raw.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
+            for draw in &geometry.draws {
+                device.raw.cmd_draw_indexed(
+                    cmd,
+                    draw.index_count,
+                    1,
+                    draw.first_index,
+                    draw.vertex_offset,
+                    0,
+                );
+            }
+            device.raw.cmd_end_rendering(cmd);
+        }
+    }
+}
+
+/// One peeled layer: its pipeline, the set with the depth it lies behind, its depth test.
+struct Layer<'a> {
+    pipeline: &'a GraphicsPipeline,
+    set: vk::DescriptorSet,
+    depth: &'a Image,
+}
