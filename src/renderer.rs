@@ -3,6 +3,8 @@
 //! ```text
 //! nd_front        ─► nd_layers.xy (normal+depth), albedo              paper §4.1
 //! nd_back         ─► nd_layers.zw (normal+depth of nearest back face)
+//! nd_peel         depth_back ─► nd_peel (the next solid behind: its front .xy, back .zw;
+//!                 `--gtao-peel on`, gtao only)
 //! nd_mips         nd_layers ─► its levels 1..4 (`--nd-mips on`)         paper §8
 //! image_space     nd_layers, sampling pattern ─► ao_local(_raw)        paper §4.2
 //!   or gtao       nd_layers, depth_front (pixels with a surface) ─► ao_local(_raw)

@@ -565,9 +565,9 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
         assert!(run["memory_bytes"].as_u64().unwrap() > 64 * 48);
         let names: Vec<&str> =
             run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-        // A benchmark also times the fetch probe, before the local pass.
+        // A benchmark also times the fetch probe, after the ND layers, before the local pass.
         let mut expected = common::DEFAULT_FRAME_PASSES.to_vec();
-        expected.insert(2, "fetch_probe");
+        expected.insert(3, "fetch_probe");
         assert_eq!(names, expected);
         for pass in run["passes"].as_array().unwrap() {
             for key in ["median_ms", "p5_ms", "p95_ms", "min_ms", "gb_per_s"] {

@@ -9,7 +9,9 @@
 //! | nd_layers levels 1..4 | R32G32B32A32_UINT | 16/4ᵏ | nd_mips (one of 4 children per level) | image_space, gtao |
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | gtao, distant (early depth tests) |
-//! | depth_back  | D32_SFLOAT    | 4    | nd_back           | (depth test only)          |
+//! | depth_back  | D32_SFLOAT    | 4    | nd_back, then nd_peel (its back faces' test) | nd_peel (front faces behind it) |
+//! | nd_peel     | R32G32B32A32_UINT | 16 | nd_peel (front .xy, back .zw of the next solid) | gtao (`--gtao-peel on`) |
+//! | depth_peel  | D32_SFLOAT    | 4    | nd_peel (front faces) | nd_peel (back faces behind it) |
 //! | depth_reduced | D32_SFLOAT  | 1 (¼ size) | distant (reduced resolution: each block's receiver, reverse depth) | distant (early depth test) |
 //! | depth_reduced_beyond | D32_SFLOAT | 1 (¼ size) | distant (the same, background near) | distant (reversed depth test) |
 //! | ao_local    | R16_SFLOAT    | 2    | denoise (or image_space, denoise off) | combine, readback |
