@@ -26,10 +26,11 @@
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
 // The same image with all its levels: the pyramid (nd_pyramid.glsl).
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PYRAMID) uniform usampler2D nd_pyramid;
-// The peeled pair of layers (src/passes/nd_peel.rs): the next solid behind the first along
-// the ray, its front (.xy) and back (.zw) faces. Read at level 0 even where the tap reads the
-// pyramid: it is another real solid at that pixel either way.
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PEEL) uniform usampler2D nd_peel;
+// `--gtao-peel on`: the linear depths of four layers per pixel, the front and back layers
+// (.x, .y) and the peeled pair behind them (.z, .w; src/passes/nd_peel.rs): the one texel a
+// tap then reads. With the pyramid the first two come from its level, the peeled pair from
+// level 0: another real solid at that pixel either way.
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_DEPTHS) uniform sampler2D nd_depths;
 
 // Mirrors `GtaoConstants` in src/passes/gtao.rs.
 layout(push_constant) uniform GtaoConstants {
@@ -207,25 +208,32 @@ uint gap_ref(uint gap, uint k) {
     return (gap >> (k * TAP_REF_BITS)) & TAP_REF_MASK;
 }
 
+// The depths of the front and back layers of an ND texel (`occlude_tap`'s first two; the
+// peeled pair's none).
+vec4 layer_depths(uvec4 layers) {
+    return vec4(nd_depth(layers.xy), nd_depth(layers.zw), 0.0, 0.0);
+}
+
 // What a tap found (for the search of the r_far crossing in `refine_crossing`).
 const int TAP_INSIDE = 1;  // an occluder within r_far
 const int TAP_PLANE = 2;   // a point within r_far on the receiver's tangent plane
 const int TAP_BEYOND = 3;  // a surface point beyond r_far, or the background
 const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tangent plane
 
-// Marks in `occluded` the sectors that the surface at pixel q (its ND `layers`), `offset_px`
+// Marks in `occluded` the sectors that the surface at pixel q (its layers' `depths`: front,
+// back, and the peeled pair or 0), `offset_px`
 // along the slice, occludes, and extends the run. `narrow_width_px`: how far off the tap
 // `narrow_on_screen` looks (0: no narrow test, a thin surface is taken at its measured
 // thickness).
 int occlude_tap(
-    ivec2 q, uvec4 layers, uvec4 peel, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
+    ivec2 q, vec4 depths, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
 ) {
     // Straight-line code, every case computed and the result selected at the end, rather than
     // an early return per case: a SIMD rasteriser runs all cases for the group anyway, and an
     // early return costs it a masked store for every value assigned after it.
     float r_far2 = r_far_squared();
     float spacing_px = offset_px - run.previous_offset;
-    float front_depth = nd_depth(layers.xy);
+    float front_depth = depths.x;
     bool background = front_depth <= 0.0;
     vec3 ray = frame_pixel_ray(q);
     vec3 front = ray * front_depth - slice.p;
@@ -235,7 +243,7 @@ int occlude_tap(
     // The tap's occluder is the stretch of its camera ray from the front point to
     // the back point, or (no back layer, or thickness none) on to infinity:
     // infinitely thick.
-    float back_depth = nd_depth(layers.zw);
+    float back_depth = depths.y;
     // Only a *thin* object (thinner along the ray than half its distance from p) is
     // taken at its measured thickness: a slice's few taps cannot tile the angular
     // extent of a thick one, so their separate front-to-back intervals would leave
@@ -291,26 +299,27 @@ int occlude_tap(
     float hi = max(max(front_angle, end_angle), joined_angle);
     bool occludes = !background && !plane && !misses;
     occluded |= occludes ? sector_bits(lo - slice.start, hi - slice.start) : 0u;
-    // The peeled solid behind the first (an atom hidden behind the front one): its stretch of the same ray, front to back
-    // face, the part inside the r_far sphere. A solid hidden behind an infinitely thick first
-    // one adds nothing; one behind a thin one is what the first two layers miss.
-    float ray_length = 1.0 / inv_ray_length;
-    float sphere_near_t = -half_b - root;
-    float sphere_far_t = -half_b + root;
-    float peel_front_depth = nd_depth(peel.xy);
-    float peel_near_t = max((peel_front_depth - front_depth) * ray_length, sphere_near_t);
-    float peel_far_t = min((nd_depth(peel.zw) - front_depth) * ray_length, sphere_far_t);
-    bool peel_occludes =
-        PEEL && !background && peel_front_depth > 0.0 && discriminant > 0.0 && peel_near_t < peel_far_t;
-    vec3 peel_near = front + along * peel_near_t;
-    vec3 peel_far = front + along * peel_far_t;
-    float peel_near_angle = fast_atan2(dot(peel_near, slice.ortho), dot(peel_near, slice.v));
-    float peel_far_angle = fast_atan2(dot(peel_far, slice.ortho), dot(peel_far, slice.v));
-    if (peel_far_angle - peel_near_angle < -PI) peel_far_angle += 2.0 * PI;
-    if (peel_far_angle - peel_near_angle > PI) peel_far_angle -= 2.0 * PI;
-    float peel_lo = min(peel_near_angle, peel_far_angle) - slice.start;
-    float peel_hi = max(peel_near_angle, peel_far_angle) - slice.start;
-    occluded |= peel_occludes ? sector_bits(peel_lo, peel_hi) : 0u;
+    // The peeled solid behind the first (an atom hidden behind the front one): its stretch of
+    // the same ray, front to back face, the part inside the r_far sphere. Behind a first
+    // solid taken as infinitely thick it adds nothing; behind a thin one (or one beyond r_far)
+    // it is what the first two layers miss.
+    float ray_length = dot(ray, ray) * inv_ray_length;
+    float peel_near_t = max((depths.z - front_depth) * ray_length, -half_b - root);
+    float peel_far_t = min((depths.w - front_depth) * ray_length, -half_b + root);
+    bool peel_occludes = PEEL && !background && depths.z > 0.0 && discriminant > 0.0 && peel_near_t < peel_far_t;
+    // A branch, unlike the cases above: a SIMD rasteriser skips it for a group of pixels none
+    // of whose taps has a hidden solid within r_far (1% of the pass on the default scene).
+    if (peel_occludes) {
+        vec3 peel_near = front + along * peel_near_t;
+        vec3 peel_far = front + along * peel_far_t;
+        float peel_near_angle = fast_atan2(dot(peel_near, slice.ortho), dot(peel_near, slice.v));
+        float peel_far_angle = fast_atan2(dot(peel_far, slice.ortho), dot(peel_far, slice.v));
+        if (peel_far_angle - peel_near_angle < -PI) peel_far_angle += 2.0 * PI;
+        if (peel_far_angle - peel_near_angle > PI) peel_far_angle -= 2.0 * PI;
+        float peel_lo = min(peel_near_angle, peel_far_angle) - slice.start;
+        float peel_hi = max(peel_near_angle, peel_far_angle) - slice.start;
+        occluded |= sector_bits(peel_lo, peel_hi);
+    }
     if (background) return TAP_BEYOND;
     if (plane) return beyond ? TAP_BEYOND_PLANE : TAP_PLANE;
     if (beyond) return TAP_BEYOND;
@@ -418,7 +427,7 @@ void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, 
     }
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
-    if (found) occlude_tap(lo_pixel, found_layers, uvec4(0u), lo, 0.0, slice, run, occluded);
+    if (found) occlude_tap(lo_pixel, layer_depths(found_layers), lo, 0.0, slice, run, occluded);
     // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
     // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
     occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
@@ -519,9 +528,11 @@ void main() {
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
                 float narrow_width = max(3.0, 0.5 * spacing_px);
                 int level = nd_level_for_area(spacing_px * spacing_px, params.use_mips);
-                uvec4 layers = fetch_nd_level(q, level);
-                uvec4 peel = PEEL ? texelFetch(nd_peel, q, 0) : uvec4(0u);
-                int found = occlude_tap(q, layers, peel, offset_px, narrow_width, slice, run, occluded);
+                // One fetch per tap: with the peeled layers their four depths, else the ND
+                // texel's two (the pyramid's level where it reads one).
+                vec4 depths = PEEL ? texelFetch(nd_depths, q, 0) : layer_depths(fetch_nd_level(q, level));
+                if (PEEL && level > 0) depths.xy = layer_depths(fetch_nd_level(q, level)).xy;
+                int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded);
                 uint ref = tap_ref(j, level);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,
                 // a tap beyond it (not the receiver's plane going on past r_far, the common

@@ -1,12 +1,17 @@
 #version 460
 // Peeled back layer: the nearest back face behind the peeled front layer, where that solid
-// ends along the ray. Fragments at or in front of the peeled front layer's depth are dropped.
+// ends along the ray (nd_depths.w). Fragments at or in front of the peeled front layer's depth are
+// dropped.
 #include "vkao_interface.glsl"
-#include "nd_layer.glsl"
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_ND_PEEL_DEPTH) uniform sampler2D behind_depth;
 
+// The ND vertex shader's outputs (nd_layer.glsl); only the depth is kept here.
+layout(location = 0) in vec3 v_view_normal;
+layout(location = 1) in float v_view_depth;
+layout(location = 0) out vec4 out_depths;  // nd_depths; the write mask keeps .w
+
 void main() {
     if (gl_FragCoord.z <= texelFetch(behind_depth, ivec2(gl_FragCoord.xy), 0).r) discard;
-    out_nd = uvec4(0u, 0u, nd_texel());
+    out_depths = vec4(0.0, 0.0, 0.0, v_view_depth);
 }

@@ -281,13 +281,14 @@ impl Renderer {
             targets: &self.sized.targets,
             geometry: &self.geometry,
             frame_set: self.frame.bindings.set,
+            depths: self.peels(),
         };
         for layer in [NdLayer::Front, NdLayer::Back] {
             self.timer.begin_pass(cmd, layer.pass_id())?;
             self.nd_pass.record(cmd, layer, &nd_inputs);
             self.timer.end_pass(cmd);
         }
-        if self.params.local && self.params.local_method == LocalMethod::Gtao && self.params.gtao_peel {
+        if self.peels() {
             self.timer.begin_pass(cmd, PassId::NdPeel)?;
             self.sized.nd_peel.record(cmd, &self.sized.targets, &self.geometry, self.frame.bindings.set);
             self.timer.end_pass(cmd);
@@ -490,7 +491,7 @@ impl FrameSized {
         // binds valid images. (The pyramid's levels are the ND-buffer's
         // mip levels: the ND pass moves them all with level 0, so with `--nd-mips off` they
         // are in the sampled layout too, and never read.)
-        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw, &targets.nd_peel]
+        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw, &targets.nd_depths]
             .into_iter()
             .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
             .collect();

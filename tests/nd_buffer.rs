@@ -146,8 +146,8 @@ fn every_pass_is_timed_in_order() {
 }
 
 /// The peeled layers (`--gtao-peel on`) of two unit spheres on the view axis, one hidden
-/// behind the other: the front pair holds the near sphere, the peeled pair the far one (its
-/// front face and far side), and only where a ray meets both spheres.
+/// behind the other: the front pair holds the near sphere, the peeled pair the far one (the
+/// depths of its front face and far side), and only where a ray meets both spheres.
 #[test]
 fn peeled_layers_hold_the_sphere_hidden_behind_the_first() {
     if !common::gpu_available() {
@@ -179,28 +179,23 @@ fn peeled_layers_hold_the_sphere_hidden_behind_the_first() {
             match (hits(near_centre), hits(far_centre)) {
                 (Some((n0, n1)), Some((f0, f1))) if steep(near_centre, n0) && steep(far_centre, f0) => {
                     assert!(front.covered(col, row) && back.covered(col, row), "near sphere at {col},{row}");
-                    assert!(peeled_front.covered(col, row), "hidden sphere missing at {col},{row}");
+                    assert!(peeled_front.at(col, row) > 0.0, "hidden sphere missing at {col},{row}");
                     let errors = [
                         (front.depth.at(col, row), n0),
                         (back.depth.at(col, row), n1),
-                        (peeled_front.depth.at(col, row), f0),
-                        (peeled_back.depth.at(col, row), f1),
+                        (peeled_front.at(col, row), f0),
+                        (peeled_back.at(col, row), f1),
                     ]
                     .map(|(depth, t)| (depth - view_depth(eye + dir * t)).abs());
                     worst = errors.into_iter().fold(worst, f32::max);
-                    // Facing: the hidden sphere's front toward the camera, its far side away.
-                    assert!(peeled_front.normal(col, row).z > 0.0 && peeled_back.normal(col, row).z < 0.0);
                     both += 1;
                 }
                 (Some((n0, _)), None) if steep(near_centre, n0) => {
                     let distance = (eye - far_centre).cross(dir).length();
                     if distance > 1.05 {
+                        let (peeled, behind) = (peeled_front.at(col, row), peeled_back.at(col, row));
                         assert!(
-                            !peeled_front.covered(col, row),
-                            "nothing behind the near sphere at {col},{row}"
-                        );
-                        assert!(
-                            !peeled_back.covered(col, row),
+                            peeled == 0.0 && behind == 0.0,
                             "nothing behind the near sphere at {col},{row}"
                         );
                         near_only += 1;

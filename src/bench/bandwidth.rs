@@ -41,6 +41,7 @@ pub struct FrameShape<'a> {
 
 const ND_TEXEL: u64 = 16; // both layers
 const ND_HALF: u64 = 8; // one layer, write-masked
+const PEEL_TEXEL: u64 = 8; // the peeled layers' two depths
 const PATTERN_TEXEL: u64 = 8;
 const DEPTH: u64 = 4;
 const ALBEDO: u64 = 4;
@@ -147,10 +148,10 @@ impl FrameShape<'_> {
                 bytes_written: self.frame_pixels() * (ND_TEXEL + DEPTH) + fragments * (DEPTH + ND_HALF),
             },
             // Two more geometry passes (front and back faces), each reading the depth its
-            // fragments must lie behind, writing half an ND texel and a depth per fragment.
+            // fragments must lie behind and its depth test, writing a depth to both.
             PassId::NdPeel => Traffic {
-                bytes_read: 2 * (geometry + fragments * 2 * DEPTH),
-                bytes_written: self.frame_pixels() * (ND_TEXEL + 2 * DEPTH) + fragments * (DEPTH + ND_HALF),
+                bytes_read: 2 * geometry + fragments * 2 * DEPTH,
+                bytes_written: self.frame_pixels() * (PEEL_TEXEL + 2 * DEPTH) + fragments * 2 * DEPTH,
             },
             // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
             // 2 · slices · steps per covered pixel.

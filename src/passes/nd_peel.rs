@@ -1,6 +1,7 @@
-//! The peeled pair of ND layers (depth peeling, Everitt 2001): behind the solid that the front
-//! and back layers bound along each ray, the next one, its nearest front face (.xy of
-//! `nd_peel`) and the nearest back face behind that (.zw). Molecules need it: the atoms that
+//! The peeled pair of layers (depth peeling, Everitt 2001): behind the solid that the front
+//! and back ND layers bound along each ray, the next one: the linear depth of its nearest
+//! front face (.z of `nd_depths`, whose .x and .y the ND pass wrote) and of the nearest back
+//! face behind that (.w). Molecules need it: the atoms that
 //! occlude a receiver just beside a front atom's silhouette are hidden behind that atom, between
 //! its back face and the receiver, where neither of the first two layers sees them.
 //!
@@ -18,7 +19,7 @@ use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, Descripto
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device, Image};
 use crate::passes::geometry::{SceneGeometry, Vertex};
-use crate::passes::targets::{FrameTargets, DEPTH_FORMAT, ND_FORMAT};
+use crate::passes::targets::{FrameTargets, DEPTH_FORMAT, ND_DEPTHS_FORMAT};
 use crate::shader_interface::BINDING_ND_PEEL_DEPTH;
 
 pub struct NdPeelPass {
@@ -68,7 +69,7 @@ impl NdPeelPass {
                     vertex_attributes: &Vertex::ATTRIBUTES,
                     topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                     cull_mode,
-                    color_formats: &[ND_FORMAT],
+                    color_formats: &[ND_DEPTHS_FORMAT],
                     blend: Blend::Replace,
                     write_masks: &[write_mask],
                     depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
@@ -76,12 +77,11 @@ impl NdPeelPass {
                 },
             )
         };
-        let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
-        let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
+        let (front_depth, back_depth) = (vk::ColorComponentFlags::B, vk::ColorComponentFlags::A);
         let front =
-            pipeline("nd_peel front", &shaders::ND_PEEL_FRONT_FRAG, vk::CullModeFlags::BACK, front_half)?;
+            pipeline("nd_peel front", &shaders::ND_PEEL_FRONT_FRAG, vk::CullModeFlags::BACK, front_depth)?;
         let back =
-            pipeline("nd_peel back", &shaders::ND_PEEL_BACK_FRAG, vk::CullModeFlags::FRONT, back_half)?;
+            pipeline("nd_peel back", &shaders::ND_PEEL_BACK_FRAG, vk::CullModeFlags::FRONT, back_depth)?;
         Ok(NdPeelPass {
             device: device.clone(),
             front,
@@ -92,8 +92,8 @@ impl NdPeelPass {
         })
     }
 
-    /// Records both peeled layers into `nd_peel`, after the ND pass's back layer (whose depth
-    /// buffer it reads), leaving `nd_peel` sampled.
+    /// Records both peeled layers into `nd_depths` (.z, .w), after the ND pass's back layer
+    /// (whose depth buffer it reads), leaving `nd_depths` sampled.
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -102,19 +102,20 @@ impl NdPeelPass {
         frame_set: vk::DescriptorSet,
     ) {
         let device = &*self.device;
-        let peel = &targets.nd_peel;
+        let peel = &targets.nd_depths;
         transition(
             device,
             cmd,
             &[
-                image_barrier(peel, Use::DISCARD, Use::COLOR_ATTACHMENT),
+                // The ND pass wrote .x and .y (and leaves the image as an attachment).
+                image_barrier(peel, Use::COLOR_ATTACHMENT, Use::COLOR_ATTACHMENT),
                 image_barrier(&targets.depth_back, Use::DEPTH_ATTACHMENT, Use::FRAGMENT_SAMPLED),
                 image_barrier(&targets.depth_peel, Use::DISCARD, Use::DEPTH_ATTACHMENT),
             ],
         );
         let front =
             Layer { pipeline: &self.front, set: self.behind_back_layer.set, depth: &targets.depth_peel };
-        self.record_layer(cmd, targets, geometry, frame_set, front, vk::AttachmentLoadOp::CLEAR);
+        self.record_layer(cmd, targets, geometry, frame_set, front);
         // The back layer's depth has been read: it becomes the second layer's depth test.
         transition(
             device,
@@ -126,11 +127,11 @@ impl NdPeelPass {
         );
         let back =
             Layer { pipeline: &self.back, set: self.behind_peeled_front.set, depth: &targets.depth_back };
-        self.record_layer(cmd, targets, geometry, frame_set, back, vk::AttachmentLoadOp::LOAD);
+        self.record_layer(cmd, targets, geometry, frame_set, back);
         transition(device, cmd, &[image_barrier(peel, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
     }
 
-    /// One layer: the geometry drawn into `nd_peel` (cleared or loaded) with `layer`'s test.
+    /// One layer: the geometry drawn into its channel of `nd_depths` with `layer`'s test.
     fn record_layer(
         &self,
         cmd: vk::CommandBuffer,
@@ -138,15 +139,14 @@ impl NdPeelPass {
         geometry: &SceneGeometry,
         frame_set: vk::DescriptorSet,
         layer: Layer<'_>,
-        load: vk::AttachmentLoadOp,
     ) {
         let device = &*self.device;
         let color = [vk::RenderingAttachmentInfo::default()
-            .image_view(targets.nd_peel.view)
+            .image_view(targets.nd_depths.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(load)
+            .load_op(vk::AttachmentLoadOp::LOAD)
             .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } })];
+            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
         let depth = vk::RenderingAttachmentInfo::default()
             .image_view(layer.depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)

@@ -10,6 +10,7 @@ use crate::error::Result;
 use crate::float_image::FloatImage;
 use crate::gpu::barrier::Use;
 use crate::gpu::Image;
+use crate::params::LocalMethod;
 use crate::passes::nd_buffer::decode_texel;
 use crate::passes::NdLayer;
 
@@ -129,6 +130,11 @@ fn nd_layers(size: vk::Extent2D, bytes: &[u8]) -> [NdLayerImage; 2] {
 }
 
 impl Renderer {
+    /// Whether frames draw the peeled layers (gtao with `--gtao-peel on`, the local term on).
+    pub(super) fn peels(&self) -> bool {
+        self.params.local && self.params.local_method == LocalMethod::Gtao && self.params.gtao_peel
+    }
+
     /// Whether frames run the denoise pass (the local term on, and denoising asked for).
     pub(super) fn denoise_runs(&self) -> bool {
         self.params.local && self.params.denoise
@@ -227,13 +233,17 @@ impl Renderer {
         Ok([frame.nd_front.expect("requested"), frame.nd_back.expect("requested")])
     }
 
-    /// The peeled pair of ND layers of the last frame, [front, back] (`--gtao-peel on` frames;
-    /// otherwise whatever the last such frame left, or empty).
-    pub fn read_nd_peel(&self) -> Result<[NdLayerImage; 2]> {
+    /// The linear depths of the peeled pair of layers of the last frame, [front, back], 0
+    /// where none (`--gtao-peel on` frames; otherwise what the last such frame left, or 0).
+    pub fn read_nd_peel(&self) -> Result<[FloatImage; 2]> {
         let targets = &self.sized.targets;
-        let request = [(&targets.nd_peel, Use::FRAGMENT_SAMPLED, targets.visible)];
+        let request = [(&targets.nd_depths, Use::FRAGMENT_SAMPLED, targets.visible)];
         let bytes = self.readback.borrow_mut().read(&request)?;
-        Ok(nd_layers(targets.visible.extent, &bytes[0]))
+        let depths: &[f32] = bytemuck::cast_slice(&bytes[0]);
+        let (width, height) = (targets.visible.extent.width, targets.visible.extent.height);
+        let layer =
+            |k: usize| FloatImage::new(width, height, depths.iter().skip(k).step_by(4).copied().collect());
+        Ok([layer(2), layer(3)])
     }
 
     /// Local (image-space) accessibility of the last frame.
