@@ -26,11 +26,10 @@
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_LAYERS) uniform usampler2D nd_layers;
 // The same image with all its levels: the pyramid (nd_pyramid.glsl).
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PYRAMID) uniform usampler2D nd_pyramid;
-// `--gtao-peel on`: the linear depths of four layers per pixel, the front and back layers
-// (.x, .y) and the peeled pair behind them (.z, .w; src/passes/nd_peel.rs): the one texel a
-// tap then reads. With the pyramid the first two come from its level, the peeled pair from
-// level 0: another real solid at that pixel either way.
-layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_DEPTHS) uniform sampler2D nd_depths;
+// `--gtao-peel on`: the linear depths of the peeled pair of layers (src/passes/nd_peel.rs),
+// the next solid behind the first along the ray, its front (.x) and back (.y) faces. Read at
+// level 0 even where the tap reads the pyramid: another real solid at that pixel either way.
+layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_GTAO_ND_PEEL) uniform sampler2D nd_peel;
 
 // Mirrors `GtaoConstants` in src/passes/gtao.rs.
 layout(push_constant) uniform GtaoConstants {
@@ -528,10 +527,8 @@ void main() {
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
                 float narrow_width = max(3.0, 0.5 * spacing_px);
                 int level = nd_level_for_area(spacing_px * spacing_px, params.use_mips);
-                // One fetch per tap: with the peeled layers their four depths, else the ND
-                // texel's two (the pyramid's level where it reads one).
-                vec4 depths = PEEL ? texelFetch(nd_depths, q, 0) : layer_depths(fetch_nd_level(q, level));
-                if (PEEL && level > 0) depths.xy = layer_depths(fetch_nd_level(q, level)).xy;
+                vec4 depths = layer_depths(fetch_nd_level(q, level));
+                if (PEEL) depths.zw = texelFetch(nd_peel, q, 0).xy;
                 int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded);
                 uint ref = tap_ref(j, level);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,

@@ -1,6 +1,6 @@
 #version 460
 // Peeled back layer: the nearest back face behind the peeled front layer, where that solid
-// ends along the ray (nd_depths.w). Fragments at or in front of the peeled front layer's depth are
+// ends along the ray (nd_peel.y). Fragments at or in front of the peeled front layer's depth are
 // dropped.
 #include "vkao_interface.glsl"
 
@@ -9,9 +9,9 @@ layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_ND_PEEL_DEPTH) uniform sample
 // The ND vertex shader's outputs (nd_layer.glsl); only the depth is kept here.
 layout(location = 0) in vec3 v_view_normal;
 layout(location = 1) in float v_view_depth;
-layout(location = 0) out vec4 out_depths;  // nd_depths; the write mask keeps .w
+layout(location = 0) out vec2 out_depths;  // nd_peel; the write mask keeps .y
 
 void main() {
     if (gl_FragCoord.z <= texelFetch(behind_depth, ivec2(gl_FragCoord.xy), 0).r) discard;
-    out_depths = vec4(0.0, 0.0, 0.0, v_view_depth);
+    out_depths = vec2(0.0, v_view_depth);
 }

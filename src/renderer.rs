@@ -281,7 +281,6 @@ impl Renderer {
             targets: &self.sized.targets,
             geometry: &self.geometry,
             frame_set: self.frame.bindings.set,
-            depths: self.peels(),
         };
         for layer in [NdLayer::Front, NdLayer::Back] {
             self.timer.begin_pass(cmd, layer.pass_id())?;
@@ -491,7 +490,7 @@ impl FrameSized {
         // binds valid images. (The pyramid's levels are the ND-buffer's
         // mip levels: the ND pass moves them all with level 0, so with `--nd-mips off` they
         // are in the sampled layout too, and never read.)
-        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw, &targets.nd_depths]
+        let to_sampled: Vec<_> = [&targets.ao_distant_mask, &targets.ao_distant_raw, &targets.nd_peel]
             .into_iter()
             .map(|i| image_barrier(i, Use::DISCARD, Use::FRAGMENT_SAMPLED))
             .collect();

@@ -112,8 +112,8 @@ shader_constants! {
     /// Set 1 of the GTAO pass: the ND-buffer's level 0, and all its levels (the pyramid).
     BINDING_GTAO_ND_LAYERS = 0;
     BINDING_GTAO_ND_PYRAMID = 1;
-    /// The four layers' depths (`--gtao-peel on`, level 0).
-    BINDING_GTAO_ND_DEPTHS = 2;
+    /// The peeled pair of layers' depths (`--gtao-peel on`, level 0).
+    BINDING_GTAO_ND_PEEL = 2;
 
     /// Set 1 of the peeled ND layers: the depth their fragments must lie behind.
     BINDING_ND_PEEL_DEPTH = 0;

@@ -18,7 +18,7 @@ use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, GtaoThickness};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
-use crate::shader_interface::{BINDING_GTAO_ND_DEPTHS, BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PYRAMID};
+use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PEEL, BINDING_GTAO_ND_PYRAMID};
 
 /// Taps per side of a slice (a constant of the shader too).
 pub use crate::shader_interface::{GTAO_MAX_SLICES, GTAO_STEPS};
@@ -112,7 +112,7 @@ impl GtaoPass {
         let layout = [
             (BINDING_GTAO_ND_LAYERS, sampled, fragment),
             (BINDING_GTAO_ND_PYRAMID, sampled, fragment),
-            (BINDING_GTAO_ND_DEPTHS, sampled, fragment),
+            (BINDING_GTAO_ND_PEEL, sampled, fragment),
         ];
         let bindings = DescriptorBindings::new(device, "gtao", &layout)?;
         let sampler = Sampler::nearest_clamp(device, "gtao nearest sampler")?;
@@ -127,13 +127,7 @@ impl GtaoPass {
             );
             let pyramid = targets.nd_layers.all_levels_view;
             write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PYRAMID, pyramid, &sampler);
-            write_sampled_image(
-                device,
-                bindings.set,
-                BINDING_GTAO_ND_DEPTHS,
-                targets.nd_depths.view,
-                &sampler,
-            );
+            write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PEEL, targets.nd_peel.view, &sampler);
         }
         // Lavapipe compiles each pipeline on its first draw only, so the variants not drawn
         // cost nothing there.

@@ -22,7 +22,7 @@ use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipelin
 use crate::gpu::{shaders, Device};
 use crate::pass_id::PassId;
 use crate::passes::geometry::{SceneGeometry, Vertex};
-use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_DEPTHS_FORMAT, ND_FORMAT};
+use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NdLayer {
@@ -43,19 +43,15 @@ pub struct NdInputs<'a> {
     pub targets: &'a FrameTargets,
     pub geometry: &'a SceneGeometry,
     pub frame_set: vk::DescriptorSet,
-    /// `--gtao-peel on`: each layer also writes its linear depth into `nd_depths` (.x, .y),
-    /// where the peeled layers add theirs.
-    pub depths: bool,
 }
 
 pub struct NdBufferPass {
     device: Arc<Device>,
-    /// Each pipeline twice: [without, with] the `nd_depths` attachment (`NdInputs::depths`).
     /// Closed surfaces: back faces culled (they are only ever seen from outside).
-    front: [GraphicsPipeline; 2],
+    front: GraphicsPipeline,
     /// Open surfaces: both facings, a back face's normal turned toward the camera.
-    front_two_sided: [GraphicsPipeline; 2],
-    back: [GraphicsPipeline; 2],
+    front_two_sided: GraphicsPipeline,
+    back: GraphicsPipeline,
 }
 
 /// Per-draw push constants of `nd_front.frag`.
@@ -64,53 +60,37 @@ const PUSH_BYTES: u32 = 16;
 impl NdBufferPass {
     pub fn new(device: &Arc<Device>, frame_layout: &DescriptorSetLayout) -> Result<Self> {
         let set_layouts = [frame_layout.raw];
-        // One pipeline of a layer: its shader, culling and colour attachments with their masks.
-        let pipeline =
-            |name: &str, fragment, cull_mode, attachments: &[(vk::Format, vk::ColorComponentFlags)]| {
-                let (color_formats, write_masks): (Vec<_>, Vec<_>) = attachments.iter().copied().unzip();
-                GraphicsPipeline::new(
-                    device,
-                    &GraphicsPipelineDesc {
-                        name,
-                        vertex: &shaders::ND_BUFFER_VERT,
-                        fragment,
-                        set_layouts: &set_layouts,
-                        push_constant_bytes: PUSH_BYTES,
-                        vertex_bindings: &Vertex::BINDINGS,
-                        vertex_attributes: &Vertex::ATTRIBUTES,
-                        topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                        cull_mode,
-                        color_formats: &color_formats,
-                        blend: Blend::Replace,
-                        write_masks: &write_masks,
-                        depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
-                        fragment_constants: &[],
-                    },
-                )
-            };
-        let front_half = (ND_FORMAT, vk::ColorComponentFlags::R | vk::ColorComponentFlags::G);
-        let back_half = (ND_FORMAT, vk::ColorComponentFlags::B | vk::ColorComponentFlags::A);
-        let albedo = (ALBEDO_FORMAT, vk::ColorComponentFlags::RGBA);
-        let (front_depth, back_depth) =
-            ((ND_DEPTHS_FORMAT, vk::ColorComponentFlags::R), (ND_DEPTHS_FORMAT, vk::ColorComponentFlags::G));
-        let front_pipelines = |name: &str, cull_mode| -> Result<[GraphicsPipeline; 2]> {
-            Ok([
-                pipeline(name, &shaders::ND_FRONT_FRAG, cull_mode, &[front_half, albedo])?,
-                pipeline(
-                    &format!("{name} + depths"),
-                    &shaders::ND_FRONT_DEPTHS_FRAG,
-                    cull_mode,
-                    &[front_half, albedo, front_depth],
-                )?,
-            ])
+        let desc = |name, fragment, cull_mode, color_formats, write_masks| GraphicsPipelineDesc {
+            name,
+            vertex: &shaders::ND_BUFFER_VERT,
+            fragment,
+            set_layouts: &set_layouts,
+            push_constant_bytes: PUSH_BYTES,
+            vertex_bindings: &Vertex::BINDINGS,
+            vertex_attributes: &Vertex::ATTRIBUTES,
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+            cull_mode,
+            color_formats,
+            blend: Blend::Replace,
+            write_masks,
+            depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
+            fragment_constants: &[],
         };
-        let front = front_pipelines("nd_front", vk::CullModeFlags::BACK)?;
-        let front_two_sided = front_pipelines("nd_front (two-sided)", vk::CullModeFlags::NONE)?;
-        let cull = vk::CullModeFlags::FRONT;
-        let back = [
-            pipeline("nd_back", &shaders::ND_BACK_FRAG, cull, &[back_half])?,
-            pipeline("nd_back + depths", &shaders::ND_BACK_DEPTHS_FRAG, cull, &[back_half, back_depth])?,
-        ];
+        let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
+        let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
+        let front_masks = [front_half, vk::ColorComponentFlags::RGBA];
+        let front_pipeline = |name, cull_mode| {
+            GraphicsPipeline::new(
+                device,
+                &desc(name, &shaders::ND_FRONT_FRAG, cull_mode, &[ND_FORMAT, ALBEDO_FORMAT], &front_masks),
+            )
+        };
+        let front = front_pipeline("nd_front", vk::CullModeFlags::BACK)?;
+        let front_two_sided = front_pipeline("nd_front (two-sided)", vk::CullModeFlags::NONE)?;
+        let back = GraphicsPipeline::new(
+            device,
+            &desc("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[ND_FORMAT], &[back_half]),
+        )?;
         Ok(NdBufferPass { device: device.clone(), front, front_two_sided, back })
     }
 
@@ -120,24 +100,13 @@ impl NdBufferPass {
         let nd = &targets.nd_layers;
         // Front: starts the frame's ND image (cleared; depth 0 reads as "no surface") and albedo.
         // Back: adds its half to what the front pass wrote, so the image is loaded, not cleared.
-        // With `depths`, nd_depths goes the same way as the ND image (its .x, then its .y).
-        let with_depths = usize::from(inputs.depths);
-        let (pipeline, mut colors, nd_from, nd_load): (_, Vec<_>, _, _) = match layer {
-            NdLayer::Front => (
-                &self.front[with_depths],
-                vec![nd, &targets.albedo],
-                Use::DISCARD,
-                vk::AttachmentLoadOp::CLEAR,
-            ),
-            NdLayer::Back => {
-                (&self.back[with_depths], vec![nd], Use::COLOR_ATTACHMENT, vk::AttachmentLoadOp::LOAD)
+        let (pipeline, colors, nd_from, nd_load): (_, Vec<_>, _, _) = match layer {
+            NdLayer::Front => {
+                (&self.front, vec![nd, &targets.albedo], Use::DISCARD, vk::AttachmentLoadOp::CLEAR)
             }
+            NdLayer::Back => (&self.back, vec![nd], Use::COLOR_ATTACHMENT, vk::AttachmentLoadOp::LOAD),
         };
         let mut barriers = vec![image_barrier(nd, nd_from, Use::COLOR_ATTACHMENT)];
-        if inputs.depths {
-            colors.push(&targets.nd_depths);
-            barriers.push(image_barrier(&targets.nd_depths, nd_from, Use::COLOR_ATTACHMENT));
-        }
         if layer == NdLayer::Front {
             barriers.push(image_barrier(&targets.albedo, Use::DISCARD, Use::COLOR_ATTACHMENT));
         }
@@ -152,15 +121,12 @@ impl NdBufferPass {
 
         let color_attachments: Vec<_> = colors
             .iter()
-            .map(|image| {
+            .enumerate()
+            .map(|(i, image)| {
                 vk::RenderingAttachmentInfo::default()
                     .image_view(image.view)
                     .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                    .load_op(if std::ptr::eq(*image, &targets.albedo) {
-                        vk::AttachmentLoadOp::CLEAR
-                    } else {
-                        nd_load
-                    })
+                    .load_op(if i == 0 { nd_load } else { vk::AttachmentLoadOp::CLEAR })
                     .store_op(vk::AttachmentStoreOp::STORE)
                     .clear_value(vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } })
             })
@@ -199,11 +165,8 @@ impl NdBufferPass {
             let mut bound = pipeline;
             for draw in &geometry.draws {
                 // The front layer draws open surfaces without culling (same layout, same sets).
-                let wanted = if layer == NdLayer::Front && draw.two_sided {
-                    &self.front_two_sided[with_depths]
-                } else {
-                    pipeline
-                };
+                let wanted =
+                    if layer == NdLayer::Front && draw.two_sided { &self.front_two_sided } else { pipeline };
                 if !std::ptr::eq(wanted, bound) {
                     device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, wanted.raw);
                     bound = wanted;

@@ -1,7 +1,6 @@
 //! The peeled pair of layers (depth peeling, Everitt 2001): behind the solid that the front
 //! and back ND layers bound along each ray, the next one: the linear depth of its nearest
-//! front face (.z of `nd_depths`, whose .x and .y the ND pass wrote) and of the nearest back
-//! face behind that (.w). Molecules need it: the atoms that
+//! front face (.x of `nd_peel`) and of the nearest back face behind that (.y). Molecules need it: the atoms that
 //! occlude a receiver just beside a front atom's silhouette are hidden behind that atom, between
 //! its back face and the receiver, where neither of the first two layers sees them.
 //!
@@ -19,7 +18,7 @@ use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, Descripto
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device, Image};
 use crate::passes::geometry::{SceneGeometry, Vertex};
-use crate::passes::targets::{FrameTargets, DEPTH_FORMAT, ND_DEPTHS_FORMAT};
+use crate::passes::targets::{FrameTargets, DEPTH_FORMAT, ND_PEEL_FORMAT};
 use crate::shader_interface::BINDING_ND_PEEL_DEPTH;
 
 pub struct NdPeelPass {
@@ -69,7 +68,7 @@ impl NdPeelPass {
                     vertex_attributes: &Vertex::ATTRIBUTES,
                     topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                     cull_mode,
-                    color_formats: &[ND_DEPTHS_FORMAT],
+                    color_formats: &[ND_PEEL_FORMAT],
                     blend: Blend::Replace,
                     write_masks: &[write_mask],
                     depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
@@ -77,7 +76,7 @@ impl NdPeelPass {
                 },
             )
         };
-        let (front_depth, back_depth) = (vk::ColorComponentFlags::B, vk::ColorComponentFlags::A);
+        let (front_depth, back_depth) = (vk::ColorComponentFlags::R, vk::ColorComponentFlags::G);
         let front =
             pipeline("nd_peel front", &shaders::ND_PEEL_FRONT_FRAG, vk::CullModeFlags::BACK, front_depth)?;
         let back =
@@ -92,8 +91,8 @@ impl NdPeelPass {
         })
     }
 
-    /// Records both peeled layers into `nd_depths` (.z, .w), after the ND pass's back layer
-    /// (whose depth buffer it reads), leaving `nd_depths` sampled.
+    /// Records both peeled layers into `nd_peel`, after the ND pass's back layer (whose depth
+    /// buffer it reads), leaving `nd_peel` sampled.
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -102,20 +101,19 @@ impl NdPeelPass {
         frame_set: vk::DescriptorSet,
     ) {
         let device = &*self.device;
-        let peel = &targets.nd_depths;
+        let peel = &targets.nd_peel;
         transition(
             device,
             cmd,
             &[
-                // The ND pass wrote .x and .y (and leaves the image as an attachment).
-                image_barrier(peel, Use::COLOR_ATTACHMENT, Use::COLOR_ATTACHMENT),
+                image_barrier(peel, Use::DISCARD, Use::COLOR_ATTACHMENT),
                 image_barrier(&targets.depth_back, Use::DEPTH_ATTACHMENT, Use::FRAGMENT_SAMPLED),
                 image_barrier(&targets.depth_peel, Use::DISCARD, Use::DEPTH_ATTACHMENT),
             ],
         );
         let front =
             Layer { pipeline: &self.front, set: self.behind_back_layer.set, depth: &targets.depth_peel };
-        self.record_layer(cmd, targets, geometry, frame_set, front);
+        self.record_layer(cmd, targets, geometry, frame_set, front, vk::AttachmentLoadOp::CLEAR);
         // The back layer's depth has been read: it becomes the second layer's depth test.
         transition(
             device,
@@ -127,11 +125,12 @@ impl NdPeelPass {
         );
         let back =
             Layer { pipeline: &self.back, set: self.behind_peeled_front.set, depth: &targets.depth_back };
-        self.record_layer(cmd, targets, geometry, frame_set, back);
+        self.record_layer(cmd, targets, geometry, frame_set, back, vk::AttachmentLoadOp::LOAD);
         transition(device, cmd, &[image_barrier(peel, Use::COLOR_ATTACHMENT, Use::FRAGMENT_SAMPLED)]);
     }
 
-    /// One layer: the geometry drawn into its channel of `nd_depths` with `layer`'s test.
+    /// One layer: the geometry drawn into its channel of `nd_peel` (cleared by the first)
+    /// with `layer`'s test.
     fn record_layer(
         &self,
         cmd: vk::CommandBuffer,
@@ -139,12 +138,13 @@ impl NdPeelPass {
         geometry: &SceneGeometry,
         frame_set: vk::DescriptorSet,
         layer: Layer<'_>,
+        load: vk::AttachmentLoadOp,
     ) {
         let device = &*self.device;
         let color = [vk::RenderingAttachmentInfo::default()
-            .image_view(targets.nd_depths.view)
+            .image_view(targets.nd_peel.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::LOAD)
+            .load_op(load)
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
         let depth = vk::RenderingAttachmentInfo::default()

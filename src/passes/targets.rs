@@ -10,7 +10,7 @@
 //! | albedo      | R8G8B8A8_UNORM| 4    | nd_front          | combine                    |
 //! | depth_front | D32_SFLOAT    | 4    | nd_front          | gtao, distant (early depth tests) |
 //! | depth_back  | D32_SFLOAT    | 4    | nd_back, then nd_peel (its back faces' test) | nd_peel (front faces behind it) |
-//! | nd_depths   | R32G32B32A32_SFLOAT | 16 | nd_front (.x), nd_back (.y), nd_peel (.z, .w): linear depths (`--gtao-peel on`) | gtao (`--gtao-peel on`) |
+//! | nd_peel     | R32G32_SFLOAT | 8    | nd_peel (linear depths of the next solid's front .x and back .y) | gtao (`--gtao-peel on`) |
 //! | depth_peel  | D32_SFLOAT    | 4    | nd_peel (front faces) | nd_peel (back faces behind it) |
 //! | depth_reduced | D32_SFLOAT  | 1 (¼ size) | distant (reduced resolution: each block's receiver, reverse depth) | distant (early depth test) |
 //! | depth_reduced_beyond | D32_SFLOAT | 1 (¼ size) | distant (the same, background near) | distant (reversed depth test) |
@@ -39,7 +39,7 @@ use crate::gpu::{Device, Image};
 use crate::shader_interface::ND_MIP_LEVELS;
 
 pub const ND_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
-pub const ND_DEPTHS_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+pub const ND_PEEL_FORMAT: vk::Format = vk::Format::R32G32_SFLOAT;
 pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Accessibility in [0, 1]: half floats resolve 2^-11 near 1, far below the method's error.
@@ -67,11 +67,10 @@ pub struct FrameTargets {
     pub albedo: Image,
     pub depth_front: Image,
     pub depth_back: Image,
-    /// `--gtao-peel on`: the linear depths of four layers, 0 for none: the front and back
-    /// layers (.x, .y, as in `nd_layers`) and the peeled pair (depth peeling), the nearest
-    /// front face behind the back layer (.z) and the nearest back face behind that (.w). One
-    /// texel is all a GTAO tap needs.
-    pub nd_depths: Image,
+    /// `--gtao-peel on`: the peeled pair of layers (depth peeling), the linear depths of the
+    /// nearest front face behind the back layer (.x) and of the nearest back face behind that
+    /// (.y); 0: none. Depths are all a GTAO tap takes from them.
+    pub nd_peel: Image,
     /// The peeled front layer's depth test (sampled by the peeled back layer).
     pub depth_peel: Image,
     /// The distant pass at reduced resolution: the depth of the receiver each block evaluates,
@@ -131,7 +130,7 @@ impl FrameTargets {
             albedo: Image::new_2d(device, "albedo", ALBEDO_FORMAT, extent, sampled)?,
             depth_front: depth("depth_front", extent)?,
             depth_back: sampled_depth("depth_back", extent)?,
-            nd_depths: Image::new_2d(device, "nd_depths", ND_DEPTHS_FORMAT, extent, sampled)?,
+            nd_peel: Image::new_2d(device, "nd_peel", ND_PEEL_FORMAT, extent, sampled)?,
             depth_peel: sampled_depth("depth_peel", extent)?,
             depth_reduced: depth("depth_reduced", reduced)?,
             depth_reduced_beyond: depth("depth_reduced_beyond", reduced)?,
@@ -168,7 +167,7 @@ impl FrameTargets {
             &self.albedo,
             &self.depth_front,
             &self.depth_back,
-            &self.nd_depths,
+            &self.nd_peel,
             &self.depth_peel,
             &self.depth_reduced,
             &self.depth_reduced_beyond,

@@ -237,13 +237,13 @@ impl Renderer {
     /// where none (`--gtao-peel on` frames; otherwise what the last such frame left, or 0).
     pub fn read_nd_peel(&self) -> Result<[FloatImage; 2]> {
         let targets = &self.sized.targets;
-        let request = [(&targets.nd_depths, Use::FRAGMENT_SAMPLED, targets.visible)];
+        let request = [(&targets.nd_peel, Use::FRAGMENT_SAMPLED, targets.visible)];
         let bytes = self.readback.borrow_mut().read(&request)?;
         let depths: &[f32] = bytemuck::cast_slice(&bytes[0]);
         let (width, height) = (targets.visible.extent.width, targets.visible.extent.height);
         let layer =
-            |k: usize| FloatImage::new(width, height, depths.iter().skip(k).step_by(4).copied().collect());
-        Ok([layer(2), layer(3)])
+            |k: usize| FloatImage::new(width, height, depths.iter().skip(k).step_by(2).copied().collect());
+        Ok([layer(0), layer(1)])
     }
 
     /// Local (image-space) accessibility of the last frame.
