@@ -167,8 +167,8 @@ impl AoParams {
             // GTAO pass on a SIMD rasteriser").
             gtao_crossing: true,
             // Chosen on the suite (README, "Peeled layers"): local MAE tuning 0.0240 → 0.0208,
-            // held out 0.0277 → 0.0241 (the proteins 0.044–0.075 → 0.034–0.056, the shelving
-            // pod 0.047 → 0.032), no case worse by more than 0.0001.
+            // held out 0.0277 → 0.0241 (the proteins 0.044–0.075 → 0.034–0.056, the pigeonhole
+            // shelves 0.047 → 0.032), no case worse by more than 0.0001; gtao +28% on lavapipe.
             gtao_peel: true,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
