@@ -16,6 +16,8 @@ pub enum Action {
     CycleCombine,
     CycleDistantResolution,
     ToggleDenoise,
+    /// GTAO's peeled layers (`--gtao-peel`).
+    TogglePeel,
     /// Multiplies r_far.
     ScaleRFar(f32),
     /// Doubles (true) or halves max_samples.
@@ -51,6 +53,7 @@ pub fn action_for_key(name: &str) -> Option<Action> {
         "c" | "C" => Some(Action::CycleCombine),
         "v" | "V" => Some(Action::CycleDistantResolution),
         "n" | "N" => Some(Action::ToggleDenoise),
+        "k" | "K" => Some(Action::TogglePeel),
         "r" | "R" => Some(Action::ScaleRFar(R_FAR_STEP)),
         "f" | "F" => Some(Action::ScaleRFar(1.0 / R_FAR_STEP)),
         "=" | "+" => Some(Action::MoreSamples(true)),
@@ -113,6 +116,7 @@ pub fn changed_overrides(action: Action, overrides: &AoOverrides, current: &AoPa
             next_overrides.distant_resolution = Some(next(&cycle, current.distant_resolution));
         }
         Action::ToggleDenoise => next_overrides.denoise = Some(!current.denoise),
+        Action::TogglePeel => next_overrides.gtao_peel = Some(!current.gtao_peel),
         Action::ScaleRFar(factor) => next_overrides.r_far = Some(current.r_far * factor),
         Action::MoreSamples(more) => {
             let samples = if more { current.max_samples.saturating_mul(2) } else { current.max_samples / 2 };
@@ -164,6 +168,7 @@ mod tests {
         assert_eq!(apply(Action::MoreSamples(true)).max_samples, params.max_samples * 2);
         assert_eq!(apply(Action::MoreSamples(false)).max_samples, params.max_samples / 2);
         assert_eq!(apply(Action::ToggleDenoise).denoise, !params.denoise);
+        assert_eq!(apply(Action::TogglePeel).gtao_peel, !params.gtao_peel);
         assert_ne!(apply(Action::CycleLocal).local_method, params.local_method);
         assert_ne!(apply(Action::CycleDistant).distant, params.distant);
         assert_ne!(apply(Action::CycleAccumulation).distant_accumulation, params.distant_accumulation);
