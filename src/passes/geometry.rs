@@ -150,6 +150,34 @@ impl SceneGeometry {
         Ok(())
     }
 
+    /// Binds the vertex and index buffers and draws every object once, calling `before_draw`
+    /// ahead of each (to bind its pipeline or push its constants), inside a rendering begun by
+    /// the caller with a pipeline of `Vertex`'s layout bound.
+    pub fn record_draws(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        mut before_draw: impl FnMut(&DrawRange),
+    ) {
+        // SAFETY: cmd is recording inside a rendering; the buffers outlive the submission
+        // (owned by the renderer with this geometry).
+        unsafe {
+            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
+            device.raw.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            for draw in &self.draws {
+                before_draw(draw);
+                device.raw.cmd_draw_indexed(
+                    cmd,
+                    draw.index_count,
+                    1,
+                    draw.first_index,
+                    draw.vertex_offset,
+                    0,
+                );
+            }
+        }
+    }
+
     pub fn upload_is_pending(&self) -> bool {
         self.upload_pending
     }

@@ -160,13 +160,15 @@ impl NdBufferPass {
                 &[inputs.frame_set],
                 &[],
             );
-            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[geometry.vertices.raw], &[0]);
-            device.raw.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-            let mut bound = pipeline;
-            for draw in &geometry.draws {
-                // The front layer draws open surfaces without culling (same layout, same sets).
-                let wanted =
-                    if layer == NdLayer::Front && draw.two_sided { &self.front_two_sided } else { pipeline };
+        }
+        let mut bound = pipeline;
+        geometry.record_draws(device, cmd, |draw| {
+            // The front layer draws open surfaces without culling (same layout, same sets).
+            let wanted =
+                if layer == NdLayer::Front && draw.two_sided { &self.front_two_sided } else { pipeline };
+            // SAFETY: cmd is recording inside the rendering begun above; the pipelines are the
+            // pass's own, with the layout the sets and push constants were bound with.
+            unsafe {
                 if !std::ptr::eq(wanted, bound) {
                     device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, wanted.raw);
                     bound = wanted;
@@ -178,17 +180,10 @@ impl NdBufferPass {
                     0,
                     bytemuck::bytes_of(&draw.albedo),
                 );
-                device.raw.cmd_draw_indexed(
-                    cmd,
-                    draw.index_count,
-                    1,
-                    draw.first_index,
-                    draw.vertex_offset,
-                    0,
-                );
             }
-            device.raw.cmd_end_rendering(cmd);
-        }
+        });
+        // SAFETY: cmd is recording the rendering begun above.
+        unsafe { device.raw.cmd_end_rendering(cmd) };
 
         // The ND image is complete (and sampled by later passes) only after the back layer. The
         // front layer's depth is only tested from here on (gtao's coverage, the distant

@@ -173,20 +173,10 @@ impl NdPeelPass {
                 &[frame_set, layer.set],
                 &[],
             );
-            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[geometry.vertices.raw], &[0]);
-            device.raw.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-            for draw in &geometry.draws {
-                device.raw.cmd_draw_indexed(
-                    cmd,
-                    draw.index_count,
-                    1,
-                    draw.first_index,
-                    draw.vertex_offset,
-                    0,
-                );
-            }
-            device.raw.cmd_end_rendering(cmd);
         }
+        geometry.record_draws(device, cmd, |_| {});
+        // SAFETY: cmd is recording the rendering begun above.
+        unsafe { device.raw.cmd_end_rendering(cmd) };
     }
 }
 
