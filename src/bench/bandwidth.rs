@@ -154,11 +154,15 @@ impl FrameShape<'_> {
                 bytes_written: self.frame_pixels() * (PEEL_TEXEL + 2 * DEPTH) + fragments * 2 * DEPTH,
             },
             // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
-            // 2 · slices · steps per covered pixel.
-            PassId::Gtao => Traffic {
-                bytes_read: pixels * ND_TEXEL + self.taps(pass).unwrap_or(0) * ND_TEXEL,
-                bytes_written: pixels * AO_LOCAL,
-            },
+            // 2 · slices · steps per covered pixel; with the peeled layers each tap also reads
+            // their two depths.
+            PassId::Gtao => {
+                let per_tap = ND_TEXEL + if self.params.gtao_peel { PEEL_TEXEL } else { 0 };
+                Traffic {
+                    bytes_read: pixels * ND_TEXEL + self.taps(pass).unwrap_or(0) * per_tap,
+                    bytes_written: pixels * AO_LOCAL,
+                }
+            }
             PassId::ImageSpace | PassId::FetchProbe => Traffic {
                 bytes_read: pixels * ND_TEXEL + self.image_space_samples() * (PATTERN_TEXEL + ND_TEXEL),
                 bytes_written: pixels * AO_LOCAL,
