@@ -306,8 +306,9 @@ int occlude_tap(
     float peel_near_t = max((depths.z - front_depth) * ray_length, -half_b - root);
     float peel_far_t = min((depths.w - front_depth) * ray_length, -half_b + root);
     bool peel_occludes = PEEL && !background && depths.z > 0.0 && discriminant > 0.0 && peel_near_t < peel_far_t;
-    // A branch, unlike the cases above: a SIMD rasteriser skips it for a group of pixels none
-    // of whose taps has a hidden solid within r_far (1% of the pass on the default scene).
+    // A branch, unlike the cases above: a GPU skips it for a warp with no hidden solid in
+    // reach; lavapipe runs it for its group of pixels whatever the mask (1% fewer instructions
+    // than a select, measured on the default scene).
     if (peel_occludes) {
         vec3 peel_near = front + along * peel_near_t;
         vec3 peel_far = front + along * peel_far_t;
