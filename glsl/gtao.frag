@@ -219,11 +219,10 @@ const int TAP_PLANE = 2;   // a point within r_far on the receiver's tangent pla
 const int TAP_BEYOND = 3;  // a surface point beyond r_far, or the background
 const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tangent plane
 
-// Marks in `occluded` the sectors that the surface at pixel q (its layers' `depths`: front,
-// back, and the peeled pair or 0), `offset_px`
-// along the slice, occludes, and extends the run. `narrow_width_px`: how far off the tap
-// `narrow_on_screen` looks (0: no narrow test, a thin surface is taken at its measured
-// thickness).
+// Marks in `occluded` the sectors that the surface at pixel q, `offset_px` along the slice,
+// occludes, and extends the run. `depths`: its layers' linear depths, front and back, then the
+// peeled pair's (0: none). `narrow_width_px`: how far off the tap `narrow_on_screen` looks (0:
+// no narrow test, a thin surface is taken at its measured thickness).
 int occlude_tap(
     ivec2 q, vec4 depths, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
 ) {
