@@ -1,8 +1,9 @@
 //! The peeled pair of layers (depth peeling, Everitt 2001): behind the solid that the front
 //! and back ND layers bound along each ray, the next one: the linear depth of its nearest
-//! front face (.x of `nd_peel`) and of the nearest back face behind that (.y). Molecules need it: the atoms that
-//! occlude a receiver just beside a front atom's silhouette are hidden behind that atom, between
-//! its back face and the receiver, where neither of the first two layers sees them.
+//! front face (.x of `nd_peel`) and of the nearest back face behind that (.y). Molecules need
+//! it: the atoms that occlude a receiver just beside a front atom's silhouette are hidden
+//! behind that atom, between its back face and the receiver, where neither of the first two
+//! layers sees them. Only gtao reads it (`--gtao-peel on`).
 //!
 //! Two geometry passes, each dropping the fragments at or in front of a depth it samples: the
 //! front faces against the back layer's depth buffer, then the back faces against the peeled
