@@ -111,6 +111,28 @@ impl DescriptorBindings {
         let set = pool.allocate(&layout, &format!("{name} set"))?;
         Ok(DescriptorBindings { layout, _pool: pool, set })
     }
+
+    /// A set of images sampled by a fragment shader, (binding, view) each, all through
+    /// `sampler`: what most passes bind. Written here, at setup.
+    pub fn sampled_images(
+        device: &Arc<Device>,
+        name: &str,
+        images: &[(u32, vk::ImageView)],
+        sampler: &Sampler,
+    ) -> Result<Self> {
+        let layout: Vec<_> = images
+            .iter()
+            .map(|&(binding, _)| {
+                (binding, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT)
+            })
+            .collect();
+        let bindings = Self::new(device, name, &layout)?;
+        for &(binding, view) in images {
+            // SAFETY: the set was just allocated; no command buffer has bound it yet.
+            unsafe { write_sampled_image(device, bindings.set, binding, view, sampler) };
+        }
+        Ok(bindings)
+    }
 }
 
 /// Writes a uniform buffer into `set` at `binding`.

@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
 use crate::error::Result;
-use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device};
 use crate::passes::targets::{FrameTargets, AO_COMBINED_FORMAT, FINAL_FORMAT};
@@ -69,22 +69,14 @@ impl CombinePass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-        let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let inputs = [
-            (BINDING_COMBINE_ND_LAYERS, &targets.nd_layers),
-            (BINDING_COMBINE_AO_LOCAL, &targets.ao_local),
-            (BINDING_COMBINE_AO_DISTANT, &targets.ao_distant),
-            (BINDING_COMBINE_ALBEDO, &targets.albedo),
-        ];
-        let layout: Vec<_> = inputs.iter().map(|(binding, _)| (*binding, sampled, fragment)).collect();
-        let bindings = DescriptorBindings::new(device, "combine", &layout)?;
-        let set = bindings.set;
         let sampler = Sampler::nearest_clamp(device, "combine nearest sampler")?;
-        for (binding, image) in inputs {
-            // SAFETY: the set was just allocated; no command buffer has bound it yet.
-            unsafe { write_sampled_image(device, set, binding, image.view, &sampler) };
-        }
+        let inputs = [
+            (BINDING_COMBINE_ND_LAYERS, targets.nd_layers.view),
+            (BINDING_COMBINE_AO_LOCAL, targets.ao_local.view),
+            (BINDING_COMBINE_AO_DISTANT, targets.ao_distant.view),
+            (BINDING_COMBINE_ALBEDO, targets.albedo.view),
+        ];
+        let bindings = DescriptorBindings::sampled_images(device, "combine", &inputs, &sampler)?;
         let pipeline = fullscreen_pipeline(
             device,
             "combine",

@@ -17,7 +17,7 @@ use super::fullscreen::{
     fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST, FULLY_OPEN,
 };
 use crate::error::Result;
-use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::passes::targets::{FrameTargets, AO_DISTANT_FORMAT, AO_LOCAL_FORMAT};
@@ -84,25 +84,11 @@ impl DenoisePass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-        let fragment = vk::ShaderStageFlags::FRAGMENT;
-        let layout =
-            [(BINDING_DENOISE_ND_LAYERS, sampled, fragment), (BINDING_DENOISE_SOURCE, sampled, fragment)];
         let sampler = Sampler::nearest_clamp(device, "denoise nearest sampler")?;
-        let bindings = |name: &str, source: &Image| -> Result<DescriptorBindings> {
-            let bindings = DescriptorBindings::new(device, name, &layout)?;
-            // SAFETY: the set was just allocated; no command buffer has bound it yet.
-            unsafe {
-                write_sampled_image(
-                    device,
-                    bindings.set,
-                    BINDING_DENOISE_ND_LAYERS,
-                    targets.nd_layers.view,
-                    &sampler,
-                );
-                write_sampled_image(device, bindings.set, BINDING_DENOISE_SOURCE, source.view, &sampler);
-            }
-            Ok(bindings)
+        let bindings = |name: &str, source: &Image| {
+            let images =
+                [(BINDING_DENOISE_ND_LAYERS, targets.nd_layers.view), (BINDING_DENOISE_SOURCE, source.view)];
+            DescriptorBindings::sampled_images(device, name, &images, &sampler)
         };
         let first = bindings("denoise (horizontal)", &targets.ao_local_raw)?;
         let second = bindings("denoise (vertical)", &targets.ao_denoise_tmp)?;

@@ -197,25 +197,9 @@ impl DistantPass {
             write_storage_buffer(device, set, BINDING_DISTANT_PATCHES, &patches);
         }
 
-        let resolve_bindings = DescriptorBindings::new(
-            device,
-            "distant resolve",
-            &[(
-                BINDING_DISTANT_RESOLVE_MASK,
-                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                vk::ShaderStageFlags::FRAGMENT,
-            )],
-        )?;
-        // SAFETY: as above.
-        unsafe {
-            write_sampled_image(
-                device,
-                resolve_bindings.set,
-                BINDING_DISTANT_RESOLVE_MASK,
-                targets.ao_distant_mask.view,
-                &sampler,
-            )
-        };
+        let resolve_mask = [(BINDING_DISTANT_RESOLVE_MASK, targets.ao_distant_mask.view)];
+        let resolve_bindings =
+            DescriptorBindings::sampled_images(device, "distant resolve", &resolve_mask, &sampler)?;
         let resolve = fullscreen_pipeline(
             device,
             "distant resolve",
@@ -301,35 +285,12 @@ impl DistantPass {
                 Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::ALWAYS, true)),
             ),
         )?;
-        let upsample_set = |name: &str, source: &Image| -> Result<DescriptorBindings> {
-            let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-            let fragment = vk::ShaderStageFlags::FRAGMENT;
-            let bindings = DescriptorBindings::new(
-                device,
-                name,
-                &[
-                    (BINDING_DISTANT_UPSAMPLE_ND_LAYERS, sampled, fragment),
-                    (BINDING_DISTANT_UPSAMPLE_SOURCE, sampled, fragment),
-                ],
-            )?;
-            // SAFETY: the set was just allocated; no command buffer has bound it yet.
-            unsafe {
-                write_sampled_image(
-                    device,
-                    bindings.set,
-                    BINDING_DISTANT_UPSAMPLE_ND_LAYERS,
-                    targets.nd_layers.view,
-                    &sampler,
-                );
-                write_sampled_image(
-                    device,
-                    bindings.set,
-                    BINDING_DISTANT_UPSAMPLE_SOURCE,
-                    source.view,
-                    &sampler,
-                );
-            }
-            Ok(bindings)
+        let upsample_set = |name: &str, source: &Image| {
+            let images = [
+                (BINDING_DISTANT_UPSAMPLE_ND_LAYERS, targets.nd_layers.view),
+                (BINDING_DISTANT_UPSAMPLE_SOURCE, source.view),
+            ];
+            DescriptorBindings::sampled_images(device, name, &images, &sampler)
         };
         let upsample_from_distant = upsample_set("distant upsample (from ao_distant)", &targets.ao_distant)?;
         let upsample_from_raw =

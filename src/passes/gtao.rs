@@ -12,7 +12,7 @@ use super::fullscreen::{
     fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST, FULLY_OPEN,
 };
 use crate::error::Result;
-use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, GtaoThickness};
@@ -107,28 +107,13 @@ impl GtaoPass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let (sampled, fragment) =
-            (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT);
-        let layout = [
-            (BINDING_GTAO_ND_LAYERS, sampled, fragment),
-            (BINDING_GTAO_ND_PYRAMID, sampled, fragment),
-            (BINDING_GTAO_ND_PEEL, sampled, fragment),
-        ];
-        let bindings = DescriptorBindings::new(device, "gtao", &layout)?;
         let sampler = Sampler::nearest_clamp(device, "gtao nearest sampler")?;
-        // SAFETY: the set was just allocated; no command buffer has bound it yet.
-        unsafe {
-            write_sampled_image(
-                device,
-                bindings.set,
-                BINDING_GTAO_ND_LAYERS,
-                targets.nd_layers.view,
-                &sampler,
-            );
-            let pyramid = targets.nd_layers.all_levels_view;
-            write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PYRAMID, pyramid, &sampler);
-            write_sampled_image(device, bindings.set, BINDING_GTAO_ND_PEEL, targets.nd_peel.view, &sampler);
-        }
+        let images = [
+            (BINDING_GTAO_ND_LAYERS, targets.nd_layers.view),
+            (BINDING_GTAO_ND_PYRAMID, targets.nd_layers.all_levels_view),
+            (BINDING_GTAO_ND_PEEL, targets.nd_peel.view),
+        ];
+        let bindings = DescriptorBindings::sampled_images(device, "gtao", &images, &sampler)?;
         // Lavapipe compiles each pipeline on its first draw only, so the variants not drawn
         // cost nothing there.
         let pipelines = GtaoVariant::all()

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use super::fullscreen::{draw_fullscreen, fullscreen_pipeline, FullscreenViews};
 use crate::error::Result;
 use crate::gpu::barrier::{image_level_barrier, transition, Use};
-use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device};
 use crate::passes::targets::{FrameTargets, ND_FORMAT};
@@ -29,22 +29,12 @@ impl NdMipsPass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let layout = [(
-            BINDING_ND_MIPS_SOURCE,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::ShaderStageFlags::FRAGMENT,
-        )];
         let sampler = Sampler::nearest_clamp(device, "nd_mips nearest sampler")?;
         let nd = &targets.nd_layers;
         let levels = (0..nd.levels() - 1)
             .map(|below| {
-                let bindings = DescriptorBindings::new(device, &format!("nd_mip{}", below + 1), &layout)?;
-                let source = nd.level_view(below);
-                // SAFETY: the set was just allocated; no command buffer has bound it yet.
-                unsafe {
-                    write_sampled_image(device, bindings.set, BINDING_ND_MIPS_SOURCE, source, &sampler)
-                };
-                Ok(bindings)
+                let source = [(BINDING_ND_MIPS_SOURCE, nd.level_view(below))];
+                DescriptorBindings::sampled_images(device, &format!("nd_mip{}", below + 1), &source, &sampler)
             })
             .collect::<Result<Vec<_>>>()?;
         let pipeline = fullscreen_pipeline(

@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
-use crate::gpu::descriptors::{write_sampled_image, DescriptorBindings, DescriptorSetLayout, Sampler};
+use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
 use crate::gpu::{shaders, Device, Image};
 use crate::passes::geometry::{SceneGeometry, Vertex};
@@ -41,17 +41,9 @@ impl NdPeelPass {
         frame_layout: &DescriptorSetLayout,
         targets: &FrameTargets,
     ) -> Result<Self> {
-        let layout = [(
-            BINDING_ND_PEEL_DEPTH,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::ShaderStageFlags::FRAGMENT,
-        )];
         let sampler = Sampler::nearest_clamp(device, "nd_peel nearest sampler")?;
-        let bindings = |name: &str, depth: &Image| -> Result<DescriptorBindings> {
-            let bindings = DescriptorBindings::new(device, name, &layout)?;
-            // SAFETY: the set was just allocated; no command buffer has bound it yet.
-            unsafe { write_sampled_image(device, bindings.set, BINDING_ND_PEEL_DEPTH, depth.view, &sampler) };
-            Ok(bindings)
+        let bindings = |name: &str, depth: &Image| {
+            DescriptorBindings::sampled_images(device, name, &[(BINDING_ND_PEEL_DEPTH, depth.view)], &sampler)
         };
         let behind_back_layer = bindings("nd_peel (front faces)", &targets.depth_back)?;
         let behind_peeled_front = bindings("nd_peel (back faces)", &targets.depth_peel)?;
