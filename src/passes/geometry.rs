@@ -6,7 +6,10 @@ use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
+use crate::gpu::pipeline::{Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::shaders::{self, Spirv};
 use crate::gpu::{Buffer, Device};
+use crate::passes::targets::DEPTH_FORMAT;
 use crate::scene::Scene;
 
 #[repr(C)]
@@ -64,6 +67,52 @@ pub struct SceneGeometry {
     pub indices: Buffer,
     pub draws: Vec<DrawRange>,
     pub triangles: usize,
+}
+
+/// A pipeline drawing the scene's geometry into ND layers (`nd_buffer`, `nd_peel`):
+/// `glsl/nd_buffer.vert`, `Vertex`'s layout, triangle lists, and the layers' depth test (the
+/// nearest fragment kept, its depth written). `attachments`: each colour attachment's format
+/// and write mask.
+pub fn layer_pipeline(
+    device: &Arc<Device>,
+    name: &str,
+    fragment: &Spirv,
+    set_layouts: &[vk::DescriptorSetLayout],
+    push_constant_bytes: u32,
+    cull_mode: vk::CullModeFlags,
+    attachments: &[(vk::Format, vk::ColorComponentFlags)],
+) -> Result<GraphicsPipeline> {
+    let (color_formats, write_masks): (Vec<_>, Vec<_>) = attachments.iter().copied().unzip();
+    GraphicsPipeline::new(
+        device,
+        &GraphicsPipelineDesc {
+            name,
+            vertex: &shaders::ND_BUFFER_VERT,
+            fragment,
+            set_layouts,
+            push_constant_bytes,
+            vertex_bindings: &Vertex::BINDINGS,
+            vertex_attributes: &Vertex::ATTRIBUTES,
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+            cull_mode,
+            color_formats: &color_formats,
+            blend: Blend::Replace,
+            write_masks: &write_masks,
+            depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
+            fragment_constants: &[],
+        },
+    )
+}
+
+/// The depth attachment of an ND layer's pass: cleared to the far plane and stored (later
+/// passes test or sample it).
+pub fn layer_depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } })
 }
 
 /// Geometry may use at most this fraction of device-local memory; the rest is for targets.

@@ -18,11 +18,11 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::DescriptorSetLayout;
-use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{set_full_viewport, GraphicsPipeline};
 use crate::gpu::{shaders, Device};
 use crate::pass_id::PassId;
-use crate::passes::geometry::{SceneGeometry, Vertex};
-use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, DEPTH_FORMAT, ND_FORMAT};
+use crate::passes::geometry::{layer_depth_attachment, layer_pipeline, SceneGeometry};
+use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, ND_FORMAT};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NdLayer {
@@ -60,37 +60,17 @@ const PUSH_BYTES: u32 = 16;
 impl NdBufferPass {
     pub fn new(device: &Arc<Device>, frame_layout: &DescriptorSetLayout) -> Result<Self> {
         let set_layouts = [frame_layout.raw];
-        let desc = |name, fragment, cull_mode, color_formats, write_masks| GraphicsPipelineDesc {
-            name,
-            vertex: &shaders::ND_BUFFER_VERT,
-            fragment,
-            set_layouts: &set_layouts,
-            push_constant_bytes: PUSH_BYTES,
-            vertex_bindings: &Vertex::BINDINGS,
-            vertex_attributes: &Vertex::ATTRIBUTES,
-            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-            cull_mode,
-            color_formats,
-            blend: Blend::Replace,
-            write_masks,
-            depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
-            fragment_constants: &[],
+        let pipeline = |name, fragment, cull_mode, attachments: &[_]| {
+            layer_pipeline(device, name, fragment, &set_layouts, PUSH_BYTES, cull_mode, attachments)
         };
-        let front_half = vk::ColorComponentFlags::R | vk::ColorComponentFlags::G;
-        let back_half = vk::ColorComponentFlags::B | vk::ColorComponentFlags::A;
-        let front_masks = [front_half, vk::ColorComponentFlags::RGBA];
-        let front_pipeline = |name, cull_mode| {
-            GraphicsPipeline::new(
-                device,
-                &desc(name, &shaders::ND_FRONT_FRAG, cull_mode, &[ND_FORMAT, ALBEDO_FORMAT], &front_masks),
-            )
-        };
+        let front_half = (ND_FORMAT, vk::ColorComponentFlags::R | vk::ColorComponentFlags::G);
+        let back_half = (ND_FORMAT, vk::ColorComponentFlags::B | vk::ColorComponentFlags::A);
+        let albedo = (ALBEDO_FORMAT, vk::ColorComponentFlags::RGBA);
+        let front_pipeline =
+            |name, cull_mode| pipeline(name, &shaders::ND_FRONT_FRAG, cull_mode, &[front_half, albedo]);
         let front = front_pipeline("nd_front", vk::CullModeFlags::BACK)?;
         let front_two_sided = front_pipeline("nd_front (two-sided)", vk::CullModeFlags::NONE)?;
-        let back = GraphicsPipeline::new(
-            device,
-            &desc("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[ND_FORMAT], &[back_half]),
-        )?;
+        let back = pipeline("nd_back", &shaders::ND_BACK_FRAG, vk::CullModeFlags::FRONT, &[back_half])?;
         Ok(NdBufferPass { device: device.clone(), front, front_two_sided, back })
     }
 
@@ -131,15 +111,8 @@ impl NdBufferPass {
                     .clear_value(vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } })
             })
             .collect();
-        let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.view)
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            // Both kept: the front one for later depth tests, the back one for the peeled layers.
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
-            });
+        // Both kept: the front one for later depth tests, the back one for the peeled layers.
+        let depth_attachment = layer_depth_attachment(depth.view);
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: targets.extent })
             .layer_count(1)

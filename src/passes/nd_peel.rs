@@ -16,10 +16,10 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
-use crate::gpu::pipeline::{set_full_viewport, Blend, DepthState, GraphicsPipeline, GraphicsPipelineDesc};
+use crate::gpu::pipeline::{set_full_viewport, GraphicsPipeline};
 use crate::gpu::{shaders, Device, Image};
-use crate::passes::geometry::{SceneGeometry, Vertex};
-use crate::passes::targets::{FrameTargets, DEPTH_FORMAT, ND_PEEL_FORMAT};
+use crate::passes::geometry::{layer_depth_attachment, layer_pipeline, SceneGeometry};
+use crate::passes::targets::{FrameTargets, ND_PEEL_FORMAT};
 use crate::shader_interface::BINDING_ND_PEEL_DEPTH;
 
 pub struct NdPeelPass {
@@ -49,24 +49,14 @@ impl NdPeelPass {
         let behind_peeled_front = bindings("nd_peel (back faces)", &targets.depth_peel)?;
         let set_layouts = [frame_layout.raw, behind_back_layer.layout.raw];
         let pipeline = |name, fragment, cull_mode, write_mask| {
-            GraphicsPipeline::new(
+            layer_pipeline(
                 device,
-                &GraphicsPipelineDesc {
-                    name,
-                    vertex: &shaders::ND_BUFFER_VERT,
-                    fragment,
-                    set_layouts: &set_layouts,
-                    push_constant_bytes: 0,
-                    vertex_bindings: &Vertex::BINDINGS,
-                    vertex_attributes: &Vertex::ATTRIBUTES,
-                    topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                    cull_mode,
-                    color_formats: &[ND_PEEL_FORMAT],
-                    blend: Blend::Replace,
-                    write_masks: &[write_mask],
-                    depth: Some(DepthState::test(DEPTH_FORMAT, vk::CompareOp::LESS, true)),
-                    fragment_constants: &[],
-                },
+                name,
+                fragment,
+                &set_layouts,
+                0,
+                cull_mode,
+                &[(ND_PEEL_FORMAT, write_mask)],
             )
         };
         let (front_depth, back_depth) = (vk::ColorComponentFlags::R, vk::ColorComponentFlags::G);
@@ -140,14 +130,7 @@ impl NdPeelPass {
             .load_op(load)
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
-        let depth = vk::RenderingAttachmentInfo::default()
-            .image_view(layer.depth.view)
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
-            });
+        let depth = layer_depth_attachment(layer.depth.view);
         let rendering = vk::RenderingInfo::default()
             .render_area(targets.whole())
             .layer_count(1)
