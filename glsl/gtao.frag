@@ -207,10 +207,9 @@ uint gap_ref(uint gap, uint k) {
     return (gap >> (k * TAP_REF_BITS)) & TAP_REF_MASK;
 }
 
-// The depths of the front and back layers of an ND texel (`occlude_tap`'s first two; the
-// peeled pair's none).
-vec4 layer_depths(uvec4 layers) {
-    return vec4(nd_depth(layers.xy), nd_depth(layers.zw), 0.0, 0.0);
+// The depths of the front and back layers of an ND texel, as `occlude_tap` takes them.
+vec2 layer_depths(uvec4 layers) {
+    return vec2(nd_depth(layers.xy), nd_depth(layers.zw));
 }
 
 // What a tap found (for the search of the r_far crossing in `refine_crossing`).
@@ -220,11 +219,14 @@ const int TAP_BEYOND = 3;  // a surface point beyond r_far, or the background
 const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tangent plane
 
 // Marks in `occluded` the sectors that the surface at pixel q, `offset_px` along the slice,
-// occludes, and extends the run. `depths`: its layers' linear depths, front and back, then the
-// peeled pair's (0: none). `narrow_width_px`: how far off the tap `narrow_on_screen` looks (0:
-// no narrow test, a thin surface is taken at its measured thickness).
+// occludes, and extends the run. `depths`: its layers' linear depths, front and back (0: none).
+// `narrow_width_px`: how far off the tap `narrow_on_screen` looks (0: no narrow test, a thin
+// surface is taken at its measured thickness). `may_hide_solid`: whether a solid hidden behind
+// this one, if the peeled layers hold one at q, could occlude sectors that this one does not
+// (they are marked after all taps, by `hidden_solid_sectors`).
 int occlude_tap(
-    ivec2 q, vec4 depths, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded
+    ivec2 q, vec2 depths, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded,
+    out bool may_hide_solid
 ) {
     // Straight-line code, every case computed and the result selected at the end, rather than
     // an early return per case: a SIMD rasteriser runs all cases for the group anyway, and an
@@ -297,28 +299,14 @@ int occlude_tap(
     float hi = max(max(front_angle, end_angle), joined_angle);
     bool occludes = !background && !plane && !misses;
     occluded |= occludes ? sector_bits(lo - slice.start, hi - slice.start) : 0u;
-    // The peeled solid behind the first (an atom hidden behind the front one): its stretch of
-    // the same ray, front to back face, the part inside the r_far sphere. Behind a first
-    // solid taken as infinitely thick it adds nothing; behind a thin one (or one beyond r_far)
-    // it is what the first two layers miss.
-    float ray_length = dot(ray, ray) * inv_ray_length;
-    float peel_near_t = max((depths.z - front_depth) * ray_length, -half_b - root);
-    float peel_far_t = min((depths.w - front_depth) * ray_length, -half_b + root);
-    bool peel_occludes = PEEL && !background && depths.z > 0.0 && discriminant > 0.0 && peel_near_t < peel_far_t;
-    // A branch, unlike the cases above: a GPU skips it for a warp with no hidden solid in
-    // reach; lavapipe runs it for its group of pixels whatever the mask (1% fewer instructions
-    // than a select, measured on the default scene).
-    if (peel_occludes) {
-        vec3 peel_near = front + along * peel_near_t;
-        vec3 peel_far = front + along * peel_far_t;
-        float peel_near_angle = fast_atan2(dot(peel_near, slice.ortho), dot(peel_near, slice.v));
-        float peel_far_angle = fast_atan2(dot(peel_far, slice.ortho), dot(peel_far, slice.v));
-        if (peel_far_angle - peel_near_angle < -PI) peel_far_angle += 2.0 * PI;
-        if (peel_far_angle - peel_near_angle > PI) peel_far_angle -= 2.0 * PI;
-        float peel_lo = min(peel_near_angle, peel_far_angle) - slice.start;
-        float peel_hi = max(peel_near_angle, peel_far_angle) - slice.start;
-        occluded |= sector_bits(peel_lo, peel_hi);
-    }
+    // A solid hidden behind this one (an atom behind the front one) lies on the same ray
+    // past the back face. It can add sectors only where the ray leaves the r_far sphere past
+    // that face, and only behind a solid taken at its measured thickness or on the tangent
+    // plane: behind one taken as infinitely thick every direction it covers is marked already.
+    // Tested without the peeled layers, so that the tap loop need not read them.
+    // (A ray that misses the sphere may pass: `hidden_solid_sectors` finds that it occludes
+    // nothing.)
+    may_hide_solid = PEEL && !background && has_back && (measured || plane) && -half_b + root > thickness;
     if (background) return TAP_BEYOND;
     if (plane) return beyond ? TAP_BEYOND_PLANE : TAP_PLANE;
     if (beyond) return TAP_BEYOND;
@@ -426,10 +414,42 @@ void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, 
     }
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
-    if (found) occlude_tap(lo_pixel, layer_depths(found_layers), lo, 0.0, slice, run, occluded);
+    // The peeled solid behind the point found is left out: the tap loop's peel takes the taps'.
+    bool may_hide_solid;
+    if (found) occlude_tap(lo_pixel, layer_depths(found_layers), lo, 0.0, slice, run, occluded, may_hide_solid);
     // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
     // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
     occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
+}
+
+// The sectors that the peeled solid at tap pixel q occludes, if the peeled layers hold one there:
+// its stretch of q's camera ray, front to back face, clipped to the r_far sphere. Read and
+// marked in a loop after all taps, over the taps where `occlude_tap` found that one could
+// count, rather than in the tap loop: there a SIMD rasteriser ran the fetch, these two
+// arctangents and sector_bits at every tap for its group of pixels, whether or not a pixel's
+// tap had a hidden solid in reach (see the loops in `main`).
+uint hidden_solid_sectors(ivec2 q, Slice slice) {
+    vec2 peel = texelFetch(nd_peel, q, 0).xy;
+    // The points ray·d at view depth d within r_far of p: |ray·d − p|² ≤ r_far², a quadratic
+    // in d, ray_length2·d² − 2·half_b·d + |p|² − r_far² ≤ 0.
+    vec3 ray = frame_pixel_ray(q);
+    float ray_length2 = dot(ray, ray);
+    float half_b = dot(ray, slice.p);
+    float discriminant = half_b * half_b - ray_length2 * (dot(slice.p, slice.p) - r_far_squared());
+    float root = sqrt(max(discriminant, 0.0));
+    float inv_ray_length2 = 1.0 / ray_length2;
+    float near_depth = max(peel.x, (half_b - root) * inv_ray_length2);
+    float far_depth = min(peel.y, (half_b + root) * inv_ray_length2);
+    if (peel.x <= 0.0 || discriminant <= 0.0 || near_depth >= far_depth) return 0u;
+    vec3 near_point = ray * near_depth - slice.p;
+    vec3 far_point = ray * far_depth - slice.p;
+    float near_angle = fast_atan2(dot(near_point, slice.ortho), dot(near_point, slice.v));
+    float far_angle = fast_atan2(dot(far_point, slice.ortho), dot(far_point, slice.v));
+    // The stretch heads away from the camera: keep its end on the near end's side where atan
+    // wraps.
+    if (far_angle - near_angle < -PI) far_angle += 2.0 * PI;
+    if (far_angle - near_angle > PI) far_angle -= 2.0 * PI;
+    return sector_bits(min(near_angle, far_angle) - slice.start, max(near_angle, far_angle) - slice.start);
 }
 
 // A slice's plane through the receiver, spanned by v and the screen direction `dir2`, and the
@@ -504,6 +524,9 @@ void main() {
         SliceFrame slice_plane = slice_frame(dir2, n, v);
         if (slice_plane.weight == 0.0) continue;
         uint occluded = 0u;
+        // The taps that may have a peeled solid in reach: bit j for tap j on the side opposite
+        // the slice's direction, bit steps + j on its side (marked after both sides' taps).
+        uint hidden_taps = 0u;
         Slice slice = Slice(pixel, p, n, v, slice_plane.ortho, slice_plane.start, dir2);
         for (int side = -1; side <= 1; side += 2) {
             slice.direction = dir2 * float(side);
@@ -516,6 +539,7 @@ void main() {
             uint run_ref = 0u;
             uint gap = 0u;
             int last_found = TAP_PLANE;  // the receiver: within r_far, no occluder
+            uint first_tap_bit = side > 0 ? 1u << params.steps : 1u;  // this side's bit in hidden_taps
             for (uint j = 0u; j < params.steps; ++j) {
                 float offset_px = tap_offsets[j];
                 ivec2 q = slice_pixel(slice, offset_px);
@@ -527,9 +551,13 @@ void main() {
                 // cases among max(1|2|3, 0.5·spacing) and max(2, spacing).
                 float narrow_width = max(3.0, 0.5 * spacing_px);
                 int level = nd_level_for_area(spacing_px * spacing_px, params.use_mips);
-                vec4 depths = layer_depths(fetch_nd_level(q, level));
-                if (PEEL) depths.zw = texelFetch(nd_peel, q, 0).xy;
-                int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded);
+                vec2 depths = layer_depths(fetch_nd_level(q, level));
+                bool may_hide_solid;
+                int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded, may_hide_solid);
+                // A tap read from a coarser level of the pyramid is a blend of pixels that need
+                // not lie in front of q's peeled solid: `occlude_tap`'s test holds for level 0.
+                may_hide_solid = may_hide_solid || (PEEL && level > 0 && depths.x > 0.0);
+                if (may_hide_solid) hidden_taps |= first_tap_bit << j;
                 uint ref = tap_ref(j, level);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,
                 // a tap beyond it (not the receiver's plane going on past r_far, the common
@@ -547,6 +575,14 @@ void main() {
                 gaps[gap_count] = gap | (side > 0 ? GAP_ON_POSITIVE_SIDE : 0u) | (s << GAP_SLICE_SHIFT);
                 gap_count += 1u;
             }
+        }
+        // The peeled solids' sectors, in a loop over the taps that may have one in reach.
+        while (PEEL && hidden_taps != 0u) {
+            uint bit = uint(findLSB(hidden_taps));
+            hidden_taps &= hidden_taps - 1u;
+            bool positive_side = bit >= params.steps;
+            float offset_px = tap_offsets[positive_side ? bit - params.steps : bit];
+            occluded |= hidden_solid_sectors(pixel + ivec2(round((positive_side ? dir2 : -dir2) * offset_px)), slice);
         }
         slice_sectors[s] = occluded;
     }
