@@ -31,18 +31,39 @@ layout(push_constant) uniform DenoiseConstants {
 
 layout(location = 0) out float out_value;
 
+// The receiver as every tap of its filter compares with it.
+struct Receiver {
+    vec3 p;                // view space
+    vec3 n;                // its normal
+    float inv_tolerance;   // 1 / (plane tolerance · depth)
+};
+
+// Adds the tap at pixel q, of spatial weight `spatial`, to `sum` and `weights`.
+void accumulate_tap(ivec2 q, float spatial, Receiver receiver, inout float sum, inout float weights) {
+    if (any(lessThan(q, frame.visible.xy)) || any(greaterThanEqual(q, frame.visible.zw))) return;
+    uvec2 tap = texelFetch(nd_layers, q, 0).xy;
+    float tap_depth = nd_depth(tap);
+    if (tap_depth <= 0.0) return;
+    vec3 offset = frame_pixel_ray(q) * tap_depth - receiver.p;
+    float off_plane = dot(receiver.n, offset) * receiver.inv_tolerance;
+    float facing = max(dot(receiver.n, nd_normal(tap)), 0.0);
+    facing *= facing;
+    facing *= facing;
+    float w = spatial / (1.0 + off_plane * off_plane) * (facing * facing);
+    sum += w * texelFetch(source, q, 0).r;
+    weights += w;
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     float centre_value = texelFetch(source, pixel, 0).r;
-    uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
-    float depth = nd_depth(receiver);
+    uvec2 centre = texelFetch(nd_layers, pixel, 0).xy;
+    float depth = nd_depth(centre);
     if (depth <= 0.0 || params.radius <= 0) {
         out_value = centre_value;
         return;
     }
-    vec3 p = frame_pixel_ray(pixel) * depth;
-    vec3 n = nd_normal(receiver);
-    float inv_tolerance = 1.0 / (params.plane_tolerance * depth);
+    Receiver receiver = Receiver(frame_pixel_ray(pixel) * depth, nd_normal(centre), 1.0 / (params.plane_tolerance * depth));
     // Only the picture was shaded (the guard band holds no AO).
     float sum = centre_value;
     float weights = 1.0;
@@ -54,21 +75,17 @@ void main() {
         float sigma = 0.5 * float(radius);
         spatial_falloff = 0.5 / (sigma * sigma);
     }
-    for (int k = -radius; k <= radius; ++k) {
-        if (k == 0) continue;
-        ivec2 q = pixel + params.direction * k;
-        if (any(lessThan(q, frame.visible.xy)) || any(greaterThanEqual(q, frame.visible.zw))) continue;
-        uvec2 tap = texelFetch(nd_layers, q, 0).xy;
-        float tap_depth = nd_depth(tap);
-        if (tap_depth <= 0.0) continue;
-        vec3 offset = frame_pixel_ray(q) * tap_depth - p;
-        float off_plane = dot(n, offset) * inv_tolerance;
-        float facing = max(dot(n, nd_normal(tap)), 0.0);
-        facing *= facing;
-        facing *= facing;
-        float w = exp(-float(k * k) * spatial_falloff) / (1.0 + off_plane * off_plane) * (facing * facing);
-        sum += w * texelFetch(source, q, 0).r;
-        weights += w;
+    // The spatial weight exp(−k²·f) by recurrence, three exponentials per pixel rather than
+    // one per tap: exp(−(k+1)²·f) = exp(−k²·f) · exp(−(2k+1)·f), and that ratio is itself
+    // multiplied by exp(−2f) from one k to the next.
+    float spatial = exp(-spatial_falloff);
+    float spatial_ratio = exp(-3.0 * spatial_falloff);
+    float ratio_step = exp(-2.0 * spatial_falloff);
+    for (int k = 1; k <= radius; ++k) {
+        accumulate_tap(pixel - params.direction * k, spatial, receiver, sum, weights);
+        accumulate_tap(pixel + params.direction * k, spatial, receiver, sum, weights);
+        spatial *= spatial_ratio;
+        spatial_ratio *= ratio_step;
     }
     out_value = sum / weights;
 }
