@@ -221,12 +221,14 @@ const int TAP_BEYOND_PLANE = 4;  // a point beyond r_far on the receiver's tange
 // Marks in `occluded` the sectors that the surface at pixel q, `offset_px` along the slice,
 // occludes, and extends the run. `depths`: its layers' linear depths, front and back (0: none).
 // `narrow_width_px`: how far off the tap `narrow_on_screen` looks (0: no narrow test, a thin
-// surface is taken at its measured thickness). `may_hide_solid`: whether a solid hidden behind
+// surface is taken at its measured thickness). `wide_bits` (narrow thickness): the sectors
+// this tap occludes if it turns out not narrow on screen (0: it is no candidate; see
+// `narrow_candidate`). `may_hide_solid`: whether a solid hidden behind
 // this one, if the peeled layers hold one at q, could occlude sectors that this one does not
 // (they are marked after all taps, by `hidden_solid_sectors`).
 int occlude_tap(
     ivec2 q, vec2 depths, float offset_px, float narrow_width_px, Slice slice, inout Run run, inout uint occluded,
-    out bool may_hide_solid
+    out uint wide_bits, out bool may_hide_solid
 ) {
     // Straight-line code, every case computed and the result selected at the end, rather than
     // an early return per case: a SIMD rasteriser runs all cases for the group anyway, and an
@@ -252,9 +254,11 @@ int occlude_tap(
     float thickness = (back_depth - front_depth) * (1.0 / inv_ray_length);  // along the ray
     bool has_back = back_depth > front_depth;
     bool thin = has_back && thickness < 0.5 * sqrt(front_distance2);
-    if (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin && !beyond && !background && !plane && narrow_width_px > 0.0) {
-        thin = narrow_on_screen(q, front, slice.p, front_depth, slice.direction, narrow_width_px);
-    }
+    // Under narrow thickness a thin tap within r_far is taken as narrow here (at its measured
+    // thickness); whether it is (`narrow_on_screen`) is tested after the slice's taps, and
+    // where it is not, `wide_bits` are marked too.
+    bool narrow_candidate =
+        THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin && !beyond && !background && !plane && narrow_width_px > 0.0;
     // Within r_far: the tap's stretch of camera ray from its front point to its back
     // point when thin under layer or narrow thickness, else on to infinity.
     // Beyond r_far the front point is no occluder of the capped term, but the object
@@ -299,6 +303,15 @@ int occlude_tap(
     float hi = max(max(front_angle, end_angle), joined_angle);
     bool occludes = !background && !plane && !misses;
     occluded |= occludes ? sector_bits(lo - slice.start, hi - slice.start) : 0u;
+    // The same stretch taken as infinitely thick (the front point's side's end at ±π), for a
+    // narrow candidate.
+    wide_bits = 0u;
+    if (THICKNESS == VKAO_GTAO_THICKNESS_NARROW) {
+        float wide_end = front_angle >= 0.0 ? PI : -PI;
+        float wide_lo = min(min(front_angle, wide_end), joined_angle);
+        float wide_hi = max(max(front_angle, wide_end), joined_angle);
+        wide_bits = narrow_candidate ? sector_bits(wide_lo - slice.start, wide_hi - slice.start) : 0u;
+    }
     // A solid hidden behind this one (an atom behind the front one) lies on the same ray
     // past the back face. It can add sectors only where the ray leaves the r_far sphere past
     // that face, and only behind a solid taken at its measured thickness or on the tangent
@@ -415,8 +428,11 @@ void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, 
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
     // The peeled solid behind the point found is left out: the tap loop's peel takes the taps'.
+    uint wide_bits;  // none: no narrow test here
     bool may_hide_solid;
-    if (found) occlude_tap(lo_pixel, layer_depths(found_layers), lo, 0.0, slice, run, occluded, may_hide_solid);
+    if (found) {
+        occlude_tap(lo_pixel, layer_depths(found_layers), lo, 0.0, slice, run, occluded, wide_bits, may_hide_solid);
+    }
     // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
     // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
     occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
@@ -527,6 +543,13 @@ void main() {
         // The taps that may have a peeled solid in reach: bit j for tap j on the side opposite
         // the slice's direction, bit steps + j on its side (marked after both sides' taps).
         uint hidden_taps = 0u;
+        // The narrow candidates among the taps (`occlude_tap`), numbered as hidden_taps, with
+        // what their test needs: the sectors they occlude if not narrow, their front depths and
+        // how far off them to look.
+        uint narrow_taps = 0u;
+        uint narrow_wide_bits[2 * VKAO_GTAO_STEPS];
+        float narrow_depths[2 * VKAO_GTAO_STEPS];
+        float narrow_widths[2 * VKAO_GTAO_STEPS];
         Slice slice = Slice(pixel, p, n, v, slice_plane.ortho, slice_plane.start, dir2);
         for (int side = -1; side <= 1; side += 2) {
             slice.direction = dir2 * float(side);
@@ -552,8 +575,16 @@ void main() {
                 float narrow_width = max(3.0, 0.5 * spacing_px);
                 int level = nd_level_for_area(spacing_px * spacing_px, params.use_mips);
                 vec2 depths = layer_depths(fetch_nd_level(q, level));
+                uint wide_bits;
                 bool may_hide_solid;
-                int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded, may_hide_solid);
+                int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded, wide_bits, may_hide_solid);
+                if (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && wide_bits != 0u) {
+                    uint bit = (side > 0 ? params.steps : 0u) + j;
+                    narrow_taps |= 1u << bit;
+                    narrow_wide_bits[bit] = wide_bits;
+                    narrow_depths[bit] = depths.x;
+                    narrow_widths[bit] = narrow_width;
+                }
                 // A tap read from a coarser level of the pyramid is a blend of pixels that need
                 // not lie in front of q's peeled solid: `occlude_tap`'s test holds for level 0.
                 may_hide_solid = may_hide_solid || (PEEL && level > 0 && depths.x > 0.0);
@@ -575,6 +606,18 @@ void main() {
                 gaps[gap_count] = gap | (side > 0 ? GAP_ON_POSITIVE_SIDE : 0u) | (s << GAP_SLICE_SHIFT);
                 gap_count += 1u;
             }
+        }
+        // The narrow test, in a loop over the candidates: in the tap loop a SIMD rasteriser ran
+        // its four fetches at every tap for its group of pixels, candidate or not.
+        while (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && narrow_taps != 0u) {
+            uint bit = uint(findLSB(narrow_taps));
+            narrow_taps &= narrow_taps - 1u;
+            bool positive_side = bit >= params.steps;
+            vec2 direction = positive_side ? dir2 : -dir2;
+            ivec2 q = pixel + ivec2(round(direction * tap_offsets[positive_side ? bit - params.steps : bit]));
+            float front_depth = narrow_depths[bit];
+            vec3 front = offset_from(p, q, front_depth);
+            if (!narrow_on_screen(q, front, p, front_depth, direction, narrow_widths[bit])) occluded |= narrow_wide_bits[bit];
         }
         // The peeled solids' sectors, in a loop over the taps that may have one in reach.
         while (PEEL && hidden_taps != 0u) {
