@@ -8,9 +8,7 @@
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_ND_PEEL_DEPTH) uniform sampler2D behind_depth;
 
-// The ND vertex shader's outputs (nd_layer.glsl); only the depth is kept here.
-layout(location = 0) in vec3 v_view_normal;
-layout(location = 1) in float v_view_depth;
+layout(location = 0) in float v_view_depth;  // from nd_peel.vert
 layout(location = 0) out vec2 out_depths;  // nd_peel; the write mask keeps .x
 
 void main() {

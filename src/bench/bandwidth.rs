@@ -154,8 +154,10 @@ impl FrameShape<'_> {
                 bytes_written: self.frame_pixels() * (PEEL_TEXEL + 2 * DEPTH) + fragments * 2 * DEPTH,
             },
             // GTAO makes the same kind of taps (one 16-byte ND texel each, no pattern texel),
-            // 2 · slices · steps per covered pixel; with the peeled layers each tap also reads
-            // their two depths.
+            // 2 · slices · steps per covered pixel; with the peeled layers, at most each tap
+            // also reads their two depths (the shader reads them only for the taps that may
+            // have a hidden solid in reach: an upper bound, as the narrow test's extra fetches
+            // of the candidates are left out).
             PassId::Gtao => {
                 let per_tap = ND_TEXEL + if self.params.gtao_peel { PEEL_TEXEL } else { 0 };
                 Traffic {

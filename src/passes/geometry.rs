@@ -69,14 +69,29 @@ pub struct SceneGeometry {
     pub triangles: usize,
 }
 
+/// The vertex stage of an ND layer's pipeline: its shader and the `Vertex` attributes it reads
+/// (an attribute the shader does not read draws a validation warning).
+pub struct LayerVertexStage {
+    pub shader: &'static Spirv,
+    pub attributes: &'static [vk::VertexInputAttributeDescription],
+}
+
+impl LayerVertexStage {
+    /// `glsl/nd_buffer.vert`: view-space normal and linear depth (the ND-buffer's layers).
+    pub const NORMAL_AND_DEPTH: LayerVertexStage =
+        LayerVertexStage { shader: &shaders::ND_BUFFER_VERT, attributes: &Vertex::ATTRIBUTES };
+    /// `glsl/nd_peel.vert`: linear depth only (the peeled layers keep no normal), positions only.
+    pub const DEPTH_ONLY: LayerVertexStage =
+        LayerVertexStage { shader: &shaders::ND_PEEL_VERT, attributes: Vertex::ATTRIBUTES.split_at(1).0 };
+}
+
 /// A pipeline drawing the scene's geometry into ND layers (`nd_buffer`, `nd_peel`):
-/// `glsl/nd_buffer.vert`, `Vertex`'s layout, triangle lists, and the layers' depth test (the
-/// nearest fragment kept, its depth written). `attachments`: each colour attachment's format
-/// and write mask.
+/// `Vertex`'s layout, triangle lists, and the layers' depth test (the nearest fragment kept,
+/// its depth written). `attachments`: each colour attachment's format and write mask.
 pub fn layer_pipeline(
     device: &Arc<Device>,
     name: &str,
-    fragment: &Spirv,
+    (vertex, fragment): (&LayerVertexStage, &Spirv),
     set_layouts: &[vk::DescriptorSetLayout],
     push_constant_bytes: u32,
     cull_mode: vk::CullModeFlags,
@@ -87,12 +102,12 @@ pub fn layer_pipeline(
         device,
         &GraphicsPipelineDesc {
             name,
-            vertex: &shaders::ND_BUFFER_VERT,
+            vertex: vertex.shader,
             fragment,
             set_layouts,
             push_constant_bytes,
             vertex_bindings: &Vertex::BINDINGS,
-            vertex_attributes: &Vertex::ATTRIBUTES,
+            vertex_attributes: vertex.attributes,
             topology: vk::PrimitiveTopology::TRIANGLE_LIST,
             cull_mode,
             color_formats: &color_formats,

@@ -21,7 +21,7 @@ use crate::gpu::descriptors::DescriptorSetLayout;
 use crate::gpu::pipeline::{set_full_viewport, GraphicsPipeline};
 use crate::gpu::{shaders, Device};
 use crate::pass_id::PassId;
-use crate::passes::geometry::{layer_depth_attachment, layer_pipeline, SceneGeometry};
+use crate::passes::geometry::{layer_depth_attachment, layer_pipeline, LayerVertexStage, SceneGeometry};
 use crate::passes::targets::{FrameTargets, ALBEDO_FORMAT, ND_FORMAT};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,7 +61,15 @@ impl NdBufferPass {
     pub fn new(device: &Arc<Device>, frame_layout: &DescriptorSetLayout) -> Result<Self> {
         let set_layouts = [frame_layout.raw];
         let pipeline = |name, fragment, cull_mode, attachments: &[_]| {
-            layer_pipeline(device, name, fragment, &set_layouts, PUSH_BYTES, cull_mode, attachments)
+            layer_pipeline(
+                device,
+                name,
+                (&LayerVertexStage::NORMAL_AND_DEPTH, fragment),
+                &set_layouts,
+                PUSH_BYTES,
+                cull_mode,
+                attachments,
+            )
         };
         let front_half = (ND_FORMAT, vk::ColorComponentFlags::R | vk::ColorComponentFlags::G);
         let back_half = (ND_FORMAT, vk::ColorComponentFlags::B | vk::ColorComponentFlags::A);

@@ -18,7 +18,7 @@ use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::{set_full_viewport, GraphicsPipeline};
 use crate::gpu::{shaders, Device, Image};
-use crate::passes::geometry::{layer_depth_attachment, layer_pipeline, SceneGeometry};
+use crate::passes::geometry::{layer_depth_attachment, layer_pipeline, LayerVertexStage, SceneGeometry};
 use crate::passes::targets::{FrameTargets, ND_PEEL_FORMAT};
 use crate::shader_interface::BINDING_ND_PEEL_DEPTH;
 
@@ -52,7 +52,7 @@ impl NdPeelPass {
             layer_pipeline(
                 device,
                 name,
-                fragment,
+                (&LayerVertexStage::DEPTH_ONLY, fragment),
                 &set_layouts,
                 0,
                 cull_mode,
