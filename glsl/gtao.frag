@@ -77,6 +77,19 @@ float tap_offset(TapSpacing spacing, uint j) {
     return 1.0 + max(spacing.radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));
 }
 
+// A slice's taps numbered as bits, for the tests run after its taps: tap j on the side opposite
+// the slice's direction is bit j, on its side bit steps + j.
+uint tap_bit(int side, uint j) {
+    return (side > 0 ? params.steps : 0u) + j;
+}
+
+// The pixel of the tap numbered `bit` (see `tap_bit`) of the slice through `pixel` along dir2.
+ivec2 tap_bit_pixel(uint bit, ivec2 pixel, vec2 dir2, TapSpacing spacing) {
+    bool positive_side = bit >= params.steps;
+    float offset_px = tap_offset(spacing, positive_side ? bit - params.steps : bit);
+    return pixel + ivec2(round((positive_side ? dir2 : -dir2) * offset_px));
+}
+
 float gradient_noise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
@@ -540,8 +553,8 @@ void main() {
         SliceFrame slice_plane = slice_frame(dir2, n, v);
         if (slice_plane.weight == 0.0) continue;
         uint occluded = 0u;
-        // The taps that may have a peeled solid in reach: bit j for tap j on the side opposite
-        // the slice's direction, bit steps + j on its side (marked after both sides' taps).
+        // The taps that may have a peeled solid in reach, numbered by `tap_bit` (marked after
+        // both sides' taps).
         uint hidden_taps = 0u;
         // The narrow candidates among the taps (`occlude_tap`), numbered as hidden_taps, with
         // what their test needs: the sectors they occlude if not narrow, their front depths and
@@ -562,7 +575,6 @@ void main() {
             uint run_ref = 0u;
             uint gap = 0u;
             int last_found = TAP_PLANE;  // the receiver: within r_far, no occluder
-            uint first_tap_bit = side > 0 ? 1u << params.steps : 1u;  // this side's bit in hidden_taps
             for (uint j = 0u; j < params.steps; ++j) {
                 float offset_px = tap_offsets[j];
                 ivec2 q = slice_pixel(slice, offset_px);
@@ -578,8 +590,8 @@ void main() {
                 uint wide_bits;
                 bool may_hide_solid;
                 int found = occlude_tap(q, depths, offset_px, narrow_width, slice, run, occluded, wide_bits, may_hide_solid);
+                uint bit = tap_bit(side, j);
                 if (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && wide_bits != 0u) {
-                    uint bit = (side > 0 ? params.steps : 0u) + j;
                     narrow_taps |= 1u << bit;
                     narrow_wide_bits[bit] = wide_bits;
                     narrow_depths[bit] = depths.x;
@@ -588,7 +600,7 @@ void main() {
                 // A tap read from a coarser level of the pyramid is a blend of pixels that need
                 // not lie in front of q's peeled solid: `occlude_tap`'s test holds for level 0.
                 may_hide_solid = may_hide_solid || (PEEL && level > 0 && depths.x > 0.0);
-                if (may_hide_solid) hidden_taps |= first_tap_bit << j;
+                if (may_hide_solid) hidden_taps |= 1u << bit;
                 uint ref = tap_ref(j, level);
                 // Where a surface may leave r_far between two taps: after a tap within r_far,
                 // a tap beyond it (not the receiver's plane going on past r_far, the common
@@ -612,9 +624,8 @@ void main() {
         while (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && narrow_taps != 0u) {
             uint bit = uint(findLSB(narrow_taps));
             narrow_taps &= narrow_taps - 1u;
-            bool positive_side = bit >= params.steps;
-            vec2 direction = positive_side ? dir2 : -dir2;
-            ivec2 q = pixel + ivec2(round(direction * tap_offsets[positive_side ? bit - params.steps : bit]));
+            ivec2 q = tap_bit_pixel(bit, pixel, dir2, spacing);
+            vec2 direction = bit >= params.steps ? dir2 : -dir2;
             float front_depth = narrow_depths[bit];
             vec3 front = offset_from(p, q, front_depth);
             if (!narrow_on_screen(q, front, p, front_depth, direction, narrow_widths[bit])) occluded |= narrow_wide_bits[bit];
@@ -623,9 +634,7 @@ void main() {
         while (PEEL && hidden_taps != 0u) {
             uint bit = uint(findLSB(hidden_taps));
             hidden_taps &= hidden_taps - 1u;
-            bool positive_side = bit >= params.steps;
-            float offset_px = tap_offsets[positive_side ? bit - params.steps : bit];
-            occluded |= hidden_solid_sectors(pixel + ivec2(round((positive_side ? dir2 : -dir2) * offset_px)), slice);
+            occluded |= hidden_solid_sectors(tap_bit_pixel(bit, pixel, dir2, spacing), slice);
         }
         slice_sectors[s] = occluded;
     }
