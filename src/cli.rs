@@ -340,6 +340,10 @@ pub struct AoOptions {
     /// r_far cell (default all; flat: objects without volume only; off: spheres only).
     #[arg(long, value_enum)]
     pub surfels: Option<SurfelObjects>,
+    /// Subdivisions of the icosahedron each atom of a molecule is drawn with (0..=4; default 2:
+    /// 320 triangles, facets within 1% of the radius; each step 4× the triangles and memory).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=crate::scene::MAX_ATOM_SUBDIVISIONS as i64))]
+    pub atom_subdivisions: Option<u32>,
     /// How the local and distant terms are merged into ao.exr (default max; the paper adds).
     #[arg(long, value_enum)]
     pub combine: Option<CombineMode>,
@@ -423,6 +427,7 @@ impl AoOptions {
             // Surfels are as far apart as the local term reaches.
             surfel_spacing: self.r_far,
             surfels: self.surfels.unwrap_or_default(),
+            atom_subdivisions: self.atom_subdivisions,
         }
     }
 }

@@ -181,6 +181,7 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 overrides: args.ao.overrides(),
                 spheres_per_object: args.ao.spheres,
                 surfels: args.ao.surfels.unwrap_or_default(),
+                atom_subdivisions: args.ao.atom_subdivisions,
                 cache: (!args.no_cache).then(|| args.cache.clone()),
                 device: DeviceOptions {
                     validation: DeviceOptions::default().validation || args.validation,

@@ -37,6 +37,9 @@ pub use pdb::{load_pdb, parse_pdb, Atom, Molecule};
 pub use primitives::{ground_plane, uv_sphere, uv_sphere_max_deviation};
 pub use procedural::{builtin_scene, builtin_scene_names, default_scene};
 pub use sphere::Sphere;
-pub use sphere_file::{load_spheres_file, parse_spheres, spheres_mesh, write_spheres_obj};
+pub use sphere_file::{
+    load_spheres_file, parse_spheres, spheres_mesh, write_spheres_obj, ATOM_SUBDIVISIONS,
+    MAX_ATOM_SUBDIVISIONS,
+};
 pub use sphere_set::{build_sphere_set, default_sphere_count, SphereSet, SphereSetOptions, SphereSetQuality};
 pub use surfels::{surface_surfels, Surfel};

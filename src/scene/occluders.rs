@@ -40,6 +40,9 @@ pub struct OccluderArgs {
     pub surfel_spacing: Option<f32>,
     /// Which mesh objects get surfels (`--surfels`).
     pub surfels: SurfelObjects,
+    /// Subdivisions of each atom's icosphere (`--atom-subdivisions`); default
+    /// [`super::ATOM_SUBDIVISIONS`].
+    pub atom_subdivisions: Option<u32>,
 }
 
 /// Which mesh objects get surfels of their surface (`--surfels`).
@@ -278,7 +281,13 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         } else {
             super::parse_pdb(BUILTIN_MOLECULE_PDB, BUILTIN_MOLECULE)?
         };
-        let mesh = super::spheres_mesh(ATOMS_OBJECT, &molecule.spheres, glam::Vec3::new(0.85, 0.8, 0.7));
+        let subdivisions = args.atom_subdivisions.unwrap_or(super::ATOM_SUBDIVISIONS);
+        let mesh = super::spheres_mesh(
+            ATOMS_OBJECT,
+            &molecule.spheres,
+            subdivisions,
+            glam::Vec3::new(0.85, 0.8, 0.7),
+        )?;
         let mut scene = Scene { source: molecule.source.clone(), objects: vec![mesh] };
         if let Some(up) = args.ground {
             add_ground(&mut scene, up)?;
@@ -544,6 +553,21 @@ mod tests {
         let off = OccluderArgs { surfels: SurfelObjects::Off, ..Default::default() };
         let spheres_only = load_scene_with_occluders("sphere-on-plane", &off).unwrap().1;
         assert_eq!((spheres_only.surfels, spheres_only.facing.len()), (0, 0));
+    }
+
+    #[test]
+    fn a_molecules_atoms_are_drawn_with_the_subdivisions_asked_for() {
+        let triangles = |atom_subdivisions| {
+            let args = OccluderArgs { atom_subdivisions, ..Default::default() };
+            let (scene, occluders) = load_scene_with_occluders(BUILTIN_MOLECULE, &args).unwrap();
+            (scene.triangle_count(), occluders.spheres.len())
+        };
+        let (default, atoms) = triangles(None);
+        assert_eq!(default, 320 * atoms);
+        assert_eq!(triangles(Some(0)), (20 * atoms, atoms));
+        assert_eq!(triangles(Some(3)).0, 1280 * atoms);
+        let too_fine = OccluderArgs { atom_subdivisions: Some(4), ..Default::default() };
+        assert!(load_scene_with_occluders(BUILTIN_MOLECULE, &too_fine).is_err());
     }
 
     #[test]

@@ -58,10 +58,11 @@ fn parse_line(data: &str) -> Result<Sphere, String> {
 }
 
 /// Writes the spheres as one OBJ object per sphere (`sphere_0`, `sphere_1`, ...), each an
-/// icosphere of 80 triangles with counter-clockwise faces seen from outside.
+/// icosphere of 80 triangles with counter-clockwise faces seen from outside (a file for
+/// looking at, so coarser than the atoms the ND-buffer draws).
 pub fn write_spheres_obj(spheres: &[Sphere], path: &Path) -> Result<(), SceneError> {
     let io_error = |source| SceneError::Io { path: path.to_path_buf(), source };
-    let (directions, triangles) = icosphere();
+    let (directions, triangles) = icosphere(1);
     let mut out = BufWriter::new(File::create(path).map_err(io_error)?);
     let mut write = || -> std::io::Result<()> {
         writeln!(out, "# {} spheres written by vkao: one icosphere of 80 triangles each", spheres.len())?;
@@ -81,8 +82,23 @@ pub fn write_spheres_obj(spheres: &[Sphere], path: &Path) -> Result<(), SceneErr
     write().map_err(io_error)
 }
 
-/// Unit icosahedron subdivided once: 42 unit directions and 80 outward-facing triangles.
-fn icosphere() -> (Vec<Vec3>, Vec<[usize; 3]>) {
+/// Subdivisions of the icosahedron each atom is drawn with: 2, 162 vertices and 320 triangles,
+/// flat facets within 1% of the radius of the exact sphere that the reference and the
+/// distant pass use. Once (80 triangles, within 4%) left the molecules' receivers and
+/// silhouettes off the atoms' surfaces by enough to show in the suite: local MAE trpcage
+/// 0.034 → 0.028, cobrotoxin 0.042 → 0.037, hiv-protease 0.056 → 0.052, md-1u19 0.056 →
+/// 0.052 (three subdivisions, 1,280 triangles, gain 0.001 more). The cost is the geometry
+/// passes' triangles (2.2× their time on md_1u19 under lavapipe, 4× the vertex and index
+/// memory: 7.7 KB per atom).
+pub const ATOM_SUBDIVISIONS: u32 = 2;
+
+/// The most subdivisions `--atom-subdivisions` takes: 1,280 triangles an atom, the facets within
+/// 0.2% of the radius (and 31 KB of vertices and indices an atom).
+pub const MAX_ATOM_SUBDIVISIONS: u32 = 3;
+
+/// Unit icosahedron subdivided `subdivisions` times: 10·4ⁿ + 2 unit directions and 20·4ⁿ
+/// outward-facing triangles.
+fn icosphere(subdivisions: u32) -> (Vec<Vec3>, Vec<[usize; 3]>) {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut vertices: Vec<Vec3> = [
         [-1.0, t, 0.0],
@@ -123,34 +139,39 @@ fn icosphere() -> (Vec<Vec3>, Vec<[usize; 3]>) {
         [8, 6, 7],
         [9, 8, 1],
     ];
-    let mut midpoints = std::collections::HashMap::new();
-    let mut midpoint = |a: usize, b: usize, vertices: &mut Vec<Vec3>| {
-        *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
-            vertices.push((vertices[a] + vertices[b]).normalize());
-            vertices.len() - 1
-        })
-    };
-    let mut triangles = Vec::with_capacity(80);
-    for [a, b, c] in faces {
-        let ab = midpoint(a, b, &mut vertices);
-        let bc = midpoint(b, c, &mut vertices);
-        let ca = midpoint(c, a, &mut vertices);
-        triangles.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+    let mut triangles: Vec<[usize; 3]> = faces.to_vec();
+    for _ in 0..subdivisions {
+        // Each edge's midpoint is made once and shared by the two triangles beside it, so the
+        // mesh stays closed.
+        let mut midpoints = std::collections::HashMap::new();
+        let mut midpoint = |a: usize, b: usize, vertices: &mut Vec<Vec3>| {
+            *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                vertices.push((vertices[a] + vertices[b]).normalize());
+                vertices.len() - 1
+            })
+        };
+        let mut finer = Vec::with_capacity(triangles.len() * 4);
+        for [a, b, c] in triangles {
+            let ab = midpoint(a, b, &mut vertices);
+            let bc = midpoint(b, c, &mut vertices);
+            let ca = midpoint(c, a, &mut vertices);
+            finer.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        triangles = finer;
     }
     (vertices, triangles)
 }
 
-/// Radius of the icosphere's vertices for a unit sphere: its facets then have the sphere's
-/// surface area, 4π (vertices 3.8% outside, facet centres 3.0% inside). On the unit sphere
-/// every facet lies inside the sphere (by up to 6.6% of the radius), so a molecule drawn
-/// that way is thinner than its atoms: its pockets are too shallow and its visible points lie
-/// inside the exact atom spheres that the distant pass and the reference use. Chosen among
-/// the fits of equal area, equal volume or mean radius (1.038, 1.046, 1.046) and the
-/// circumscribing one (1.070) on the suite's molecules (with the denoise filter of then):
-/// local MAE trpcage 0.053 → 0.047, combined 0.034 → 0.021; equal volume is within 0.001
-/// locally and 0.002 worse combined, the circumscribing mesh is too open.
-pub fn icosphere_area_radius() -> f32 {
-    let (vertices, triangles) = icosphere();
+/// Radius of the atom icosphere's vertices for a unit sphere: its facets then have the
+/// sphere's surface area, 4π. On the unit sphere every facet lies inside the sphere, so a
+/// molecule drawn that way is thinner than its atoms: its pockets are too shallow and its
+/// visible points lie inside the exact atom spheres that the distant pass and the reference
+/// use. Chosen (with one subdivision, and the denoise filter of then) among the fits of
+/// equal area, equal volume or mean radius and the circumscribing one on the suite's
+/// molecules: local MAE trpcage 0.053 → 0.047, combined 0.034 → 0.021; equal volume was within
+/// 0.001 locally and 0.002 worse combined, the circumscribing mesh too open.
+pub fn icosphere_area_radius(subdivisions: u32) -> f32 {
+    let (vertices, triangles) = icosphere(subdivisions);
     let area: f32 = triangles
         .iter()
         .map(|t| {
@@ -161,13 +182,25 @@ pub fn icosphere_area_radius() -> f32 {
     (4.0 * std::f32::consts::PI / area).sqrt()
 }
 
-/// A triangle mesh of `spheres` (one 80-triangle icosphere each, exact radial normals, with
-/// each atom's surface area: [`icosphere_area_radius`]), so that molecules go through the same
-/// ND-buffer passes as meshes. The flat facets stay within 4% of the radius of the true
-/// sphere (the image-space pass sees this; the distant pass uses the exact spheres).
-pub fn spheres_mesh(name: &str, spheres: &[Sphere], albedo: Vec3) -> crate::scene::Mesh {
-    let (directions, triangles) = icosphere();
-    let vertex_radius = icosphere_area_radius();
+/// A triangle mesh of `spheres` (one icosphere of `subdivisions` each, [`ATOM_SUBDIVISIONS`]
+/// by default, exact radial normals, with each atom's surface area: [`icosphere_area_radius`]),
+/// so that molecules go through the same ND-buffer passes as meshes. With the default the
+/// flat facets stay within 1% of the radius of the true sphere (the image-space pass sees
+/// this; the distant pass uses the exact spheres).
+pub fn spheres_mesh(
+    name: &str,
+    spheres: &[Sphere],
+    subdivisions: u32,
+    albedo: Vec3,
+) -> crate::error::Result<crate::scene::Mesh> {
+    if subdivisions > MAX_ATOM_SUBDIVISIONS {
+        return Err(crate::error::Error::invalid(
+            "--atom-subdivisions",
+            format!("{subdivisions} is more than {MAX_ATOM_SUBDIVISIONS}"),
+        ));
+    }
+    let (directions, triangles) = icosphere(subdivisions);
+    let vertex_radius = icosphere_area_radius(subdivisions);
     let mut positions = Vec::with_capacity(spheres.len() * directions.len());
     let mut normals = Vec::with_capacity(positions.capacity());
     let mut indices = Vec::with_capacity(spheres.len() * triangles.len() * 3);
@@ -179,7 +212,7 @@ pub fn spheres_mesh(name: &str, spheres: &[Sphere], albedo: Vec3) -> crate::scen
         }
         indices.extend(triangles.iter().flat_map(|t| t.iter().map(|&i| base + i as u32)));
     }
-    crate::scene::Mesh { name: name.to_string(), positions, normals, indices, albedo }
+    Ok(crate::scene::Mesh { name: name.to_string(), positions, normals, indices, albedo })
 }
 
 #[cfg(test)]
@@ -188,19 +221,29 @@ mod tests {
 
     #[test]
     fn icosphere_is_closed_unit_and_faces_outward() {
-        let (vertices, triangles) = icosphere();
-        assert_eq!((vertices.len(), triangles.len()), (42, 80));
-        assert!(vertices.iter().all(|v| (v.length() - 1.0).abs() < 1e-6));
-        for t in &triangles {
-            let [a, b, c] = t.map(|i| vertices[i]);
-            assert!((b - a).cross(c - a).dot(a + b + c) > 0.0, "{t:?} faces inward");
+        for (subdivisions, counts) in [(0, (12, 20)), (1, (42, 80)), (2, (162, 320))] {
+            let (vertices, triangles) = icosphere(subdivisions);
+            assert_eq!((vertices.len(), triangles.len()), counts);
+            assert!(vertices.iter().all(|v| (v.length() - 1.0).abs() < 1e-6));
+            for t in &triangles {
+                let [a, b, c] = t.map(|i| vertices[i]);
+                assert!((b - a).cross(c - a).dot(a + b + c) > 0.0, "{t:?} faces inward");
+            }
+            // Closed: every edge is shared by exactly two triangles, in opposite directions.
+            let mut edges = std::collections::HashMap::new();
+            for t in &triangles {
+                for k in 0..3 {
+                    *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+                }
+            }
+            assert!(edges.iter().all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1)));
         }
     }
 
     #[test]
     fn an_atoms_mesh_has_the_atoms_surface_area() {
         let sphere = Sphere::new(Vec3::new(1.0, -2.0, 0.5), 1.7);
-        let mesh = spheres_mesh("atom", &[sphere], Vec3::ONE);
+        let mesh = spheres_mesh("atom", &[sphere], ATOM_SUBDIVISIONS, Vec3::ONE).unwrap();
         let area: f32 = mesh
             .indices
             .chunks(3)
@@ -211,17 +254,18 @@ mod tests {
             .sum();
         let sphere_area = 4.0 * std::f32::consts::PI * sphere.radius * sphere.radius;
         assert!((area / sphere_area - 1.0).abs() < 1e-4, "{area} against {sphere_area}");
-        // Its surface lies within 4% of the radius of the sphere's, on both sides: the vertices
-        // outside, the facets' planes from 3% to 0.1% inside.
+        // Its surface lies within 1% of the radius of the sphere's, on both sides: the vertices
+        // 0.95% outside, the facets' planes from 0.8% to 0.5% inside.
         for p in &mesh.positions {
             let r = (*p - sphere.center()).length() / sphere.radius;
-            assert!((1.0..1.04).contains(&r), "{r}");
+            assert!((1.0..1.01).contains(&r), "{r}");
         }
-        let (vertices, triangles) = icosphere();
+        let (vertices, triangles) = icosphere(ATOM_SUBDIVISIONS);
+        assert_eq!(mesh.indices.len(), 3 * triangles.len());
         for t in &triangles {
-            let [a, b, c] = t.map(|i| vertices[i] * icosphere_area_radius());
+            let [a, b, c] = t.map(|i| vertices[i] * icosphere_area_radius(ATOM_SUBDIVISIONS));
             let plane_distance = (b - a).cross(c - a).normalize().dot(a);
-            assert!((0.96..1.0).contains(&plane_distance), "{plane_distance}");
+            assert!((0.99..1.0).contains(&plane_distance), "{plane_distance}");
         }
     }
 }

@@ -42,6 +42,8 @@ pub struct EvalJob {
     pub spheres_per_object: Option<usize>,
     /// `--surfels`: which objects get surfels.
     pub surfels: crate::scene::SurfelObjects,
+    /// `--atom-subdivisions`: each atom's icosphere (default [`crate::scene::ATOM_SUBDIVISIONS`]).
+    pub atom_subdivisions: Option<u32>,
     /// Where references are cached; `None`: not cached.
     pub cache: Option<PathBuf>,
     pub device: DeviceOptions,
@@ -175,6 +177,7 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
             spheres_file: None,
             surfel_spacing: case.r_far.or(job.overrides.r_far),
             surfels: job.surfels,
+            atom_subdivisions: job.atom_subdivisions,
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
