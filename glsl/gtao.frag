@@ -261,10 +261,14 @@ int occlude_tap(
     // the back point, or (no back layer, or thickness none) on to infinity:
     // infinitely thick.
     float back_depth = depths.y;
-    // Only a *thin* object (thinner along the ray than half its distance from p) is
-    // taken at its measured thickness: a slice's few taps cannot tile the angular
-    // extent of a thick one, so their separate front-to-back intervals would leave
-    // gaps that a solid object does not have.
+    // Under narrow thickness only a *thin* object (thinner along the ray than half its
+    // distance from p) is taken at its measured thickness, where it is also narrow on
+    // screen; a thick one is taken as infinitely thick. Under layer thickness every tap with
+    // a back layer is measured: consecutive taps on one surface join (below), so a run's
+    // front-to-back stretches leave no gap between them, and a thick solid whose back the
+    // second layer holds is bounded by it (the suite's combined AO, where layer thickness is
+    // the default: blocks-closeup 0.028 → 0.022, hiv-protease 0.022 → 0.020; taking thick taps
+    // as infinitely thick had been chosen before the joins).
     float inv_ray_length = inversesqrt(dot(ray, ray));
     float thickness = (back_depth - front_depth) * (1.0 / inv_ray_length);  // along the ray
     bool has_back = back_depth > front_depth;
@@ -275,13 +279,13 @@ int occlude_tap(
     bool narrow_candidate =
         THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin && !beyond && !background && !plane && narrow_width_px > 0.0;
     // Within r_far: the tap's stretch of camera ray from its front point to its back
-    // point when thin under layer or narrow thickness, else on to infinity.
+    // point under layer thickness, or when thin under narrow thickness, else on to infinity.
     // Beyond r_far the front point is no occluder of the capped term, but the object
     // behind it can still reach into the r_far sphere (an overhang over a crevice,
     // molecules' atoms): there its measured stretch, front to back layer, counts for
     // the part inside the sphere. Infinite thickness is not assumed that far out: a
     // distant pole would cast its shadow over everything behind it.
-    bool measured = beyond || (THICKNESS != VKAO_GTAO_THICKNESS_NONE && thin);
+    bool measured = beyond || (THICKNESS == VKAO_GTAO_THICKNESS_LAYERS ? has_back : (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin));
     // Along the ray from the front point: where the occluding stretch starts and (when
     // measured) ends; beyond r_far, clipped to the sphere.
     vec3 along = ray * inv_ray_length;

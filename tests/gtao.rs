@@ -152,6 +152,29 @@ fn thin_pole_casts_no_halo_with_layer_thickness() {
     assert!(narrow < 0.6 * none, "narrow thickness did not remove the halo: {narrow} vs {none}");
 }
 
+/// The built-in blocks seen close up (r_far 1): the upper block's side faces a slab 0.4 away,
+/// 0.3 deep along the camera's rays and so thick for its distance. Taken as infinitely thick,
+/// the slab's shadow goes on behind it, where the reference sees open space; layer thickness
+/// (the default beside the distant term) bounds it by its back face, however thick.
+#[test]
+fn thick_blocks_are_bounded_by_their_back_faces_with_layer_thickness() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = builtin_scene("blocks").unwrap();
+    let [none, layers, _] =
+        errors_by_thickness(&scene, Vec3::new(0.9, 1.0, 1.4), Vec3::new(0.0, 0.4, 0.0), 1.0).map(|e| e.0);
+    println!("blocks: mean |error| against the reference: thickness none {none:.4}, layers {layers:.4}");
+    assert!(
+        layers < THICK_BLOCKS_ERROR_SHARE * none,
+        "layer thickness left the blocks unbounded: {layers} vs {none}"
+    );
+}
+
+/// Measured on lavapipe: none 0.053, layers 0.025 (0.039 when thick taps were taken as
+/// infinitely thick under layer thickness too).
+const THICK_BLOCKS_ERROR_SHARE: f32 = 0.6;
+
 /// The built-in shelves seen from the front: each board is as thin along the camera's rays as
 /// a pole, but it goes on, hidden, to the back panel. Layer thickness leaves the hidden part
 /// open and the cells far too bright; narrow thickness takes a board, wide on screen, as solid
