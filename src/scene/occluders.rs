@@ -303,6 +303,12 @@ pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Sce
         };
         return Ok((scene, occluders));
     }
+    if args.atom_subdivisions.is_some() {
+        return Err(Error::invalid(
+            "--atom-subdivisions",
+            "applies to molecules (.pdb); a mesh is drawn as it is",
+        ));
+    }
     let mut scene = load_scene(spec)?;
     if let Some(up) = args.ground {
         add_ground(&mut scene, up)?;
@@ -568,6 +574,8 @@ mod tests {
         assert_eq!(triangles(Some(3)).0, 1280 * atoms);
         let too_fine = OccluderArgs { atom_subdivisions: Some(4), ..Default::default() };
         assert!(load_scene_with_occluders(BUILTIN_MOLECULE, &too_fine).is_err());
+        let on_a_mesh = OccluderArgs { atom_subdivisions: Some(1), ..Default::default() };
+        assert!(load_scene_with_occluders("blocks", &on_a_mesh).is_err());
     }
 
     #[test]

@@ -177,7 +177,9 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
             spheres_file: None,
             surfel_spacing: case.r_far.or(job.overrides.r_far),
             surfels: job.surfels,
-            atom_subdivisions: job.atom_subdivisions,
+            atom_subdivisions: job
+                .atom_subdivisions
+                .filter(|_| spec.ends_with(".pdb") || spec == crate::scene::BUILTIN_MOLECULE),
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
