@@ -285,7 +285,8 @@ int occlude_tap(
     // molecules' atoms): there its measured stretch, front to back layer, counts for
     // the part inside the sphere. Infinite thickness is not assumed that far out: a
     // distant pole would cast its shadow over everything behind it.
-    bool measured = beyond || (THICKNESS == VKAO_GTAO_THICKNESS_LAYERS ? has_back : (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin));
+    bool measured = beyond || (THICKNESS == VKAO_GTAO_THICKNESS_LAYERS && has_back)
+        || (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin);
     // Along the ray from the front point: where the occluding stretch starts and (when
     // measured) ends; beyond r_far, clipped to the sphere.
     vec3 along = ray * inv_ray_length;

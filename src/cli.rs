@@ -340,7 +340,7 @@ pub struct AoOptions {
     /// r_far cell (default all; flat: objects without volume only; off: spheres only).
     #[arg(long, value_enum)]
     pub surfels: Option<SurfelObjects>,
-    /// Subdivisions of the icosahedron each atom of a molecule is drawn with (0..=4; default 2:
+    /// Subdivisions of the icosahedron each atom of a molecule is drawn with (0..=3; default 2:
     /// 320 triangles, facets within 1% of the radius; each step 4× the triangles and memory).
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=crate::scene::MAX_ATOM_SUBDIVISIONS as i64))]
     pub atom_subdivisions: Option<u32>,

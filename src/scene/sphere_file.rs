@@ -93,7 +93,7 @@ pub fn write_spheres_obj(spheres: &[Sphere], path: &Path) -> Result<(), SceneErr
 pub const ATOM_SUBDIVISIONS: u32 = 2;
 
 /// The most subdivisions `--atom-subdivisions` takes: 1,280 triangles an atom, the facets within
-/// 0.2% of the radius (and 31 KB of vertices and indices an atom).
+/// 0.25% of the radius (and 31 KB of vertices and indices an atom).
 pub const MAX_ATOM_SUBDIVISIONS: u32 = 3;
 
 /// Unit icosahedron subdivided `subdivisions` times: 10·4ⁿ + 2 unit directions and 20·4ⁿ
