@@ -30,7 +30,7 @@ pub use mesh::{Aabb, Mesh, Scene};
 pub use motion::SphereMotion;
 pub use obj::load_obj;
 pub use occluders::{
-    add_ground, load_scene, load_scene_with_occluders, OccluderArgs, OccluderObject, Occluders,
+    add_ground, is_molecule, load_scene, load_scene_with_occluders, OccluderArgs, OccluderObject, Occluders,
     SurfelObjects, ATOMS_OBJECT, BUILTIN_MOLECULE, MAX_SPHERES_PER_OBJECT,
 };
 pub use pdb::{load_pdb, parse_pdb, Atom, Molecule};

@@ -266,17 +266,25 @@ pub const ATOMS_OBJECT: &str = "atoms";
 /// Lloyd fitting grows with spheres × voxels; beyond this a fit takes minutes.
 pub const MAX_SPHERES_PER_OBJECT: usize = 2048;
 
+/// Whether `--scene` names a molecule: a `.pdb` file (any case) or the built-in one. Its atoms
+/// are its occluders, drawn as icospheres (`--atom-subdivisions`); `--spheres` is for meshes.
+pub fn is_molecule(spec: &str) -> bool {
+    is_pdb_file(spec) || spec == BUILTIN_MOLECULE
+}
+
+fn is_pdb_file(spec: &str) -> bool {
+    Path::new(spec).extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("pdb"))
+}
+
 /// Loads `--scene` with its distant occluders: a PDB molecule is rendered as one icosphere per
 /// atom and occludes with its exact atom spheres; a mesh gets a sphere set per object (or the
 /// spheres of `--spheres-file`).
 pub fn load_scene_with_occluders(spec: &str, args: &OccluderArgs) -> Result<(Scene, Occluders)> {
-    let is_pdb =
-        Path::new(spec).extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("pdb"));
-    if is_pdb || spec == BUILTIN_MOLECULE {
+    if is_molecule(spec) {
         if args.spheres_per_object.is_some() {
             return Err(Error::invalid("--spheres", "applies to meshes; a molecule's atoms are its spheres"));
         }
-        let molecule = if is_pdb {
+        let molecule = if is_pdb_file(spec) {
             super::load_pdb(Path::new(spec))?
         } else {
             super::parse_pdb(BUILTIN_MOLECULE_PDB, BUILTIN_MOLECULE)?

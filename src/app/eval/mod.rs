@@ -22,7 +22,7 @@ use crate::params::{AoOverrides, AoParams, AoTerms, DistantMode};
 use crate::reference::{compare, ReferenceSettings};
 use crate::renderer::{Renderer, TargetSet};
 use crate::scene::camera::Camera;
-use crate::scene::{load_scene_with_occluders, OccluderArgs, Occluders, Scene};
+use crate::scene::{is_molecule, load_scene_with_occluders, OccluderArgs, Occluders, Scene};
 use report::{CaseResult, EvalReport, EvalSettingsJson};
 use suite::{CaseScene, CaseView, EvalCase};
 
@@ -171,15 +171,11 @@ fn run_case(device: &Arc<Device>, job: &EvalJob, case: &EvalCase, file: Option<&
         &spec,
         &OccluderArgs {
             ground: case.ground_up(),
-            spheres_per_object: job
-                .spheres_per_object
-                .filter(|_| !spec.ends_with(".pdb") && spec != crate::scene::BUILTIN_MOLECULE),
+            spheres_per_object: job.spheres_per_object.filter(|_| !is_molecule(&spec)),
             spheres_file: None,
             surfel_spacing: case.r_far.or(job.overrides.r_far),
             surfels: job.surfels,
-            atom_subdivisions: job
-                .atom_subdivisions
-                .filter(|_| spec.ends_with(".pdb") || spec == crate::scene::BUILTIN_MOLECULE),
+            atom_subdivisions: job.atom_subdivisions.filter(|_| is_molecule(&spec)),
         },
     )?;
     let camera = case_camera(case, &scene, job.width, job.height)?;
