@@ -40,6 +40,10 @@ layout(push_constant) uniform GtaoConstants {
     uint slices;
     uint steps;          // per side: VKAO_GTAO_STEPS
     uint use_mips;       // 1: far taps read the ND-buffer pyramid
+    // `--pattern-seed`: where the per-pixel noise is read, pixels (0 for seed 1). Two scalars,
+    // not a uvec2, which std430 would align to 8 bytes.
+    uint noise_shift_x;
+    uint noise_shift_y;
 } params;
 
 // The modes are specialisation constants, one pipeline per setting, so that each carries only
@@ -534,8 +538,9 @@ void main() {
     vec3 v = normalize(-p);
     float radius_px = params.r_far * params.pixel_focal / depth;
     ivec2 size = ivec2(frame.viewport.xy);
-    float rotation = gradient_noise(vec2(pixel)) * PI;
-    float jitter = gradient_noise(vec2(pixel) + vec2(31.0, 79.0));
+    vec2 noise_pixel = vec2(pixel) + vec2(params.noise_shift_x, params.noise_shift_y);
+    float rotation = gradient_noise(noise_pixel) * PI;
+    float jitter = gradient_noise(noise_pixel + vec2(31.0, 79.0));
     // Every slice and side takes its taps at the same offsets: computed once per pixel.
     // The loops run to the push constant `steps` rather than to VKAO_GTAO_STEPS itself: a
     // bound known at compile time gets the tap loop unrolled, which made the pass 1.3x slower

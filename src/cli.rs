@@ -282,7 +282,7 @@ pub struct AoOptions {
     /// Most samples per pixel in the image-space pass (1..=256; default 36, as in the paper).
     #[arg(long)]
     pub max_samples: Option<u32>,
-    /// Seed of the jittered sampling pattern (default 1).
+    /// Seed of the jittered sampling pattern, and of the gtao term's per-pixel rotations and jitter (default 1).
     #[arg(long)]
     pub pattern_seed: Option<u64>,
     /// Push-back of each sample sphere along -n, in sphere radii (default 0: on the surface; 1: the paper's tangent placement).

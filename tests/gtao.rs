@@ -347,3 +347,63 @@ fn only_pixels_with_a_surface_are_shaded() {
         assert_eq!(passed as usize, 2 * covered, "the denoise pass filtered pixels without a surface");
     }
 }
+
+/// `--pattern-seed` reaches the GTAO term: the same seed gives the same frame bit for bit,
+/// another seed another rotation and jitter at every pixel, and frames of several seeds average
+/// toward the reference (the noise of different seeds is independent). On the built-in
+/// molecule, whose error is mostly that noise: atoms a few pixels wide, AO that changes from
+/// pixel to pixel.
+#[test]
+fn pattern_seeds_give_independent_noise_that_averages_out() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, _) =
+        vkao::scene::load_scene_with_occluders("globule", &vkao::scene::OccluderArgs::default()).unwrap();
+    let bounds = scene.bounds();
+    let centre = bounds.center();
+    let eye = centre + Vec3::new(0.35, 0.3, 1.0).normalize() * 0.9 * bounds.diagonal();
+    let camera = Camera::look_at(
+        eye,
+        centre,
+        Vec3::Y,
+        45.0,
+        0.05 * bounds.diagonal(),
+        4.0 * bounds.diagonal(),
+        160,
+        120,
+    )
+    .unwrap();
+    let params = AoParams::defaults_for(&scene);
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &ReferenceSettings { rays: 512, r_far: Some(params.r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let frames: Vec<FloatImage> = [1, 1, 2, 3, 4]
+        .map(|seed| render_local(&scene, &camera, &AoParams { pattern_seed: seed, ..params.clone() }))
+        .into();
+    assert_eq!(frames[0].pixels, frames[1].pixels, "the same seed gave another frame");
+    let covered: Vec<usize> = (0..reference.mask.len()).filter(|&i| reference.mask[i]).collect();
+    assert!(covered.len() > 2000, "the molecule fills too little of the view ({})", covered.len());
+    let changed = covered.iter().filter(|&&i| frames[0].pixels[i] != frames[2].pixels[i]).count();
+    assert!(changed * 4 > covered.len() * 3, "seed 2 changed only {changed} of {} pixels", covered.len());
+    let error = |value: &dyn Fn(usize) -> f32| {
+        covered.iter().map(|&i| (value(i) - reference.accessibility.pixels[i]).abs()).sum::<f32>()
+            / covered.len() as f32
+    };
+    let single = error(&|i| frames[0].pixels[i]);
+    let averaged = error(&|i| {
+        (frames[0].pixels[i] + frames[2].pixels[i] + frames[3].pixels[i] + frames[4].pixels[i]) / 4.0
+    });
+    println!("globule: mean |error| of one seed {single:.4}, of four seeds averaged {averaged:.4}");
+    assert!(
+        averaged < SEED_AVERAGE_ERROR_SHARE * single,
+        "four seeds averaged {averaged} against one {single}: their noise is not independent"
+    );
+}
+
+/// Measured on lavapipe: one seed 0.0255, four averaged 0.0206 (0.81x); identical seeds would
+/// give 1x, and so would a seed that left GTAO's noise where it was.
+const SEED_AVERAGE_ERROR_SHARE: f32 = 0.9;

@@ -30,7 +30,7 @@ pub fn gtao_slices(max_samples: u32) -> u32 {
     (max_samples / (2 * GTAO_STEPS)).clamp(1, GTAO_MAX_SLICES)
 }
 
-/// Mirrors the push constants of `glsl/gtao.frag` (20 bytes).
+/// Mirrors the push constants of `glsl/gtao.frag` (28 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GtaoConstants {
@@ -41,6 +41,26 @@ pub struct GtaoConstants {
     /// passed at run time so that the shader's tap loop is not unrolled.
     pub steps: u32,
     pub use_mips: u32,
+    /// Where the per-pixel noise (each pixel's slice rotation and tap jitter) is read, shifted
+    /// by this many pixels: `--pattern-seed`'s share of the GTAO term ([`noise_shift`]).
+    pub noise_shift: [u32; 2],
+}
+
+/// The pixel shift of GTAO's per-pixel noise for `--pattern-seed seed`: none for the default
+/// seed 1 (so its frames stay as they were), else a hash of the seed into 0..1024 on each
+/// axis. Another seed gives each pixel another rotation and jitter, independent of the first
+/// (the noise is a hash of the pixel), so frames of several seeds average toward the
+/// estimator's converged value, and their spread measures its noise.
+pub fn noise_shift(seed: u64) -> [u32; 2] {
+    if seed == 1 {
+        return [0, 0];
+    }
+    // SplitMix64's finaliser: neighbouring seeds land far apart.
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    [(z & 1023) as u32, ((z >> 10) & 1023) as u32]
 }
 
 impl GtaoConstants {
@@ -51,6 +71,7 @@ impl GtaoConstants {
             slices: gtao_slices(params.max_samples),
             steps: GTAO_STEPS,
             use_mips: params.nd_mips as u32,
+            noise_shift: noise_shift(params.pattern_seed),
         }
     }
 }
@@ -185,7 +206,20 @@ mod tests {
         assert_eq!(offset_of!(GtaoConstants, slices), 8);
         assert_eq!(offset_of!(GtaoConstants, steps), 12);
         assert_eq!(offset_of!(GtaoConstants, use_mips), 16);
-        assert_eq!(size_of::<GtaoConstants>(), 20);
+        assert_eq!(offset_of!(GtaoConstants, noise_shift), 20);
+        assert_eq!(size_of::<GtaoConstants>(), 28);
+    }
+
+    #[test]
+    fn the_default_seed_leaves_the_noise_in_place_and_others_move_it() {
+        assert_eq!(noise_shift(1), [0, 0]);
+        let shifts: Vec<[u32; 2]> = (0..64).filter(|&s| s != 1).map(noise_shift).collect();
+        assert!(shifts.iter().all(|s| s[0] < 1024 && s[1] < 1024));
+        let mut distinct = shifts.clone();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(distinct.len(), shifts.len(), "two seeds share a shift");
+        assert_eq!(noise_shift(7), noise_shift(7));
     }
 
     #[test]
