@@ -25,7 +25,7 @@ void main() {
     for (uint i = 0u; i < params.sphere_count; ++i) {
         vec4 sphere = spheres[i];
         float o = distant_occlusion(p, depth, n, sphere, facing[i], sphere.w * params.inv_sqrt_epsilon,
-                                    params.near_distance, params.near_band, params.falloff);
+                                    params.near_distance, params.near_band, params.falloff, params.sphere_skin);
         occlusion += distant_accumuland(o, params.accumulate);
     }
     out_occlusion = occlusion;

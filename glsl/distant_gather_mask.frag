@@ -21,7 +21,7 @@ void main() {
     for (uint i = 0u; i < params.sphere_count; ++i) {
         vec4 sphere = spheres[i];
         mask |= distant_sphere_mask(p, depth, f, sphere, facing[i], patches[i].rect, patches[i].cell, mask_reach(sphere, facing[i], patches[i].cell),
-                                    params.near_distance, params.near_band, params.falloff);
+                                    params.near_distance, params.near_band, params.falloff, params.sphere_skin);
     }
     out_mask = mask;
 }

@@ -29,6 +29,6 @@ void main() {
         return;
     }
     float occlusion = distant_occlusion(p, depth, nd_normal(receiver), v_sphere, v_facing, d_far,
-                                         params.near_distance, params.near_band, params.falloff);
+                                         params.near_distance, params.near_band, params.falloff, params.sphere_skin);
     out_occlusion = distant_accumuland(occlusion, params.accumulate);
 }

@@ -28,5 +28,5 @@ void main() {
     // and building the direction frame.
     if (!occluder_may_reach(p, depth, v_world_sphere, v_world_facing, v_rect, v_cell, d_far)) return;
     out_mask = distant_sphere_mask(p, depth, distant_mask_frame(pixel, receiver), v_world_sphere, v_world_facing, v_rect, v_cell, d_far,
-                                   params.near_distance, params.near_band, params.falloff);
+                                   params.near_distance, params.near_band, params.falloff, params.sphere_skin);
 }

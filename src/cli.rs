@@ -371,6 +371,11 @@ pub struct AoOptions {
     /// occluders just outside it still occlude (0..=1; 0: none).
     #[arg(long)]
     pub guard_band: Option<f32>,
+    /// A distant sphere's weight rises from 0 at its surface to 1 this many radii off it, so
+    /// spheres fitted inside a solid leave no hard circles on its faces (0..=8; default 2 for
+    /// fitted or file spheres, 0 for atoms; 0: full weight up to the surface).
+    #[arg(long)]
+    pub sphere_skin: Option<f32>,
     /// AO terms to compute, comma-separated: local, distant (default both); the combine always runs.
     #[arg(long, value_delimiter = ',')]
     pub passes: Option<Vec<AoTerm>>,
@@ -411,6 +416,7 @@ impl AoOptions {
             falloff: self.falloff,
             distant_resolution: self.distant_resolution,
             guard_band: self.guard_band,
+            sphere_skin: self.sphere_skin,
             terms: self.passes.as_ref().map(|terms| AoTerms {
                 local: terms.contains(&AoTerm::Local),
                 distant: terms.contains(&AoTerm::Distant),

@@ -369,6 +369,7 @@ impl Renderer {
             near_distance: self.params.distant_near,
             near_band: self.params.distant_near_band,
             falloff: self.params.falloff,
+            sphere_skin: self.params.sphere_skin,
             accumulation: self.params.distant_accumulation,
             extend_mask: self.params.local_joins_union(),
             downsample,

@@ -19,14 +19,15 @@ fn plane_scene(half_extent: f32) -> Scene {
     }
 }
 
-/// The distant pass alone, every sphere kept whole: no near split, no falloff, a tiny ε so the
-/// sphere of influence cuts nothing, no denoise (per-pixel values are compared).
+/// The distant pass alone, every sphere kept whole: no near split, no falloff, no skin, a tiny
+/// ε so the sphere of influence cuts nothing, no denoise (per-pixel values are compared).
 fn exact_params(scene: &Scene, accumulation: DistantAccumulation) -> AoParams {
     AoParams {
         epsilon: 1e-6,
         distant_near: 0.0,
         distant_near_band: 0.0,
         falloff: false,
+        sphere_skin: 0.0,
         denoise: false,
         distant_accumulation: accumulation,
         // The CPU twin's jitter is the picture's pixel's: no band to offset it.
@@ -182,6 +183,81 @@ fn one_small_sphere_is_right_on_average_over_many_pixels() {
     assert!(pixels > 30_000);
     assert!((closed_form - 0.002).abs() < 1e-4, "closed form {closed_form}");
     assert!((bitmask - closed_form).abs() < 0.02 * closed_form, "{bitmask} vs {closed_form}");
+}
+
+/// A sphere fitted inside a solid pokes out of its face: here a sphere of radius 1 centred 0.5
+/// under a floor, cutting it in a circle of radius 0.87. A receiver on the floor just inside the
+/// circle is inside the sphere (not occluded by it, as it lies on the surface the sphere stands
+/// for); without a skin one just outside saw the cap above the floor at full weight, a hard
+/// dark edge around the circle. With the default skin both sides of the edge are open alike,
+/// and the floor farther off the sphere than its skin, which it does occlude, is as dark as
+/// without the skin. Measured on lavapipe: across the edge 1.000 | 1.000 with the skin, 1.000 |
+/// 0.906 without; beyond the skin 0.9986 either way.
+#[test]
+fn a_sphere_poking_out_of_a_face_leaves_no_hard_circle_on_it() {
+    if !common::gpu_available() {
+        return;
+    }
+    let scene = plane_scene(30.0);
+    let sphere = Sphere::new(Vec3::new(0.0, -0.5, 0.0), 1.0);
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 4.0, 2.5), Vec3::ZERO, Vec3::Y, 50.0, 0.1, 80.0, 320, 240).unwrap();
+    let skinned = AoParams {
+        sphere_skin: vkao::params::DEFAULT_SPHERE_SKIN,
+        ..exact_params(&scene, DistantAccumulation::Bitmask)
+    };
+    let device = common::validated_device();
+    let mut renderer = Renderer::new(&device, &scene, 320, 240, &skinned).unwrap();
+    renderer.set_spheres(&[sphere]).unwrap();
+    let mut distant_term = |params: &AoParams| {
+        renderer.set_params(params).unwrap();
+        renderer.render(&camera).unwrap();
+        renderer.read_ao_distant().unwrap()
+    };
+    let (with_skin, without) =
+        (distant_term(&skinned), distant_term(&AoParams { sphere_skin: 0.0, ..skinned.clone() }));
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    // Mean accessibility over the floor's pixels at a distance in [lo, hi) from the circle's
+    // centre (the bitmask's per-pixel noise averages out over a ring).
+    let ring = |image: &vkao::float_image::FloatImage, lo: f32, hi: f32| {
+        let (mut sum, mut n) = (0.0, 0);
+        for row in 0..240 {
+            for col in 0..320 {
+                let ray =
+                    camera.view.inverse().transform_vector3(camera.unproject(col as f32, row as f32, 1.0));
+                if ray.y >= 0.0 {
+                    continue;
+                }
+                let p = camera.eye + ray * (-camera.eye.y / ray.y);
+                let rho = (p.x * p.x + p.z * p.z).sqrt();
+                if rho >= lo && rho < hi {
+                    sum += image.at(col, row);
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 100, "ring [{lo}, {hi}) holds only {n} pixels");
+        sum / n as f32
+    };
+    let edge = |image| (ring(image, 0.72, 0.84), ring(image, 0.9, 1.02));
+    let ((inside, outside), (bare_inside, bare_outside)) = (edge(&with_skin), edge(&without));
+    // Receivers farther than the skin off the sphere's surface: d ≥ (1 + skin)·r from its centre.
+    let far_from = ((1.0 + skinned.sphere_skin).powi(2) - 0.25f32).sqrt();
+    let (far, bare_far) =
+        (ring(&with_skin, far_from, far_from + 0.4), ring(&without, far_from, far_from + 0.4));
+    println!(
+        "across the circle's edge: skin {inside:.4} | {outside:.4}, none {bare_inside:.4} | {bare_outside:.4}; \
+         beyond the skin: {far:.4} against {bare_far:.4}"
+    );
+    assert!(
+        bare_inside - bare_outside > 0.05,
+        "without a skin the edge should be hard: {bare_inside} | {bare_outside}"
+    );
+    assert!((inside - outside).abs() < 0.02, "a hard edge around the circle: {inside} | {outside}");
+    assert!(bare_far < 0.9995, "the sphere should occlude the floor beyond its skin: {bare_far}");
+    // Beyond one radius off the sphere the skin weighs it exactly 1: the same bits.
+    assert_eq!(far, bare_far, "the skin changed the far field");
 }
 
 /// The CPU twin sets the shader's bits for a receiver whose frame and jitter are known.

@@ -16,6 +16,7 @@ layout(push_constant) uniform DistantConstants {
     uint downsample;         // 1, or 2 / 4: one receiver per 2×2 / 4×4 block (see distant_receiver.glsl)
     float surfel_mask_reach; // a surfel's reach under the union, a fraction of its d_far (see mask_reach)
     uint billboard_bounds;   // VKAO_BILLBOARD_BOUNDS_*: what the billboards' depth bounds (distant_billboard.glsl)
+    float sphere_skin;       // a sphere's weight rises over this fraction of r off its surface (distant_occluder)
 } params;
 
 layout(set = VKAO_SET_PASS, binding = VKAO_BINDING_DISTANT_ND_LAYERS) uniform usampler2D nd_layers;  // .xy: front layer

@@ -149,13 +149,13 @@ uvec4 surfel_patch_hits(uvec4 candidates, MaskFrame f, vec3 to_centre, float in_
     return hits;
 }
 
-// The bits one sphere (or surfel, unit normal m ≠ 0: its patch) blocks. A sphere's near-split
-// and falloff weight w shrinks its cone to sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
+// The bits one sphere (or surfel, unit normal m ≠ 0: its patch) blocks. A sphere's near-split,
+// skin and falloff weight w shrinks its cone to sin²α' = w sin²α: above the horizon the cone's cosine-weighted solid angle is cosθ sin²α,
 // so its expected occlusion is scaled by w exactly, as in the additive accumulation.
 // Both kinds go through one cone_mask (a sphere's cone, or the cone bounding a patch): a
 // rasteriser that runs both sides of a branch (lavapipe does) then evaluates it once.
 uvec4 distant_sphere_mask(vec3 p, float depth, MaskFrame f, vec4 sphere, vec4 m, vec4 rect, uvec4 cell, float d_far, float near,
-                          float band, uint falloff) {
+                          float band, uint falloff, float skin) {
     bool surfel = dot(m.xyz, m.xyz) > 0.0;
     vec3 to_centre;
     float d2;
@@ -176,7 +176,7 @@ uvec4 distant_sphere_mask(vec3 p, float depth, MaskFrame f, vec4 sphere, vec4 m,
         axis = close ? -m.xyz : to_centre * inversesqrt(d2);
         sin_alpha2 = close ? 1.0 : bound2 / d2;
     } else {
-        counts = distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2);
+        counts = distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, skin, to_centre, inv_d, weight, r2);
         axis = to_centre * inv_d;
         sin_alpha2 = weight * r2 * inv_d * inv_d;
     }

@@ -51,6 +51,14 @@ bool near_surfel_plane(float in_front, float d2, float depth) {
 //     0 where its surface is `near − band` away to 1 at `near` (band 0: the hard split);
 //   - `falloff` (paper §8) scales the occlusion by 1 − d²/d_far², so it reaches zero at d_far
 //     continuously; on the sphere's axis that is exactly subtracting ε, what the cut drops.
+//   - `skin` > 0 (`--sphere-skin`, a fraction of r; 0 for atoms): a sphere fitted inside a
+//     mesh's solid pokes out of the faces it stands near (its radius trades covering the
+//     cluster against spilling out of the solid), and a receiver on such a face just outside
+//     the sphere saw the cap that pokes out as an occluder at full weight, while one just
+//     inside it, on the surface the sphere stands for, saw nothing: a hard circle on the face,
+//     dark around its edge. The weight rises smoothly from 0 at the sphere's surface to 1 at
+//     `skin`·r from it, so the circle's edge is gone; what lies within that skin of a sphere is
+//     the surfels' and the local term's to count.
 //   - a surfel (unit normal m ≠ 0, head-on radius r, scene/surfels.rs) stands in as the
 //     sphere of radius² r²·cosφ, φ between m and the direction from the surfel to p: its
 //     cross-section is the patch's area as seen from p, 0 behind the patch or within
@@ -64,7 +72,7 @@ bool near_surfel_plane(float in_front, float d2, float depth) {
 //   - a surfel of a coarser level (m.w > 0: scene/occluders.rs, SURFEL_LEVELS) takes over from
 //     the finer level, whose full cells reach m.w·d_far: its weight rises as d²/(m.w·d_far)²
 //     there, the complement of the finer level's falloff, so the levels hand over smoothly.
-bool distant_occluder(vec3 p, float depth, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff,
+bool distant_occluder(vec3 p, float depth, vec4 sphere, vec4 m, float d_far, float near, float band, uint falloff, float skin,
                       out vec3 to_centre, out float inv_d, out float weight, out float radius2) {
     to_centre = sphere.xyz - p;
     float d2 = dot(to_centre, to_centre);
@@ -87,17 +95,21 @@ bool distant_occluder(vec3 p, float depth, vec4 sphere, vec4 m, float d_far, flo
         if (weight <= 0.0) return false;
     }
     if (falloff != 0u) weight *= 1.0 - d2 / reach2;
+    if (!surfel && skin > 0.0) {
+        weight *= smoothstep(0.0, skin * r, sqrt(d2) - r);
+        if (weight <= 0.0) return false;
+    }
     radius2 = r * r * facing;
     return true;
 }
 
 float distant_occlusion(vec3 p, float depth, vec3 n, vec4 sphere, vec4 m, float d_far, float near, float band,
-                        uint falloff) {
+                        uint falloff, float skin) {
     vec3 to_centre;
     float inv_d;
     float weight;
     float r2;
-    if (!distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, to_centre, inv_d, weight, r2)) return 0.0;
+    if (!distant_occluder(p, depth, sphere, m, d_far, near, band, falloff, skin, to_centre, inv_d, weight, r2)) return 0.0;
     return weight * sphere_cap_occlusion(dot(n, to_centre) * inv_d, r2 * inv_d * inv_d);
 }
 

@@ -89,6 +89,12 @@ pub struct AoParams {
     /// only, and the outputs are the picture. See [`guard_band_pixels`].
     #[serde(default)]
     pub guard_band: f32,
+    /// A distant sphere's weight rises from 0 at its surface to 1 this fraction of its radius
+    /// off it (glsl/include/distant_occlusion.glsl): a sphere fitted inside a solid pokes out
+    /// of its faces, and without the skin it drew a hard circle on them. 0 for atoms, which
+    /// are their own surface. See [`DEFAULT_SPHERE_SKIN`].
+    #[serde(default)]
+    pub sphere_skin: f32,
 }
 
 fn default_gtao_crossing() -> bool {
@@ -127,6 +133,13 @@ pub const DEFAULT_EPSILON: f32 = 1.0 / 255.0;
 /// courtyard-inside 0.054 → 0.046); no other case moves by more than 0.001. At 4:3 the frame
 /// has 3.5× the picture's pixels (1.86× at 0.2): 250 against 133 target bytes per pixel.
 pub const DEFAULT_GUARD_BAND: f32 = 0.5;
+
+/// `sphere_skin` for stand-in spheres (fitted inside meshes, or from `--spheres-file`), chosen
+/// on the evaluation suite's tuning cases (README, "Fitted spheres without hard circles").
+pub const DEFAULT_SPHERE_SKIN: f32 = 2.0;
+/// Largest `--sphere-skin`: beyond a few radii a sphere no longer reaches the receivers near
+/// the solid it stands for at all.
+pub const MAX_SPHERE_SKIN: f32 = 8.0;
 
 impl AoParams {
     /// Defaults, measured against the CPU reference (README, "Evaluation suite"): the paper's additive
@@ -187,6 +200,8 @@ impl AoParams {
             distant_resolution: DistantResolution::Full,
             local: true,
             guard_band: DEFAULT_GUARD_BAND,
+            // `AoParams::resolve` keeps it for stand-in spheres, 0 for atoms.
+            sphere_skin: DEFAULT_SPHERE_SKIN,
         }
     }
 
@@ -254,6 +269,15 @@ impl AoParams {
                 format!(
                     "{}: must be in [0, {MAX_GUARD_BAND}] (a fraction of the image height)",
                     self.guard_band
+                ),
+            ));
+        }
+        if !(self.sphere_skin.is_finite() && (0.0..=MAX_SPHERE_SKIN).contains(&self.sphere_skin)) {
+            return Err(Error::invalid(
+                "--sphere-skin",
+                format!(
+                    "{}: must be in [0, {MAX_SPHERE_SKIN}] (a fraction of a sphere's radius)",
+                    self.sphere_skin
                 ),
             ));
         }
@@ -358,6 +382,14 @@ mod tests {
             ));
         }
         assert!(AoParams { guard_band: MAX_GUARD_BAND, ..params() }.validate().is_ok());
+        for sphere_skin in [-0.5, MAX_SPHERE_SKIN + 1.0, f32::NAN, f32::INFINITY] {
+            assert!(matches!(
+                AoParams { sphere_skin, ..params() }.validate(),
+                Err(Error::InvalidParameter { name: "--sphere-skin", .. })
+            ));
+        }
+        assert!(AoParams { sphere_skin: 0.0, ..params() }.validate().is_ok());
+        assert!(AoParams { sphere_skin: MAX_SPHERE_SKIN, ..params() }.validate().is_ok());
     }
 
     #[test]

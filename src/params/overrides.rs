@@ -71,6 +71,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub guard_band: Option<f32>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub sphere_skin: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub terms: Option<AoTerms>,
 }
 
@@ -102,6 +104,7 @@ impl AoOverrides {
             falloff: top.falloff.or(self.falloff),
             distant_resolution: top.distant_resolution.or(self.distant_resolution),
             guard_band: top.guard_band.or(self.guard_band),
+            sphere_skin: top.sphere_skin.or(self.sphere_skin),
             terms: top.terms.or(self.terms),
         }
     }
@@ -121,7 +124,8 @@ impl AoParams {
     ///   (atoms) or the union of both terms is asked for (then full), unless given;
     /// - with the distant term not requested (`terms.distant == false`), the distant pass is off;
     /// - GTAO's thickness is the ND-buffer's layers when the distant pass runs on occluders,
-    ///   infinite (`none`) otherwise, unless given.
+    ///   infinite (`none`) otherwise, unless given;
+    /// - the distant spheres' skin is 0 where they are the geometry (atoms), unless given.
     pub fn resolve(overrides: &AoOverrides, scene: &Scene, occluders: &Occluders) -> Result<AoParams> {
         let defaults = AoParams::defaults_for(scene);
         let r_far = overrides.r_far.unwrap_or(defaults.r_far);
@@ -194,6 +198,12 @@ impl AoParams {
             distant_resolution,
             local: terms.local,
             guard_band: overrides.guard_band.unwrap_or(defaults.guard_band),
+            // Atoms are their own surface: a receiver just off one is occluded by it in full.
+            sphere_skin: overrides.sphere_skin.unwrap_or(if occluders.are_the_geometry() {
+                0.0
+            } else {
+                defaults.sphere_skin
+            }),
         };
         params.validate()?;
         Ok(params)
@@ -220,8 +230,21 @@ mod tests {
         let atoms = Occluders { source: "atoms".into(), ..Default::default() };
         assert_eq!(
             AoParams::resolve(&AoOverrides::default(), &scene, &atoms).unwrap(),
-            AoParams::defaults_for(&scene)
+            AoParams { sphere_skin: 0.0, ..AoParams::defaults_for(&scene) }
         );
+    }
+
+    #[test]
+    fn stand_in_spheres_get_a_skin_and_atoms_none_unless_given() {
+        let scene = sphere();
+        let fitted = AoParams::resolve(&AoOverrides::default(), &scene, &Occluders::default()).unwrap();
+        assert_eq!(fitted.sphere_skin, crate::params::DEFAULT_SPHERE_SKIN);
+        let atoms = Occluders { source: "atoms".into(), ..Default::default() };
+        assert_eq!(AoParams::resolve(&AoOverrides::default(), &scene, &atoms).unwrap().sphere_skin, 0.0);
+        let given = AoOverrides { sphere_skin: Some(0.25), ..Default::default() };
+        assert_eq!(AoParams::resolve(&given, &scene, &atoms).unwrap().sphere_skin, 0.25);
+        let absurd = AoOverrides { sphere_skin: Some(-1.0), ..Default::default() };
+        assert!(AoParams::resolve(&absurd, &scene, &atoms).is_err());
     }
 
     #[test]

@@ -57,6 +57,8 @@ pub struct DistantConstants {
     pub surfel_mask_reach: f32,
     /// `BILLBOARD_BOUNDS_*`: what this draw's billboards bound in depth.
     pub billboard_bounds: u32,
+    /// `--sphere-skin`: a sphere's weight rises over this fraction of its radius off its surface.
+    pub sphere_skin: f32,
 }
 
 /// Mirrors the push constants of `glsl/distant_upsample.frag`.
@@ -77,6 +79,8 @@ pub struct DistantInputs<'a> {
     pub near_band: f32,
     /// Scale each sphere's occlusion to zero at d_far (paper §8).
     pub falloff: bool,
+    /// `--sphere-skin` (see `AoParams::sphere_skin`).
+    pub sphere_skin: f32,
     pub accumulation: DistantAccumulation,
     /// `--combine union`: the image-space pass already wrote its samples into the mask, so
     /// the distant spheres are ORed into it instead of into a cleared one.
@@ -445,6 +449,7 @@ impl DistantPass {
             downsample: inputs.downsample.max(1),
             surfel_mask_reach: crate::scene::occluders::SURFEL_MASK_REACH,
             billboard_bounds: BILLBOARD_BOUNDS_FAR_SIDE,
+            sphere_skin: inputs.sphere_skin,
         };
         let reduced = constants.downsample > 1;
         let sets = [inputs.frame_set, self.bindings.set];
@@ -826,7 +831,8 @@ mod tests {
         assert_eq!(std::mem::offset_of!(DistantConstants, downsample), 24);
         assert_eq!(std::mem::offset_of!(DistantConstants, surfel_mask_reach), 28);
         assert_eq!(std::mem::offset_of!(DistantConstants, billboard_bounds), 32);
-        assert_eq!(std::mem::size_of::<DistantConstants>(), 36);
+        assert_eq!(std::mem::offset_of!(DistantConstants, sphere_skin), 36);
+        assert_eq!(std::mem::size_of::<DistantConstants>(), 40);
         assert_eq!(std::mem::offset_of!(UpsampleConstants, plane_tolerance), 4);
         assert_eq!(std::mem::size_of::<UpsampleConstants>(), 8);
         // std430 vec4: centre xyz, radius w.
