@@ -3,7 +3,7 @@
 
 #[cfg(test)]
 use crate::params::DistantMode;
-use crate::params::{parse_on_off, AoOverrides, MAX_GUARD_BAND};
+use crate::params::{parse_on_off, AoOverrides, MAX_GUARD_BAND, MAX_SPHERE_SKIN};
 use crate::scene::MAX_SPHERES_PER_OBJECT;
 use crate::shader_interface::PATTERN_SIZE;
 
@@ -26,10 +26,11 @@ pub enum SweepKey {
     DistantAccumulation,
     DistantResolution,
     GuardBand,
+    SphereSkin,
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 16] = [
+    pub const ALL: [SweepKey; 17] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -46,6 +47,7 @@ impl SweepKey {
         SweepKey::DistantAccumulation,
         SweepKey::DistantResolution,
         SweepKey::GuardBand,
+        SweepKey::SphereSkin,
     ];
 
     /// As written on the command line and in `config.sweep` (`max_samples=16`).
@@ -67,6 +69,7 @@ impl SweepKey {
             SweepKey::DistantAccumulation => "distant_accumulation",
             SweepKey::DistantResolution => "distant_resolution",
             SweepKey::GuardBand => "guard_band",
+            SweepKey::SphereSkin => "sphere_skin",
         }
     }
 }
@@ -171,6 +174,12 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
                 "guard_band {value:?}: must be a fraction of the height in [0, {MAX_GUARD_BAND}]"
             )),
         },
+        SweepKey::SphereSkin => match value.parse::<f32>() {
+            Ok(f) if f.is_finite() && (0.0..=MAX_SPHERE_SKIN).contains(&f) => {
+                params(AoOverrides { sphere_skin: Some(f), ..none() })
+            }
+            _ => Err(format!("sphere_skin {value:?}: must be a sphere's radii in [0, {MAX_SPHERE_SKIN}]")),
+        },
     }
 }
 
@@ -214,6 +223,11 @@ mod tests {
         );
         let sweep: Sweep = "spheres=4,16".parse().unwrap();
         assert_eq!(sweep.points[1].change, SweepChange::SpheresPerObject(16));
+        let sweep: Sweep = "sphere_skin=0,2".parse().unwrap();
+        assert_eq!(
+            sweep.points[1].change,
+            SweepChange::Params(AoOverrides { sphere_skin: Some(2.0), ..Default::default() })
+        );
     }
 
     #[test]
@@ -229,6 +243,9 @@ mod tests {
             "distant=sideways",
             "pattern=spiral",
             "denoise=maybe",
+            "sphere_skin=-1",
+            "sphere_skin=9",
+            "sphere_skin=NaN",
             "colour=red",
             "size=",
             "size",
