@@ -276,7 +276,7 @@ impl AoParams {
             return Err(Error::invalid(
                 "--sphere-skin",
                 format!(
-                    "{}: must be in [0, {MAX_SPHERE_SKIN}] (a fraction of a sphere's radius)",
+                    "{}: must be in [0, {MAX_SPHERE_SKIN}] (radii off a sphere's surface)",
                     self.sphere_skin
                 ),
             ));
