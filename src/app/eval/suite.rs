@@ -157,6 +157,10 @@ pub fn model_cases() -> Vec<EvalCase> {
         model("cobrotoxin", "suite/cobrotoxin.pdb", false, CaseView::Framed, true),
         model("hiv-protease", "suite/4E43.pdb", false, CaseView::Framed, false),
         model("md-1u19", "md_1u19.pdb", false, CaseView::Framed, true),
+        // Two solvated systems, boxes of water around a membrane protein (52K atoms) and
+        // around a clay slab (9K), their atoms 2 to 4 pixels wide. Never tuned on.
+        model("rhodopsin-box", "rho.pdb", false, CaseView::Framed, true),
+        model("clay-box", "suite/big.pdb", false, CaseView::Framed, true),
     ]
 }
 
