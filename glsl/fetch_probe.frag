@@ -24,7 +24,7 @@ void main() {
         out_value = 1.0;
         return;
     }
-    SearchDisc disc = search_disc(depth);
+    SearchDisc disc = search_disc(depth, pixel);
     decorrelate(pixel, disc);
     // Every fetched word feeds the result, so no tap can be optimised away.
     uint folded = receiver.y;

@@ -536,7 +536,7 @@ void main() {
     vec3 p = frame_pixel_ray(pixel) * depth;
     vec3 n = nd_normal(receiver);
     vec3 v = normalize(-p);
-    float radius_px = params.r_far * params.pixel_focal / depth;
+    float radius_px = frame_disc_radius_px(params.r_far, params.pixel_focal, depth, pixel);
     ivec2 size = ivec2(frame.viewport.xy);
     vec2 noise_pixel = vec2(pixel) + vec2(params.noise_shift_x, params.noise_shift_y);
     float rotation = gradient_noise(noise_pixel) * PI;

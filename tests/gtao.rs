@@ -28,7 +28,11 @@ fn render_local(scene: &Scene, camera: &Camera, params: &AoParams) -> FloatImage
     let device = common::validated_device();
     let mut renderer = Renderer::new(&device, scene, camera.width, camera.height, params).unwrap();
     let stats = renderer.render(camera).unwrap();
-    assert!(stats.passes.iter().any(|p| p.name == vkao::PassId::Gtao), "the gtao pass ran");
+    let pass = match params.local_method {
+        LocalMethod::Gtao => vkao::PassId::Gtao,
+        LocalMethod::Paper => vkao::PassId::ImageSpace,
+    };
+    assert!(stats.passes.iter().any(|p| p.name == pass), "the {pass:?} pass ran");
     let ao = renderer.read_ao_local().unwrap();
     drop(renderer);
     common::assert_validation_clean(&device);
@@ -407,3 +411,51 @@ fn pattern_seeds_give_independent_noise_that_averages_out() {
 /// Measured on lavapipe: one seed 0.0255, four averaged 0.0206 (0.81x); identical seeds would
 /// give 1x, and so would a seed that left GTAO's noise where it was.
 const SEED_AVERAGE_ERROR_SHARE: f32 = 0.9;
+
+/// An `r_far` far larger than the scene is a user's way of asking for uncapped AO. Its disc
+/// then spans more than the frame, and spread over it every tap but the first fell off the
+/// frame: the local term came out open (GTAO's mean occlusion 0.000 against the reference's 0.200
+/// here). The disc is now no wider than the distance to the frame's farthest corner, so the
+/// taps stay where the geometry is, for GTAO and for the paper's pass alike.
+#[test]
+fn r_far_beyond_the_scene_still_occludes() {
+    if !common::gpu_available() {
+        return;
+    }
+    let floor = quad("floor", Vec3::new(-3.0, 0.0, 3.0), Vec3::X * 6.0, Vec3::NEG_Z * 6.0);
+    let wall = quad("wall", Vec3::new(-3.0, 0.0, -3.0), Vec3::X * 6.0, Vec3::Y * 3.0);
+    let scene = Scene { source: "corner".into(), objects: vec![floor, wall] };
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 2.0, 3.5),
+        Vec3::new(0.0, 0.3, -2.0),
+        Vec3::Y,
+        50.0,
+        0.05,
+        30.0,
+        128,
+        96,
+    )
+    .unwrap();
+    let r_far = 1.0e6;
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &ReferenceSettings { rays: 128, r_far: Some(r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let mean_occlusion = |ao: &FloatImage| {
+        let covered: Vec<f32> =
+            ao.pixels.iter().zip(&reference.mask).filter(|(_, &m)| m).map(|(a, _)| 1.0 - a).collect();
+        covered.iter().sum::<f32>() / covered.len() as f32
+    };
+    let expected = mean_occlusion(&reference.accessibility);
+    for method in [LocalMethod::Gtao, LocalMethod::Paper] {
+        let params = AoParams { r_far, local_method: method, ..AoParams::defaults_for(&scene) };
+        let found = mean_occlusion(&render_local(&scene, &camera, &params));
+        println!("r_far {r_far:e}, {method:?}: mean occlusion {found:.3}, reference {expected:.3}");
+        assert!(
+            found > 0.5 * expected,
+            "{method:?}: the local term is left open ({found} against {expected})"
+        );
+    }
+}

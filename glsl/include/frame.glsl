@@ -29,6 +29,17 @@ vec3 frame_pixel_ray(ivec2 pixel) {
     return frame_ndc_ray((vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0);
 }
 
+// The r_far disc's radius at `pixel`, whose receiver lies at view depth `depth`, in pixels
+// (`pixels_per_unit`: pixels per world unit at depth 1), no wider than the distance from the
+// pixel to the frame's farthest corner: every other pixel lies within that, so a wider disc
+// would only spread its taps off the frame, where nothing is found (with r_far larger than the
+// scene the local term came out open).
+float frame_disc_radius_px(float r_far, float pixels_per_unit, float depth, ivec2 pixel) {
+    vec2 centre = vec2(pixel) + 0.5;
+    vec2 farthest_corner = max(centre, frame.viewport.xy - centre);
+    return min(r_far * pixels_per_unit / depth, length(farthest_corner));
+}
+
 // Reverse depth: near / linear depth (0 infinitely far), as the distant pass's reduced-resolution
 // depth test holds it. Its relative precision is the same at any distance, so a plane a small
 // fraction of a surfel's reach off its patch stays apart from the patch's own receivers in the

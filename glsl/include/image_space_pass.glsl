@@ -126,7 +126,7 @@ void main() {
     // World area of one pixel at depth 1, with sphere_scale² and 1/π folded in.
     float area_per_pixel = params.sphere_scale * params.sphere_scale / (VKAO_PI * params.pixel_focal * params.pixel_focal);
 
-    SearchDisc disc = search_disc(depth);
+    SearchDisc disc = search_disc(depth, pixel);
     decorrelate(pixel, disc);
     float occlusion = 0.0;
 #ifdef IMAGE_SPACE_UNION
