@@ -253,3 +253,47 @@ fn the_distant_term_does_not_depend_on_the_local_pass() {
     drop(renderer);
     common::assert_validation_clean(&device);
 }
+
+/// The upsample and the distant term's denoise shade only pixels with a surface (an early depth
+/// test against the front layer, as the local term's passes do): on a SIMD rasteriser a group
+/// of background pixels would still run their loops once, and they had cost about as much again
+/// as the covered pixels on the default scene (upsample 89 → 46 ms, denoise 87 → 44 ms at
+/// 1024×768). Where the device counts the samples passing the test, they are the covered
+/// pixels (twice for the denoise's two directions); the background reads fully open.
+#[test]
+fn reduced_resolution_passes_shade_only_pixels_with_a_surface() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, occluders, camera) = scene();
+    let device = common::validated_device();
+    let quarter = params(
+        &scene,
+        &occluders,
+        AoOverrides { distant_resolution: Some(DistantResolution::Quarter), ..Default::default() },
+    );
+    assert!(quarter.denoise, "the denoise runs by default");
+    let mut renderer = Renderer::new(&device, &scene, W, H, &quarter).unwrap();
+    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
+    let stats = renderer.render(&camera).unwrap();
+    let frame = render(&mut renderer, &camera, &quarter);
+    drop(renderer);
+    common::assert_validation_clean(&device);
+    let covered = frame.depth.pixels.iter().filter(|&&d| d > 0.0).count();
+    let total = frame.depth.pixels.len();
+    assert!(
+        covered > total / 10 && covered < total * 9 / 10,
+        "the view shows ground and sky ({covered} of {total})"
+    );
+    for (depth, value) in frame.depth.pixels.iter().zip(&frame.distant.pixels) {
+        if *depth <= 0.0 {
+            assert_eq!(*value, 1.0, "a background pixel's distant term is not fully open");
+        }
+    }
+    for (pass, directions) in [(vkao::PassId::DistantUpsample, 1), (vkao::PassId::DistantDenoise, 2)] {
+        let timing = stats.passes.iter().find(|p| p.name == pass).unwrap_or_else(|| panic!("{pass:?} ran"));
+        if let Some(passed) = timing.samples_passed {
+            assert_eq!(passed as usize, directions * covered, "{pass:?} shaded pixels without a surface");
+        }
+    }
+}

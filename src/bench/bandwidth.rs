@@ -182,10 +182,12 @@ impl FrameShape<'_> {
             }
             // Two directions; per direction every pixel reads its own ND texel and value, and a
             // covered pixel 2·radius taps of both.
+            // The filter's two directions shade only pixels with a surface (a depth test), each
+            // reading its own and its taps' ND texels and values; the clears write every pixel.
             PassId::Denoise => {
                 let taps = 2 * DENOISE_RADIUS as u64;
                 Traffic {
-                    bytes_read: 2 * (pixels + self.covered() * taps) * (ND_TEXEL + AO_LOCAL),
+                    bytes_read: 2 * self.covered() * (1 + taps) * (ND_TEXEL + AO_LOCAL),
                     bytes_written: 2 * pixels * AO_LOCAL,
                 }
             }
@@ -220,17 +222,17 @@ impl FrameShape<'_> {
                 let pixels = self.distant_pixels();
                 Traffic { bytes_read: pixels * MASK_TEXEL, bytes_written: pixels * AO_DISTANT }
             }
-            // Per pixel its ND texel; per covered pixel 4×4 low-resolution taps, each an ND
-            // texel (the tap's receiver) and a value.
+            // Per pixel with a surface (a depth test) its ND texel and 4×4 low-resolution taps,
+            // each an ND texel (the tap's receiver) and a value; the clear writes every pixel.
             PassId::DistantUpsample => Traffic {
-                bytes_read: pixels * ND_TEXEL + self.covered() * 16 * (ND_TEXEL + AO_DISTANT),
+                bytes_read: self.covered() * (ND_TEXEL + 16 * (ND_TEXEL + AO_DISTANT)),
                 bytes_written: pixels * AO_DISTANT,
             },
-            // The denoise filter's two directions, on the R32 occlusion.
+            // The denoise filter's two directions, on the R32 occlusion, as for the local term.
             PassId::DistantDenoise => {
                 let taps = 2 * DENOISE_RADIUS as u64;
                 Traffic {
-                    bytes_read: 2 * (pixels + self.covered() * taps) * (ND_TEXEL + AO_DISTANT),
+                    bytes_read: 2 * self.covered() * (1 + taps) * (ND_TEXEL + AO_DISTANT),
                     bytes_written: pixels * (AO_LOCAL + AO_DISTANT),
                 }
             }

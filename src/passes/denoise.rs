@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use super::fullscreen::{
     fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST, FULLY_OPEN,
+    NO_OCCLUSION,
 };
 use crate::error::Result;
 use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
@@ -66,7 +67,9 @@ pub struct DenoisePass {
     /// pixels with a surface (`COVERAGE_TEST`: the background of the local term is 1, which
     /// the targets are cleared to).
     pipeline: GraphicsPipeline,
-    /// Writes `ao_denoise_tmp` for the distant term's first direction, every pixel.
+    /// Writes `ao_denoise_tmp` for the distant term's first direction, shading only pixels
+    /// with a surface (the background of the distant term is occlusion 0, which the targets are
+    /// cleared to).
     distant_first_pipeline: GraphicsPipeline,
     /// Writes the R32 `ao_distant`.
     distant_pipeline: GraphicsPipeline,
@@ -106,8 +109,9 @@ impl DenoisePass {
             )
         };
         let pipeline = pipeline_for("denoise", AO_LOCAL_FORMAT, Some(COVERAGE_TEST))?;
-        let distant_first_pipeline = pipeline_for("distant denoise (horizontal)", AO_LOCAL_FORMAT, None)?;
-        let distant_pipeline = pipeline_for("distant denoise", AO_DISTANT_FORMAT, None)?;
+        let distant_first_pipeline =
+            pipeline_for("distant denoise (horizontal)", AO_LOCAL_FORMAT, Some(COVERAGE_TEST))?;
+        let distant_pipeline = pipeline_for("distant denoise", AO_DISTANT_FORMAT, Some(COVERAGE_TEST))?;
         Ok(DenoisePass {
             device: device.clone(),
             pipeline,
@@ -132,8 +136,9 @@ impl DenoisePass {
         term: DenoisedTerm,
         disc_px_at_unit_depth: f32,
     ) {
-        // The local term's background pixels are 1 (fully open, as gtao and image_space leave
-        // them), so only pixels with a surface are filtered; the distant term filters all.
+        // Only pixels with a surface are filtered: the background keeps the value the term's
+        // passes give it, accessibility 1 for the local term (as gtao and image_space leave it),
+        // occlusion 0 for the distant term (as the resolve and the upsample leave it).
         let (first, first_pipeline, second_pipeline, output, clear, coverage) = match term {
             DenoisedTerm::Local => (
                 &self.first,
@@ -148,8 +153,8 @@ impl DenoisePass {
                 &self.distant_first_pipeline,
                 &self.distant_pipeline,
                 &targets.ao_distant,
-                None,
-                None,
+                Some(NO_OCCLUSION),
+                Some(&targets.depth_front),
             ),
         };
         let constants = |direction| DenoiseConstants {

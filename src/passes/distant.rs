@@ -20,7 +20,10 @@ use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 use super::denoise::DENOISE_PLANE_TOLERANCE;
-use super::fullscreen::{fullscreen_pipeline, record_fullscreen, FullscreenTarget};
+use super::fullscreen::{
+    fullscreen_pipeline, fullscreen_pipeline_specialized, record_fullscreen, FullscreenTarget, COVERAGE_TEST,
+    NO_OCCLUSION,
+};
 use crate::error::Result;
 use crate::gpu::barrier::{image_barrier, transition, Use};
 use crate::gpu::descriptors::{
@@ -299,13 +302,16 @@ impl DistantPass {
         let upsample_from_distant = upsample_set("distant upsample (from ao_distant)", &targets.ao_distant)?;
         let upsample_from_raw =
             upsample_set("distant upsample (from ao_distant_raw)", &targets.ao_distant_raw)?;
-        let upsample = fullscreen_pipeline(
+        // Only pixels with a surface are upsampled (`COVERAGE_TEST`); the rest keep occlusion 0.
+        let upsample = fullscreen_pipeline_specialized(
             device,
             "distant upsample",
             &shaders::DISTANT_UPSAMPLE_FRAG,
             &[frame_layout.raw, upsample_from_raw.layout.raw],
             std::mem::size_of::<UpsampleConstants>() as u32,
             &[AO_DISTANT_FORMAT],
+            &[],
+            Some(COVERAGE_TEST),
         )?;
         let gather_mask_with = |name, blend| {
             GraphicsPipeline::new(
@@ -646,7 +652,12 @@ impl DistantPass {
             &self.upsample,
             &[frame_set, set],
             bytemuck::bytes_of(&constants),
-            FullscreenTarget { images: &[output], clear: None, area: targets.visible, coverage: None },
+            FullscreenTarget {
+                images: &[output],
+                clear: Some(NO_OCCLUSION),
+                area: targets.visible,
+                coverage: Some(&targets.depth_front),
+            },
         );
     }
 

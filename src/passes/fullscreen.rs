@@ -39,6 +39,10 @@ pub const COVERAGE_TEST: DepthState = DepthState::test(DEPTH_FORMAT, vk::Compare
 /// open, the value the local passes give a pixel without a surface.
 pub const FULLY_OPEN: vk::ClearColorValue = vk::ClearColorValue { float32: [1.0; 4] };
 
+/// What a distant-term target is cleared to under [`COVERAGE_TEST`]: occlusion 0, the value the
+/// distant passes give a pixel without a surface.
+pub const NO_OCCLUSION: vk::ClearColorValue = vk::ClearColorValue { float32: [0.0; 4] };
+
 /// Records: targets → colour attachments, one full-screen triangle over `target.area`,
 /// targets → sampled.
 pub fn record_fullscreen(
