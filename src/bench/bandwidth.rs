@@ -180,8 +180,6 @@ impl FrameShape<'_> {
                     .sum();
                 Traffic { bytes_read: texels * ND_TEXEL, bytes_written: texels * ND_TEXEL }
             }
-            // Two directions; per direction every pixel reads its own ND texel and value, and a
-            // covered pixel 2·radius taps of both.
             // The filter's two directions shade only pixels with a surface (a depth test), each
             // reading its own and its taps' ND texels and values; the clears write every pixel.
             PassId::Denoise => {
