@@ -276,7 +276,8 @@ fn reduced_resolution_passes_shade_only_pixels_with_a_surface() {
     let mut renderer = Renderer::new(&device, &scene, W, H, &quarter).unwrap();
     renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches).unwrap();
     let stats = renderer.render(&camera).unwrap();
-    let frame = render(&mut renderer, &camera, &quarter);
+    let [front, _] = renderer.read_nd_layers().unwrap();
+    let frame = Frame { distant: renderer.read_ao_distant().unwrap(), depth: front.depth };
     drop(renderer);
     common::assert_validation_clean(&device);
     let covered = frame.depth.pixels.iter().filter(|&&d| d > 0.0).count();

@@ -89,14 +89,15 @@ bool distant_occluder(vec3 p, float depth, vec4 sphere, vec4 m, float d_far, flo
     if (d2 >= reach2 || (surfel && near_surfel_plane(in_front, d2, depth))) return false;
     float inner = m.w * d_far;
     weight = m.w > 0.0 ? min(d2 / (inner * inner), 1.0) : 1.0;
+    // How far p lies off the sphere's surface (the near split's and the skin's distance).
+    float surface = sqrt(d2) - r;
     if (near > 0.0) {
-        float surface = sqrt(d2) - r;
         weight *= band > 0.0 ? smoothstep(near - band, near, surface) : float(surface > near);
         if (weight <= 0.0) return false;
     }
     if (falloff != 0u) weight *= 1.0 - d2 / reach2;
     if (!surfel && skin > 0.0) {
-        weight *= smoothstep(0.0, skin * r, sqrt(d2) - r);
+        weight *= smoothstep(0.0, skin * r, surface);
         if (weight <= 0.0) return false;
     }
     radius2 = r * r * facing;
