@@ -44,6 +44,11 @@ layout(push_constant) uniform GtaoConstants {
     // not a uvec2, which std430 would align to 8 bytes.
     uint noise_shift_x;
     uint noise_shift_y;
+    // `--gtao-slice-boost`: the most slices a pixel takes (`gtao_max_slices` in
+    // src/passes/gtao.rs), and the disc radius from which it takes only `slices`, where the
+    // denoise filters at its full width (see `pixel_slices`).
+    uint max_slices;
+    float full_filter_disc_px;
 } params;
 
 // The modes are specialisation constants, one pipeline per setting, so that each carries only
@@ -525,6 +530,20 @@ const uint GAP_BITS = (1u << (3u * TAP_REF_BITS)) - 1u;
 const uint GAP_ON_POSITIVE_SIDE = 1u << (3u * TAP_REF_BITS);
 const uint GAP_SLICE_SHIFT = 3u * TAP_REF_BITS + 1u;
 
+// Slices of a receiver whose r_far disc is `disc_px` pixels in radius (before the frame's cap):
+// the budget's `slices` where the denoise filters at its full width, and below that width
+// slices · (full_filter_disc_px / disc_px)², rounded, up to `max_slices`. The denoise's width
+// follows the disc, so its footprint, the pixels whose independent noise it averages, shrinks
+// with the disc's area; the pass makes up for the loss with slices of its own. A molecule's
+// atoms, a few pixels wide, are where this matters most: the denoise's plane and normal
+// weights keep each atom apart, and three slices' noise was the larger part of the error
+// (README "More slices where the denoise is narrow"). Mirrors `gtao_pixel_slices` in
+// src/passes/gtao.rs.
+uint pixel_slices(float disc_px) {
+    float wanted = float(params.slices) * (params.full_filter_disc_px * params.full_filter_disc_px) / max(disc_px * disc_px, 1.0);
+    return clamp(uint(wanted + 0.5), params.slices, max(params.max_slices, params.slices));
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     uvec2 receiver = texelFetch(nd_layers, pixel, 0).xy;
@@ -556,8 +575,9 @@ void main() {
     uint gaps[2 * VKAO_GTAO_MAX_SLICES];
     uint gap_count = 0u;
     vec2 next_direction = vec2(cos(rotation), sin(rotation));
-    vec2 turn = vec2(cos(PI / float(params.slices)), sin(PI / float(params.slices)));
-    for (uint s = 0u; s < params.slices; ++s) {
+    uint slices = pixel_slices(params.r_far * params.pixel_focal / depth);
+    vec2 turn = vec2(cos(PI / float(slices)), sin(PI / float(slices)));
+    for (uint s = 0u; s < slices; ++s) {
         vec2 dir2 = next_direction;
         next_direction = vec2(dir2.x * turn.x - dir2.y * turn.y, dir2.x * turn.y + dir2.y * turn.x);
         slice_directions[s] = dir2;
@@ -667,7 +687,7 @@ void main() {
     }
     float visible = 0.0;
     float total = 0.0;
-    for (uint s = 0u; s < params.slices; ++s) {
+    for (uint s = 0u; s < slices; ++s) {
         SliceFrame slice_plane = slice_frame(slice_directions[s], n, v);
         if (slice_plane.weight == 0.0) continue;
         float start = slice_plane.start;

@@ -318,6 +318,11 @@ pub struct AoOptions {
     /// (default on).
     #[arg(long, value_parser = parse_on_off)]
     pub gtao_peel: Option<bool>,
+    /// GTAO: where a pixel's r_far disc is too small for the denoise to filter at its full
+    /// width (under 24 px), the pixel takes more slices, up to this many times the tap budget's
+    /// (1..=8; default 4; 1: every pixel takes the budget's; no effect with --denoise off).
+    #[arg(long)]
+    pub gtao_slice_boost: Option<u32>,
     /// Far samples of the local term read the ND-buffer pyramid (nd_mips pass): on or off.
     #[arg(long, value_parser = parse_on_off)]
     pub nd_mips: Option<bool>,
@@ -407,6 +412,7 @@ impl AoOptions {
             gtao_thickness: self.gtao_thickness,
             gtao_crossing: self.gtao_crossing,
             gtao_peel: self.gtao_peel,
+            gtao_slice_boost: self.gtao_slice_boost,
             epsilon: self.epsilon,
             distant: self.distant,
             combine: self.combine,

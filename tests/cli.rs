@@ -191,6 +191,11 @@ fn render_sphere_writes_the_output_contract() {
         frame["params"]["denoise_width"],
         serde_json::json!({ "max_taps_per_side": 3, "disc_px_per_tap": 8.0 })
     );
+    assert_eq!(frame["params"]["gtao_slice_boost"], 4);
+    assert_eq!(
+        frame["params"]["gtao_slices"],
+        serde_json::json!({ "budget": 3, "most": 12, "full_filter_disc_px": 24.0, "taps_per_side": 6 })
+    );
 
     // The depth EXRs decode and have the frame's size.
     for name in ["nd_front_depth.exr", "nd_back_depth.exr"] {

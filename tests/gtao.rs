@@ -362,23 +362,10 @@ fn pattern_seeds_give_independent_noise_that_averages_out() {
     if !common::gpu_available() {
         return;
     }
-    let (scene, _) =
-        vkao::scene::load_scene_with_occluders("globule", &vkao::scene::OccluderArgs::default()).unwrap();
-    let bounds = scene.bounds();
-    let centre = bounds.center();
-    let eye = centre + Vec3::new(0.35, 0.3, 1.0).normalize() * 0.9 * bounds.diagonal();
-    let camera = Camera::look_at(
-        eye,
-        centre,
-        Vec3::Y,
-        45.0,
-        0.05 * bounds.diagonal(),
-        4.0 * bounds.diagonal(),
-        160,
-        120,
-    )
-    .unwrap();
-    let params = AoParams::defaults_for(&scene);
+    let (scene, camera) = molecule_at_small_discs();
+    // The budget's slices alone: the boost's extra slices leave less noise to measure (and
+    // more pixels whose half-float value two seeds round alike).
+    let params = AoParams { gtao_slice_boost: 1, ..AoParams::defaults_for(&scene) };
     let reference = render_reference(
         &ReferenceGeometry::Mesh(&scene),
         &camera,
@@ -458,4 +445,130 @@ fn r_far_beyond_the_scene_still_occludes() {
             "{method:?}: the local term is left open ({found} against {expected})"
         );
     }
+}
+
+/// The built-in molecule seen whole at 160×120 (the seeds test's view): atoms a few pixels wide,
+/// r_far discs of a few pixels, where the denoise filters at its narrowest.
+fn molecule_at_small_discs() -> (Scene, Camera) {
+    let (scene, _) =
+        vkao::scene::load_scene_with_occluders("globule", &vkao::scene::OccluderArgs::default()).unwrap();
+    let bounds = scene.bounds();
+    let centre = bounds.center();
+    let eye = centre + Vec3::new(0.35, 0.3, 1.0).normalize() * 0.9 * bounds.diagonal();
+    let camera = Camera::look_at(
+        eye,
+        centre,
+        Vec3::Y,
+        45.0,
+        0.05 * bounds.diagonal(),
+        4.0 * bounds.diagonal(),
+        160,
+        120,
+    )
+    .unwrap();
+    (scene, camera)
+}
+
+/// `--gtao-slice-boost`: where the r_far disc is too small for the denoise to filter at its
+/// full width, the pass takes more slices, and the denoised term comes closer to the
+/// reference; with the boost planted out (or the extra slices no better than the budget's), the
+/// two errors are the same.
+#[test]
+fn more_slices_where_the_denoise_is_narrow_bring_the_term_closer_to_the_reference() {
+    if !common::gpu_available() {
+        return;
+    }
+    let (scene, camera) = molecule_at_small_discs();
+    let params = AoParams::defaults_for(&scene);
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(&scene),
+        &camera,
+        &ReferenceSettings { rays: 512, r_far: Some(params.r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let covered: Vec<usize> = (0..reference.mask.len()).filter(|&i| reference.mask[i]).collect();
+    let error = |boost: u32| {
+        let ao = render_local(&scene, &camera, &AoParams { gtao_slice_boost: boost, ..params.clone() });
+        covered.iter().map(|&i| (ao.pixels[i] - reference.accessibility.pixels[i]).abs()).sum::<f32>()
+            / covered.len() as f32
+    };
+    let (budget, boosted) = (error(1), error(vkao::params::DEFAULT_GTAO_SLICE_BOOST));
+    println!("globule at 160x120: mean |error| with the budget's slices {budget:.4}, boosted {boosted:.4}");
+    assert!(
+        boosted < BOOSTED_ERROR_SHARE * budget,
+        "boosted {boosted} against {budget}: the extra slices did not reduce the noise"
+    );
+}
+
+/// Measured on lavapipe: 0.0255 → 0.0194 (0.76x); without the boost the two are equal.
+const BOOSTED_ERROR_SHARE: f32 = 0.85;
+
+/// The boost leaves every pixel whose disc the denoise filters at full width as it was, bit for
+/// bit, and changes most occluded pixels with a smaller disc: a floor running from the camera to
+/// far away has both.
+#[test]
+fn slices_are_boosted_only_where_the_disc_is_small() {
+    if !common::gpu_available() {
+        return;
+    }
+    let floor = quad("floor", Vec3::new(-20.0, 0.0, 2.0), Vec3::X * 40.0, Vec3::NEG_Z * 60.0);
+    let mut objects = vec![floor];
+    // Boxes along the floor, near and far, so every distance has occlusion to estimate.
+    for k in 0..12 {
+        let z = -1.0 - 4.5 * k as f32;
+        let x = if k % 2 == 0 { -1.2 } else { 1.2 };
+        objects.push(quad(&format!("wall{k}"), Vec3::new(x - 0.8, 0.0, z), Vec3::X * 1.6, Vec3::Y * 1.2));
+    }
+    let scene = Scene { source: "receding floor".into(), objects };
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 1.5, 3.0),
+        Vec3::new(0.0, 0.0, -12.0),
+        Vec3::Y,
+        50.0,
+        0.05,
+        100.0,
+        160,
+        120,
+    )
+    .unwrap();
+    let params = AoParams { r_far: 1.0, ..AoParams::defaults_for(&scene) };
+    let raw_and_depth = |boost: u32| {
+        let device = common::validated_device();
+        let params = AoParams { gtao_slice_boost: boost, ..params.clone() };
+        let mut renderer = Renderer::new(&device, &scene, camera.width, camera.height, &params).unwrap();
+        renderer.render(&camera).unwrap();
+        let wanted = vkao::renderer::TargetSet {
+            ao_local_raw: true,
+            nd_layers: true,
+            ..vkao::renderer::TargetSet::NONE
+        };
+        let frame = renderer.read_back(wanted).unwrap();
+        drop(renderer);
+        common::assert_validation_clean(&device);
+        (frame.ao_local_raw.unwrap(), frame.nd_front.unwrap().depth)
+    };
+    let (budget, depth) = raw_and_depth(1);
+    let (boosted, _) = raw_and_depth(vkao::params::DEFAULT_GTAO_SLICE_BOOST);
+    let disc_px = |i: usize| params.r_far * camera.pixel_focal() / depth.pixels[i];
+    let full = vkao::passes::gtao::FULL_FILTER_DISC_PX;
+    let (mut wide, mut wide_changed, mut small, mut small_changed) = (0, 0, 0, 0);
+    // Occluded pixels only: an open one reads 1 whatever its slices.
+    for i in (0..depth.pixels.len()).filter(|&i| depth.pixels[i] > 0.0 && budget.pixels[i] < 0.99) {
+        let changed = budget.pixels[i] != boosted.pixels[i];
+        // Clear of the threshold either way, so the GPU's and the CPU's rounding agree.
+        if disc_px(i) > 1.05 * full {
+            wide += 1;
+            wide_changed += changed as usize;
+        } else if disc_px(i) < 0.8 * full {
+            small += 1;
+            small_changed += changed as usize;
+        }
+    }
+    println!("receding floor, occluded pixels: {wide_changed} of {wide} with a wide disc changed, {small_changed} of {small} with a small one");
+    assert!(
+        wide > 300 && small > 300,
+        "the view lacks occluded pixels of one kind ({wide} wide, {small} small)"
+    );
+    assert_eq!(wide_changed, 0, "pixels the denoise filters at full width took more slices");
+    assert!(small_changed * 2 > small, "only {small_changed} of {small} small-disc pixels took more slices");
 }

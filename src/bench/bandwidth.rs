@@ -17,7 +17,7 @@ use crate::float_image::FloatImage;
 use crate::params::{guard_band_pixels, AoParams, DistantAccumulation, DistantMode};
 use crate::pass_id::PassId;
 use crate::passes::denoise::DENOISE_RADIUS;
-use crate::passes::gtao::{gtao_slices, GTAO_STEPS};
+use crate::passes::gtao::{gtao_max_slices, gtao_pixel_slices, gtao_slices, GTAO_STEPS};
 use crate::scene::camera::Camera;
 use crate::shader_interface::ND_MIP_LEVELS;
 
@@ -103,14 +103,29 @@ impl FrameShape<'_> {
             .sum()
     }
 
+    /// Σ over covered pixels of GTAO's taps, 2 · steps per slice, each pixel's slices from its
+    /// r_far disc (the same rule as `glsl/gtao.frag`, from the front layer's depth).
+    pub fn gtao_taps(&self) -> u64 {
+        let pixel_focal = self.camera.pixel_focal();
+        let slices = gtao_slices(self.params.max_samples);
+        let max_slices = gtao_max_slices(self.params);
+        self.front_depth
+            .pixels
+            .iter()
+            .filter(|d| **d > 0.0)
+            .map(|depth| {
+                let disc_px = self.params.r_far * pixel_focal / depth;
+                u64::from(2 * GTAO_STEPS * gtao_pixel_slices(slices, max_slices, disc_px))
+            })
+            .sum()
+    }
+
     /// ND-buffer taps of the frame's local pass (Σ over covered pixels), the budget that
     /// `max_samples` sets for both local methods; `None` for other passes.
     pub fn taps(&self, pass: PassId) -> Option<u64> {
         match pass {
             PassId::ImageSpace | PassId::FetchProbe => Some(self.image_space_samples()),
-            PassId::Gtao => {
-                Some(self.covered() * 2 * u64::from(gtao_slices(self.params.max_samples) * GTAO_STEPS))
-            }
+            PassId::Gtao => Some(self.gtao_taps()),
             PassId::VertexUpdate
             | PassId::NdFront
             | PassId::NdBack
@@ -299,5 +314,29 @@ mod tests {
         let distant = FrameShape { params: &multiply, ..shape }.traffic(PassId::Distant, Some(10));
         assert_eq!(distant.bytes_read, 3 * 64 + 10 * 20);
         assert_eq!(distant.bytes_written, 8 * 4 + 10 * 4);
+    }
+
+    #[test]
+    fn gtao_taps_count_each_pixels_slices() {
+        let camera =
+            Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 10.0, 4, 2).unwrap();
+        let scene = crate::scene::builtin_scene("sphere").unwrap();
+        // f = 1.732 px per unit at depth 1: r_far 100 gives a disc of 34.6 px at depth 5 (wider
+        // than the denoise's full width: the budget's 3 slices) and of 17.3 px at depth 10
+        // (3 · (24 / 17.3)² = 5.8: 6 slices).
+        let params = AoParams { r_far: 100.0, max_samples: 36, ..AoParams::defaults_for(&scene) };
+        let depth = FloatImage::new(4, 2, vec![0.0, 5.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let shape = FrameShape {
+            camera: &camera,
+            params: &params,
+            front_depth: &depth,
+            vertex_bytes: 0,
+            index_bytes: 0,
+            spheres: 0,
+        };
+        let per_slice = 2 * u64::from(GTAO_STEPS);
+        assert_eq!(shape.taps(PassId::Gtao), Some(3 * per_slice + 6 * per_slice));
+        let budget = AoParams { gtao_slice_boost: 1, ..params.clone() };
+        assert_eq!(FrameShape { params: &budget, ..shape }.taps(PassId::Gtao), Some(2 * 3 * per_slice));
     }
 }

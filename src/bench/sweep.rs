@@ -3,7 +3,7 @@
 
 #[cfg(test)]
 use crate::params::DistantMode;
-use crate::params::{parse_on_off, AoOverrides, MAX_GUARD_BAND, MAX_SPHERE_SKIN};
+use crate::params::{parse_on_off, AoOverrides, MAX_GTAO_SLICE_BOOST, MAX_GUARD_BAND, MAX_SPHERE_SKIN};
 use crate::scene::MAX_SPHERES_PER_OBJECT;
 use crate::shader_interface::PATTERN_SIZE;
 
@@ -21,6 +21,7 @@ pub enum SweepKey {
     GtaoThickness,
     GtaoCrossing,
     GtaoPeel,
+    GtaoSliceBoost,
     NdMips,
     Falloff,
     DistantAccumulation,
@@ -30,7 +31,7 @@ pub enum SweepKey {
 }
 
 impl SweepKey {
-    pub const ALL: [SweepKey; 17] = [
+    pub const ALL: [SweepKey; 18] = [
         SweepKey::Size,
         SweepKey::MaxSamples,
         SweepKey::Spheres,
@@ -42,6 +43,7 @@ impl SweepKey {
         SweepKey::GtaoThickness,
         SweepKey::GtaoCrossing,
         SweepKey::GtaoPeel,
+        SweepKey::GtaoSliceBoost,
         SweepKey::NdMips,
         SweepKey::Falloff,
         SweepKey::DistantAccumulation,
@@ -64,6 +66,7 @@ impl SweepKey {
             SweepKey::GtaoThickness => "gtao_thickness",
             SweepKey::GtaoCrossing => "gtao_crossing",
             SweepKey::GtaoPeel => "gtao_peel",
+            SweepKey::GtaoSliceBoost => "gtao_slice_boost",
             SweepKey::NdMips => "nd_mips",
             SweepKey::Falloff => "falloff",
             SweepKey::DistantAccumulation => "distant_accumulation",
@@ -159,6 +162,12 @@ fn parse_change(key: SweepKey, value: &str) -> Result<SweepChange, String> {
         SweepKey::NdMips => params(AoOverrides { nd_mips: Some(on_off(key, value)?), ..none() }),
         SweepKey::GtaoCrossing => params(AoOverrides { gtao_crossing: Some(on_off(key, value)?), ..none() }),
         SweepKey::GtaoPeel => params(AoOverrides { gtao_peel: Some(on_off(key, value)?), ..none() }),
+        SweepKey::GtaoSliceBoost => match value.parse::<u32>() {
+            Ok(b) if (1..=MAX_GTAO_SLICE_BOOST).contains(&b) => {
+                params(AoOverrides { gtao_slice_boost: Some(b), ..none() })
+            }
+            _ => Err(format!("gtao_slice_boost {value:?}: must be 1..={MAX_GTAO_SLICE_BOOST}")),
+        },
         SweepKey::Falloff => params(AoOverrides { falloff: Some(on_off(key, value)?), ..none() }),
         SweepKey::DistantAccumulation => {
             params(AoOverrides { distant_accumulation: Some(mode(key, value)?), ..none() })
@@ -228,6 +237,11 @@ mod tests {
             sweep.points[1].change,
             SweepChange::Params(AoOverrides { sphere_skin: Some(2.0), ..Default::default() })
         );
+        let sweep: Sweep = "gtao_slice_boost=1,4".parse().unwrap();
+        assert_eq!(
+            sweep.points[1].change,
+            SweepChange::Params(AoOverrides { gtao_slice_boost: Some(4), ..Default::default() })
+        );
     }
 
     #[test]
@@ -246,6 +260,9 @@ mod tests {
             "sphere_skin=-1",
             "sphere_skin=9",
             "sphere_skin=NaN",
+            "gtao_slice_boost=0",
+            "gtao_slice_boost=9",
+            "gtao_slice_boost=2.5",
             "colour=red",
             "size=",
             "size",

@@ -127,6 +127,21 @@ pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Val
             }),
         );
     }
+    if params.local && params.local_method == crate::params::LocalMethod::Gtao {
+        // How many slices a GTAO pixel takes: `budget` (2 · budget · taps_per_side taps ≤
+        // max_samples) where its r_far disc is at least `full_filter_disc_px` in radius, else
+        // budget · (full_filter_disc_px / disc)², rounded, up to `most`.
+        use crate::passes::gtao::{gtao_max_slices, gtao_slices, FULL_FILTER_DISC_PX, GTAO_STEPS};
+        map.insert(
+            "gtao_slices".into(),
+            serde_json::json!({
+                "budget": gtao_slices(params.max_samples),
+                "most": gtao_max_slices(params),
+                "full_filter_disc_px": FULL_FILTER_DISC_PX,
+                "taps_per_side": GTAO_STEPS,
+            }),
+        );
+    }
     if params.distant_accumulation == DistantAccumulation::Bitmask {
         map.insert(
             "distant_bitmask".into(),

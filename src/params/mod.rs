@@ -59,6 +59,11 @@ pub struct AoParams {
     /// peeled pair of ND layers (`nd_peel` pass); see src/passes/nd_peel.rs.
     #[serde(default = "default_gtao_peel")]
     pub gtao_peel: bool,
+    /// GTAO only: where a pixel's r_far disc is too small for the denoise to filter at its full
+    /// width, the pass takes more slices itself, up to this many times the budget's (1: every
+    /// pixel takes the budget's slices). See `gtao_pixel_slices` in src/passes/gtao.rs.
+    #[serde(default = "default_gtao_slice_boost")]
+    pub gtao_slice_boost: u32,
     /// Whether the edge-aware denoise pass filters the local term (`ao_local`); the raw term
     /// is `ao_local_raw` either way.
     pub denoise: bool,
@@ -104,6 +109,19 @@ fn default_gtao_crossing() -> bool {
 fn default_gtao_peel() -> bool {
     true
 }
+
+fn default_gtao_slice_boost() -> u32 {
+    DEFAULT_GTAO_SLICE_BOOST
+}
+
+/// `gtao_slice_boost`, chosen on the evaluation suite's tuning cases (README, "More slices
+/// where the denoise is narrow"): local mean MAE 0.0199, 0.0181, 0.0178, 0.0178 at 1, 2, 4
+/// and 7 (held out 0.0262, 0.0236, 0.0231, 0.0230): 4 takes nearly all the gain of 7 for
+/// little more than half its extra taps.
+pub const DEFAULT_GTAO_SLICE_BOOST: u32 = 4;
+/// Largest `--gtao-slice-boost` (a pixel never takes more than the shader's
+/// `GTAO_MAX_SLICES` slices, whatever the boost).
+pub const MAX_GTAO_SLICE_BOOST: u32 = 8;
 
 /// Largest `--guard-band`: a frame three times the image height tall.
 pub const MAX_GUARD_BAND: f32 = 1.0;
@@ -183,6 +201,7 @@ impl AoParams {
             // held out 0.0277 → 0.0241 (the proteins 0.044–0.075 → 0.034–0.056, the pigeonhole
             // shelves 0.047 → 0.032), no case worse by more than 0.0001; gtao +28% on lavapipe.
             gtao_peel: true,
+            gtao_slice_boost: DEFAULT_GTAO_SLICE_BOOST,
             epsilon: DEFAULT_EPSILON,
             distant: DistantMode::Scatter,
             combine: CombineMode::Max,
@@ -234,6 +253,15 @@ impl AoParams {
             return Err(Error::invalid(
                 "--max-samples",
                 format!("{}: must be 1..={PATTERN_SIZE} (the sampling-pattern size)", self.max_samples),
+            ));
+        }
+        if !(1..=MAX_GTAO_SLICE_BOOST).contains(&self.gtao_slice_boost) {
+            return Err(Error::invalid(
+                "--gtao-slice-boost",
+                format!(
+                    "{}: must be 1..={MAX_GTAO_SLICE_BOOST} (1: no more slices anywhere)",
+                    self.gtao_slice_boost
+                ),
             ));
         }
         if !(self.pushback.is_finite() && (0.0..=4.0).contains(&self.pushback)) {
@@ -364,6 +392,12 @@ mod tests {
             assert!(matches!(
                 AoParams { r_far, ..params() }.validate(),
                 Err(Error::InvalidParameter { name: "--r-far", .. })
+            ));
+        }
+        for gtao_slice_boost in [0, MAX_GTAO_SLICE_BOOST + 1] {
+            assert!(matches!(
+                AoParams { gtao_slice_boost, ..params() }.validate(),
+                Err(Error::InvalidParameter { name: "--gtao-slice-boost", .. })
             ));
         }
         for max_samples in [0, PATTERN_SIZE + 1] {

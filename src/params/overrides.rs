@@ -53,6 +53,8 @@ pub struct AoOverrides {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gtao_peel: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub gtao_slice_boost: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon: Option<f32>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distant: Option<DistantMode>,
@@ -95,6 +97,7 @@ impl AoOverrides {
             gtao_thickness: top.gtao_thickness.or(self.gtao_thickness),
             gtao_crossing: top.gtao_crossing.or(self.gtao_crossing),
             gtao_peel: top.gtao_peel.or(self.gtao_peel),
+            gtao_slice_boost: top.gtao_slice_boost.or(self.gtao_slice_boost),
             epsilon: top.epsilon.or(self.epsilon),
             distant: top.distant.or(self.distant),
             combine: top.combine.or(self.combine),
@@ -186,6 +189,7 @@ impl AoParams {
             gtao_thickness,
             gtao_crossing: overrides.gtao_crossing.unwrap_or(defaults.gtao_crossing),
             gtao_peel: overrides.gtao_peel.unwrap_or(defaults.gtao_peel),
+            gtao_slice_boost: overrides.gtao_slice_boost.unwrap_or(defaults.gtao_slice_boost),
             epsilon: overrides.epsilon.unwrap_or(defaults.epsilon),
             distant,
             combine,

@@ -16,6 +16,7 @@ use crate::gpu::descriptors::{DescriptorBindings, DescriptorSetLayout, Sampler};
 use crate::gpu::pipeline::GraphicsPipeline;
 use crate::gpu::{shaders, Device, Image};
 use crate::params::{AoParams, GtaoThickness};
+use crate::passes::denoise::{DENOISE_DISC_PX_PER_TAP, DENOISE_RADIUS};
 use crate::passes::targets::{FrameTargets, AO_LOCAL_FORMAT};
 use crate::scene::camera::Camera;
 use crate::shader_interface::{BINDING_GTAO_ND_LAYERS, BINDING_GTAO_ND_PEEL, BINDING_GTAO_ND_PYRAMID};
@@ -30,7 +31,34 @@ pub fn gtao_slices(max_samples: u32) -> u32 {
     (max_samples / (2 * GTAO_STEPS)).clamp(1, GTAO_MAX_SLICES)
 }
 
-/// Mirrors the push constants of `glsl/gtao.frag` (28 bytes).
+/// The disc radius (pixels) from which the denoise filters at its full width: its taps per side
+/// grow with the disc, one per `DENOISE_DISC_PX_PER_TAP` pixels, up to `DENOISE_RADIUS`.
+pub const FULL_FILTER_DISC_PX: f32 = DENOISE_DISC_PX_PER_TAP * DENOISE_RADIUS as f32;
+
+/// The most slices a pixel takes under `params` (`max_slices` of the push constants): the
+/// budget's times `--gtao-slice-boost`, at most `GTAO_MAX_SLICES`; the budget's alone without
+/// the denoise, whose footprint the boost makes up for.
+pub fn gtao_max_slices(params: &AoParams) -> u32 {
+    let slices = gtao_slices(params.max_samples);
+    if params.denoise {
+        (slices * params.gtao_slice_boost).min(GTAO_MAX_SLICES)
+    } else {
+        slices
+    }
+}
+
+/// Slices of a pixel whose r_far disc is `disc_px` pixels in radius: `slices` where the
+/// denoise filters at its full width, and where the disc is smaller, slices ·
+/// (FULL_FILTER_DISC_PX / disc_px)², rounded, up to `max_slices`. The denoise's footprint, the
+/// pixels whose independent noise it averages, shrinks with the disc's area below that width,
+/// and the pass makes up for the loss with slices of its own. Mirrors `pixel_slices` in
+/// glsl/gtao.frag (the same f32 arithmetic).
+pub fn gtao_pixel_slices(slices: u32, max_slices: u32, disc_px: f32) -> u32 {
+    let wanted = slices as f32 * (FULL_FILTER_DISC_PX * FULL_FILTER_DISC_PX) / (disc_px * disc_px).max(1.0);
+    ((wanted + 0.5) as u32).clamp(slices, max_slices.max(slices))
+}
+
+/// Mirrors the push constants of `glsl/gtao.frag` (36 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GtaoConstants {
@@ -44,6 +72,10 @@ pub struct GtaoConstants {
     /// Where the per-pixel noise (each pixel's slice rotation and tap jitter) is read, shifted
     /// by this many pixels: `--pattern-seed`'s share of the GTAO term ([`noise_shift`]).
     pub noise_shift: [u32; 2],
+    /// The most slices a pixel takes where the denoise is narrow (`slices` · the boost, at most
+    /// `GTAO_MAX_SLICES`), and the disc radius in pixels from which it takes only `slices`.
+    pub max_slices: u32,
+    pub full_filter_disc_px: f32,
 }
 
 /// The pixel shift of GTAO's per-pixel noise for `--pattern-seed seed`: none for the default
@@ -72,6 +104,8 @@ impl GtaoConstants {
             steps: GTAO_STEPS,
             use_mips: params.nd_mips as u32,
             noise_shift: noise_shift(params.pattern_seed),
+            max_slices: gtao_max_slices(params),
+            full_filter_disc_px: FULL_FILTER_DISC_PX,
         }
     }
 }
@@ -207,7 +241,9 @@ mod tests {
         assert_eq!(offset_of!(GtaoConstants, steps), 12);
         assert_eq!(offset_of!(GtaoConstants, use_mips), 16);
         assert_eq!(offset_of!(GtaoConstants, noise_shift), 20);
-        assert_eq!(size_of::<GtaoConstants>(), 28);
+        assert_eq!(offset_of!(GtaoConstants, max_slices), 28);
+        assert_eq!(offset_of!(GtaoConstants, full_filter_disc_px), 32);
+        assert_eq!(size_of::<GtaoConstants>(), 36);
     }
 
     #[test]
@@ -220,6 +256,40 @@ mod tests {
         distinct.dedup();
         assert_eq!(distinct.len(), shifts.len(), "two seeds share a shift");
         assert_eq!(noise_shift(7), noise_shift(7));
+    }
+
+    #[test]
+    fn pixels_take_more_slices_only_below_the_denoises_full_width() {
+        let (slices, max) = (3, 12);
+        // From the full width on, the budget's.
+        for disc in [FULL_FILTER_DISC_PX, 1.5 * FULL_FILTER_DISC_PX, 1e6] {
+            assert_eq!(gtao_pixel_slices(slices, max, disc), slices, "disc {disc}");
+        }
+        // Below it, slices · (full / disc)², rounded: 24 px → 3, 16 px → 6.75 → 7, 12 px → 12.
+        assert_eq!(gtao_pixel_slices(slices, max, 16.0), 7);
+        assert_eq!(gtao_pixel_slices(slices, max, 12.0), 12);
+        // Never more than the most, however small the disc (zero included).
+        for disc in [8.0, 1.0, 0.0] {
+            assert_eq!(gtao_pixel_slices(slices, max, disc), max, "disc {disc}");
+        }
+        // Never fewer than the budget's as the disc shrinks, and never more as it grows.
+        let discs: Vec<f32> = (1..400).map(|k| k as f32 * 0.1).collect();
+        let taken: Vec<u32> = discs.iter().map(|&d| gtao_pixel_slices(slices, max, d)).collect();
+        assert!(taken.windows(2).all(|w| w[0] >= w[1]), "not monotone in the disc: {taken:?}");
+        // A most below the budget (no boost) leaves the budget's everywhere.
+        assert_eq!(gtao_pixel_slices(slices, 1, 4.0), slices);
+    }
+
+    #[test]
+    fn the_most_slices_follow_the_boost_and_stop_at_the_shaders_arrays() {
+        let scene = crate::scene::builtin_scene("sphere").unwrap();
+        let params = AoParams::defaults_for(&scene);
+        assert_eq!(gtao_max_slices(&params), gtao_slices(params.max_samples) * params.gtao_slice_boost);
+        assert_eq!(gtao_max_slices(&AoParams { gtao_slice_boost: 1, ..params.clone() }), 3);
+        // Without the denoise there is no footprint to make up for.
+        assert_eq!(gtao_max_slices(&AoParams { denoise: false, ..params.clone() }), 3);
+        let large = AoParams { max_samples: 144, gtao_slice_boost: 8, ..params };
+        assert_eq!(gtao_max_slices(&large), GTAO_MAX_SLICES);
     }
 
     #[test]
