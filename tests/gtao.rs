@@ -366,28 +366,20 @@ fn pattern_seeds_give_independent_noise_that_averages_out() {
     // The budget's slices alone: the boost's extra slices leave less noise to measure (and
     // more pixels whose half-float value two seeds round alike).
     let params = AoParams { gtao_slice_boost: 1, ..AoParams::defaults_for(&scene) };
-    let reference = render_reference(
-        &ReferenceGeometry::Mesh(&scene),
-        &camera,
-        &ReferenceSettings { rays: 512, r_far: Some(params.r_far), ..ReferenceSettings::default() },
-    )
-    .unwrap();
+    let (reference, covered) = capped_reference(&scene, &camera, params.r_far);
     let frames: Vec<FloatImage> = [1, 1, 2, 3, 4]
         .map(|seed| render_local(&scene, &camera, &AoParams { pattern_seed: seed, ..params.clone() }))
         .into();
     assert_eq!(frames[0].pixels, frames[1].pixels, "the same seed gave another frame");
-    let covered: Vec<usize> = (0..reference.mask.len()).filter(|&i| reference.mask[i]).collect();
     assert!(covered.len() > 2000, "the molecule fills too little of the view ({})", covered.len());
     let changed = covered.iter().filter(|&&i| frames[0].pixels[i] != frames[2].pixels[i]).count();
     assert!(changed * 4 > covered.len() * 3, "seed 2 changed only {changed} of {} pixels", covered.len());
-    let error = |value: &dyn Fn(usize) -> f32| {
-        covered.iter().map(|&i| (value(i) - reference.accessibility.pixels[i]).abs()).sum::<f32>()
-            / covered.len() as f32
-    };
-    let single = error(&|i| frames[0].pixels[i]);
-    let averaged = error(&|i| {
-        (frames[0].pixels[i] + frames[2].pixels[i] + frames[3].pixels[i] + frames[4].pixels[i]) / 4.0
-    });
+    let single = mean_error(|i| frames[0].pixels[i], &reference, &covered);
+    let averaged = mean_error(
+        |i| (frames[0].pixels[i] + frames[2].pixels[i] + frames[3].pixels[i] + frames[4].pixels[i]) / 4.0,
+        &reference,
+        &covered,
+    );
     println!("globule: mean |error| of one seed {single:.4}, of four seeds averaged {averaged:.4}");
     assert!(
         averaged < SEED_AVERAGE_ERROR_SHARE * single,
@@ -447,6 +439,24 @@ fn r_far_beyond_the_scene_still_occludes() {
     }
 }
 
+/// The ray-traced local term's reference for `camera` (512 rays, capped at `r_far`), and its
+/// covered pixels.
+fn capped_reference(scene: &Scene, camera: &Camera, r_far: f32) -> (FloatImage, Vec<usize>) {
+    let reference = render_reference(
+        &ReferenceGeometry::Mesh(scene),
+        camera,
+        &ReferenceSettings { rays: 512, r_far: Some(r_far), ..ReferenceSettings::default() },
+    )
+    .unwrap();
+    let covered = (0..reference.mask.len()).filter(|&i| reference.mask[i]).collect();
+    (reference.accessibility, covered)
+}
+
+/// Mean |value(i) − reference| over the covered pixels i.
+fn mean_error(value: impl Fn(usize) -> f32, reference: &FloatImage, covered: &[usize]) -> f32 {
+    covered.iter().map(|&i| (value(i) - reference.pixels[i]).abs()).sum::<f32>() / covered.len() as f32
+}
+
 /// The built-in molecule seen whole at 160×120 (the seeds test's view): atoms a few pixels wide,
 /// r_far discs of a few pixels, where the denoise filters at its narrowest.
 fn molecule_at_small_discs() -> (Scene, Camera) {
@@ -480,17 +490,10 @@ fn more_slices_where_the_denoise_is_narrow_bring_the_term_closer_to_the_referenc
     }
     let (scene, camera) = molecule_at_small_discs();
     let params = AoParams::defaults_for(&scene);
-    let reference = render_reference(
-        &ReferenceGeometry::Mesh(&scene),
-        &camera,
-        &ReferenceSettings { rays: 512, r_far: Some(params.r_far), ..ReferenceSettings::default() },
-    )
-    .unwrap();
-    let covered: Vec<usize> = (0..reference.mask.len()).filter(|&i| reference.mask[i]).collect();
+    let (reference, covered) = capped_reference(&scene, &camera, params.r_far);
     let error = |boost: u32| {
         let ao = render_local(&scene, &camera, &AoParams { gtao_slice_boost: boost, ..params.clone() });
-        covered.iter().map(|&i| (ao.pixels[i] - reference.accessibility.pixels[i]).abs()).sum::<f32>()
-            / covered.len() as f32
+        mean_error(|i| ao.pixels[i], &reference, &covered)
     };
     let (budget, boosted) = (error(1), error(vkao::params::DEFAULT_GTAO_SLICE_BOOST));
     println!("globule at 160x120: mean |error| with the budget's slices {budget:.4}, boosted {boosted:.4}");
@@ -513,7 +516,7 @@ fn slices_are_boosted_only_where_the_disc_is_small() {
     }
     let floor = quad("floor", Vec3::new(-20.0, 0.0, 2.0), Vec3::X * 40.0, Vec3::NEG_Z * 60.0);
     let mut objects = vec![floor];
-    // Boxes along the floor, near and far, so every distance has occlusion to estimate.
+    // Walls standing on the floor, near and far, so every distance has occlusion to estimate.
     for k in 0..12 {
         let z = -1.0 - 4.5 * k as f32;
         let x = if k % 2 == 0 { -1.2 } else { 1.2 };

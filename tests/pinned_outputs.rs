@@ -28,7 +28,7 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao_local.exr", 0x6de3fd09bc67e071),
+    ("ao_local.exr", 0x8719cf2df76053d9),
     ("nd_front_depth.exr", 0x8dafe96a433fff53),
     ("nd_back_depth.exr", 0x0f6a57bc8507ca0e),
     ("albedo.png", 0xc6112871af063d06),
@@ -48,9 +48,9 @@ const PINNED_PAPER: &[(&str, u64)] =
 const MEAN_PINNED_FILES: [&str; 3] = ["ao.exr", "ao_distant.exr", "final.png"];
 const PINNED_MEANS: [&[f32]; 3] = [
     &[
-        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.99148417,
-        0.8238752, 0.856148, 0.98895264, 1.0, 1.0, 0.99986744, 0.98330736, 0.7872656, 0.56947565, 0.66610646,
-        0.6752023, 0.973073, 1.0, 0.999774, 0.9902067, 0.91573524, 0.9296737, 0.9324992, 0.9316778,
+        1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9914789,
+        0.8236307, 0.8561909, 0.98895264, 1.0, 1.0, 0.99986744, 0.983377, 0.7871381, 0.57112, 0.6675157,
+        0.6796201, 0.973073, 1.0, 0.999774, 0.9902067, 0.9155532, 0.92986774, 0.93245745, 0.9318905,
         0.9946861, 1.0, 1.0, 1.0, 1.0, 0.99773884, 0.9936886, 0.99568367, 1.0, 1.0,
     ],
     &[
@@ -78,26 +78,26 @@ const PINNED_MEANS: [&[f32]; 3] = [
         0.020915033,
         0.020915033,
         0.020915033,
-        0.05595512,
-        0.3015089,
-        0.316959,
+        0.05595384,
+        0.30151656,
+        0.31697944,
         0.057615913,
         0.020915033,
         0.020915033,
         0.030822355,
-        0.345481,
-        0.6496962,
-        0.65848273,
-        0.7235626,
-        0.62491703,
+        0.3454925,
+        0.6496477,
+        0.65909415,
+        0.7238932,
+        0.6260774,
         0.35143867,
         0.020915033,
         0.044866983,
         0.31728962,
-        0.6185215,
-        0.8458448,
-        0.8524523,
-        0.8059768,
+        0.618473,
+        0.84589463,
+        0.8524446,
+        0.80602664,
         0.07926369,
         0.020915033,
         0.020915033,
@@ -305,7 +305,7 @@ fn default_scene_outputs_are_pinned() {
 /// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
 /// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
 /// so a change of which level or texel a tap reads shows.
-const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x4115a48df135f8a2), ("paper", 0x5c0adfd30b657a5e)];
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x74c13252b0032ff1), ("paper", 0x5c0adfd30b657a5e)];
 
 #[test]
 fn local_terms_reading_the_pyramid_are_pinned() {

@@ -87,37 +87,35 @@ impl FrameShape<'_> {
         self.front_depth.pixels.iter().filter(|d| **d > 0.0).count() as u64
     }
 
-    /// Σ over covered pixels of the image-space sample count m (same rule as
-    /// `glsl/include/image_space_taps.glsl`).
-    pub fn image_space_samples(&self) -> u64 {
-        let pixel_focal = self.camera.pixel_focal();
+    /// Σ over covered pixels of `per_pixel(R)`, R the pixel's r_far disc radius in pixels (from
+    /// the front layer's depth, as the local passes compute it).
+    fn sum_over_discs(&self, per_pixel: impl Fn(f32) -> u64) -> u64 {
+        let disc_px_at_unit_depth = self.params.r_far * self.camera.pixel_focal();
         self.front_depth
             .pixels
             .iter()
             .filter(|d| **d > 0.0)
-            .map(|depth| {
-                let radius_px = self.params.r_far * pixel_focal / depth;
-                (std::f32::consts::PI * radius_px * radius_px).ceil().min(self.params.max_samples as f32)
-                    as u64
-            })
+            .map(|depth| per_pixel(disc_px_at_unit_depth / depth))
             .sum()
     }
 
+    /// Σ over covered pixels of the image-space sample count m (same rule as
+    /// `glsl/include/image_space_taps.glsl`).
+    pub fn image_space_samples(&self) -> u64 {
+        let max_samples = self.params.max_samples as f32;
+        self.sum_over_discs(|radius_px| {
+            (std::f32::consts::PI * radius_px * radius_px).ceil().min(max_samples) as u64
+        })
+    }
+
     /// Σ over covered pixels of GTAO's taps, 2 · steps per slice, each pixel's slices from its
-    /// r_far disc (the same rule as `glsl/gtao.frag`, from the front layer's depth).
+    /// r_far disc (the same rule as `glsl/gtao.frag`).
     pub fn gtao_taps(&self) -> u64 {
-        let pixel_focal = self.camera.pixel_focal();
         let slices = gtao_slices(self.params.max_samples);
         let max_slices = gtao_max_slices(self.params);
-        self.front_depth
-            .pixels
-            .iter()
-            .filter(|d| **d > 0.0)
-            .map(|depth| {
-                let disc_px = self.params.r_far * pixel_focal / depth;
-                u64::from(2 * GTAO_STEPS * gtao_pixel_slices(slices, max_slices, disc_px))
-            })
-            .sum()
+        self.sum_over_discs(|disc_px| {
+            u64::from(2 * GTAO_STEPS * gtao_pixel_slices(slices, max_slices, disc_px))
+        })
     }
 
     /// ND-buffer taps of the frame's local pass (Σ over covered pixels), the budget that
