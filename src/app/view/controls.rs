@@ -18,6 +18,8 @@ pub enum Action {
     ToggleDenoise,
     /// GTAO's peeled layers (`--gtao-peel`).
     TogglePeel,
+    /// GTAO's slice boost where the disc is small (`--gtao-slice-boost`): 1, 2, 4, 8.
+    CycleSliceBoost,
     /// Multiplies r_far.
     ScaleRFar(f32),
     /// Doubles (true) or halves max_samples.
@@ -31,6 +33,9 @@ pub enum Action {
     ResetCamera,
     Quit,
 }
+
+/// The slice boosts the O key steps through (the default, 4, among them).
+const SLICE_BOOSTS: [u32; 4] = [1, 2, 4, crate::params::MAX_GTAO_SLICE_BOOST];
 
 /// Step of the r_far keys: five presses double it.
 const R_FAR_STEP: f32 = 1.148_698_4; // 2^(1/5)
@@ -54,6 +59,7 @@ pub fn action_for_key(name: &str) -> Option<Action> {
         "v" | "V" => Some(Action::CycleDistantResolution),
         "n" | "N" => Some(Action::ToggleDenoise),
         "k" | "K" => Some(Action::TogglePeel),
+        "o" | "O" => Some(Action::CycleSliceBoost),
         "r" | "R" => Some(Action::ScaleRFar(R_FAR_STEP)),
         "f" | "F" => Some(Action::ScaleRFar(1.0 / R_FAR_STEP)),
         "=" | "+" => Some(Action::MoreSamples(true)),
@@ -117,6 +123,9 @@ pub fn changed_overrides(action: Action, overrides: &AoOverrides, current: &AoPa
         }
         Action::ToggleDenoise => next_overrides.denoise = Some(!current.denoise),
         Action::TogglePeel => next_overrides.gtao_peel = Some(!current.gtao_peel),
+        Action::CycleSliceBoost => {
+            next_overrides.gtao_slice_boost = Some(next(&SLICE_BOOSTS, current.gtao_slice_boost));
+        }
         Action::ScaleRFar(factor) => next_overrides.r_far = Some(current.r_far * factor),
         Action::MoreSamples(more) => {
             let samples = if more { current.max_samples.saturating_mul(2) } else { current.max_samples / 2 };
@@ -169,6 +178,7 @@ mod tests {
         assert_eq!(apply(Action::MoreSamples(false)).max_samples, params.max_samples / 2);
         assert_eq!(apply(Action::ToggleDenoise).denoise, !params.denoise);
         assert_eq!(apply(Action::TogglePeel).gtao_peel, !params.gtao_peel);
+        assert_eq!(apply(Action::CycleSliceBoost).gtao_slice_boost, 8, "from the default 4");
         assert_ne!(apply(Action::CycleLocal).local_method, params.local_method);
         assert_ne!(apply(Action::CycleDistant).distant, params.distant);
         assert_ne!(apply(Action::CycleAccumulation).distant_accumulation, params.distant_accumulation);
