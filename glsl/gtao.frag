@@ -18,7 +18,8 @@
 // The visible sectors are integrated in closed form against the cosine lobe of the projected
 // normal (the GTAO slice integral), and accessibility is visible / total over all slices.
 // Taps per pixel: 2 · slices · steps texel fetches of 16 bytes (both layers in one texel), the
-// same budget as the paper's pass at max_samples = 2 · slices · steps; after the taps, more
+// same budget as the paper's pass at max_samples = 2 · slices · steps (more slices where the
+// r_far disc is too small for the denoise to filter at full width: `pixel_slices`); after the taps, more
 // fetches for the few taps that need them (the narrow test's four, the peeled layers' one,
 // the crossing search's).
 #include "frame.glsl"
