@@ -116,8 +116,8 @@ fn default_gtao_slice_boost() -> u32 {
 
 /// `gtao_slice_boost`, chosen on the evaluation suite's tuning cases (README, "More slices
 /// where the denoise is narrow"): local mean MAE 0.0199, 0.0181, 0.0178, 0.0178 at 1, 2, 4
-/// and 7 (held out 0.0262, 0.0236, 0.0231, 0.0230): 4 takes nearly all the gain of 7 for
-/// little more than half its extra taps.
+/// and 7 (held out 0.0262, 0.0236, 0.0231, 0.0230): 4 takes nearly all the gain of 7 for at
+/// most half its extra slices.
 pub const DEFAULT_GTAO_SLICE_BOOST: u32 = 4;
 /// Largest `--gtao-slice-boost` (a pixel never takes more than the shader's
 /// `GTAO_MAX_SLICES` slices, whatever the boost).
