@@ -267,10 +267,15 @@ mod tests {
     use super::*;
     use glam::Vec3;
 
+    /// A 4 × 2 picture looking down −z from 5 units away, 60° field of view: f = P11 · h/2 =
+    /// (1/tan 30°) · 1 = 1.732 pixels per unit at depth 1.
+    fn four_by_two_camera() -> Camera {
+        Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 10.0, 4, 2).unwrap()
+    }
+
     #[test]
     fn byte_counts_for_a_known_configuration() {
-        let camera =
-            Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 10.0, 4, 2).unwrap();
+        let camera = four_by_two_camera();
         let scene = crate::scene::builtin_scene("sphere").unwrap();
         let params =
             AoParams { r_far: 0.05, max_samples: 36, guard_band: 0.0, ..AoParams::defaults_for(&scene) };
@@ -316,8 +321,7 @@ mod tests {
 
     #[test]
     fn gtao_taps_count_each_pixels_slices() {
-        let camera =
-            Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 0.1, 10.0, 4, 2).unwrap();
+        let camera = four_by_two_camera();
         let scene = crate::scene::builtin_scene("sphere").unwrap();
         // f = 1.732 px per unit at depth 1: r_far 100 gives a disc of 34.6 px at depth 5 (wider
         // than the denoise's full width: the budget's 3 slices) and of 17.3 px at depth 10
