@@ -556,7 +556,10 @@ void main() {
     vec3 p = frame_pixel_ray(pixel) * depth;
     vec3 n = nd_normal(receiver);
     vec3 v = normalize(-p);
-    float radius_px = frame_disc_radius_px(params.r_far, params.pixel_focal, depth, pixel);
+    // r_far's projection at the receiver: it sets the pixel's slices (as it sets the denoise's
+    // width), and, capped at the frame, where the taps go.
+    float disc_px = params.r_far * params.pixel_focal / depth;
+    float radius_px = frame_disc_radius_px(disc_px, pixel);
     ivec2 size = ivec2(frame.viewport.xy);
     vec2 noise_pixel = vec2(pixel) + vec2(params.noise_shift_x, params.noise_shift_y);
     float rotation = gradient_noise(noise_pixel) * PI;
@@ -576,7 +579,7 @@ void main() {
     uint gaps[2 * VKAO_GTAO_MAX_SLICES];
     uint gap_count = 0u;
     vec2 next_direction = vec2(cos(rotation), sin(rotation));
-    uint slices = pixel_slices(params.r_far * params.pixel_focal / depth);
+    uint slices = pixel_slices(disc_px);
     vec2 turn = vec2(cos(PI / float(slices)), sin(PI / float(slices)));
     for (uint s = 0u; s < slices; ++s) {
         vec2 dir2 = next_direction;

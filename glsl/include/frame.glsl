@@ -29,15 +29,14 @@ vec3 frame_pixel_ray(ivec2 pixel) {
     return frame_ndc_ray((vec2(pixel) + 0.5) * frame.viewport.zw * 2.0 - 1.0);
 }
 
-// The r_far disc's radius at `pixel`, whose receiver lies at view depth `depth`, in pixels
-// (`pixels_per_unit`: pixels per world unit at depth 1), no wider than the distance from the
-// pixel to the frame's farthest corner: every other pixel lies within that, so a wider disc
-// would only spread its taps off the frame, where nothing is found (with r_far larger than the
-// scene the local term came out open).
-float frame_disc_radius_px(float r_far, float pixels_per_unit, float depth, ivec2 pixel) {
+// The r_far disc's radius in pixels, `disc_px` (r_far's projection at the receiver), capped at
+// the distance from `pixel` to the frame's farthest corner: every other pixel lies within that,
+// so a wider disc would only spread its taps off the frame, where nothing is found (with r_far
+// larger than the scene the local term came out open).
+float frame_disc_radius_px(float disc_px, ivec2 pixel) {
     vec2 centre = vec2(pixel) + 0.5;
     vec2 farthest_corner = max(centre, frame.viewport.xy - centre);
-    return min(r_far * pixels_per_unit / depth, length(farthest_corner));
+    return min(disc_px, length(farthest_corner));
 }
 
 // Reverse depth: near / linear depth (0 infinitely far), as the distant pass's reduced-resolution

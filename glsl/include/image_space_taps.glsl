@@ -48,7 +48,7 @@ void decorrelate(ivec2 pixel, inout SearchDisc disc) {
 // same pixels again, so m = min(ceil(πR²), max_samples).
 SearchDisc search_disc(float depth, ivec2 pixel) {
     SearchDisc disc;
-    disc.radius_px = frame_disc_radius_px(params.r_far, params.pixel_focal, depth, pixel);
+    disc.radius_px = frame_disc_radius_px(params.r_far * params.pixel_focal / depth, pixel);
     float disc_pixels = TAPS_PI * disc.radius_px * disc.radius_px;
     disc.samples = uint(min(ceil(disc_pixels), float(params.max_samples)));
     disc.pixels_per_sample = disc_pixels / float(max(disc.samples, 1u));

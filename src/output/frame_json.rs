@@ -7,7 +7,8 @@ use std::path::Path;
 use crate::direction_mask::MASK_DIRECTIONS;
 use crate::error::Result;
 use crate::gpu::{DeviceInfo, PassTiming};
-use crate::params::{AoParams, DistantAccumulation};
+use crate::params::{AoParams, DistantAccumulation, LocalMethod};
+use crate::passes::gtao::{gtao_max_slices, gtao_slices, FULL_FILTER_DISC_PX, GTAO_STEPS};
 use crate::scene::camera::Camera;
 use crate::scene::{Occluders, Scene};
 use crate::shader_interface::{MASK_RINGS, MASK_SECTORS, PATTERN_SIZE};
@@ -127,11 +128,10 @@ pub fn params_json(params: &AoParams) -> serde_json::Map<String, serde_json::Val
             }),
         );
     }
-    if params.local && params.local_method == crate::params::LocalMethod::Gtao {
+    if params.local && params.local_method == LocalMethod::Gtao {
         // How many slices a GTAO pixel takes: `budget` (2 · budget · taps_per_side taps ≤
         // max_samples) where its r_far disc is at least `full_filter_disc_px` in radius, else
         // budget · (full_filter_disc_px / disc)², rounded, up to `most`.
-        use crate::passes::gtao::{gtao_max_slices, gtao_slices, FULL_FILTER_DISC_PX, GTAO_STEPS};
         map.insert(
             "gtao_slices".into(),
             serde_json::json!({
