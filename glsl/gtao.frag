@@ -89,6 +89,11 @@ float tap_offset(TapSpacing spacing, uint j) {
     return 1.0 + max(spacing.radius_px - 1.0, 0.0) * (t * sqrt(sqrt(t)));
 }
 
+// The pixel's tap offsets, tap_offset(j) for j < steps: every slice and side takes its taps at
+// the same offsets, computed once per pixel (in `main`) and read here by the tests after the
+// taps, rather than computed again there (a division and two square roots a tap).
+float tap_offsets[VKAO_GTAO_STEPS];
+
 // A slice's taps numbered as bits, for the tests run after its taps: tap j on the side opposite
 // the slice's direction is bit j, on its side bit steps + j.
 uint tap_bit(int side, uint j) {
@@ -96,9 +101,9 @@ uint tap_bit(int side, uint j) {
 }
 
 // The pixel of the tap numbered `bit` (see `tap_bit`) of the slice through `pixel` along dir2.
-ivec2 tap_bit_pixel(uint bit, ivec2 pixel, vec2 dir2, TapSpacing spacing) {
+ivec2 tap_bit_pixel(uint bit, ivec2 pixel, vec2 dir2) {
     bool positive_side = bit >= params.steps;
-    float offset_px = tap_offset(spacing, positive_side ? bit - params.steps : bit);
+    float offset_px = tap_offsets[positive_side ? bit - params.steps : bit];
     return pixel + ivec2(round((positive_side ? dir2 : -dir2) * offset_px));
 }
 
@@ -121,20 +126,67 @@ uint sector_bits(float a, float b) {
     return run << first;
 }
 
-// ∫ cos(θ − n)·sin θ dθ, the antiderivative of the slice integrand on θ ≥ 0 (0 at θ = 0).
-float arc_antiderivative(float theta, float cos_n, float sin_n) {
-    float s = sin(theta);
-    return 0.5 * cos_n * s * s + 0.5 * sin_n * (theta - 0.5 * sin(2.0 * theta));
+// ∫ cos(θ − n)·sin θ dθ, the antiderivative of the slice integrand on θ ≥ 0 (0 at θ = 0), from
+// θ and its sine and cosine: ½·cos n·sin²θ + ½·sin n·(θ − sin θ·cos θ).
+float arc_antiderivative(float theta, vec2 sin_cos, float cos_n, float sin_n) {
+    float s = sin_cos.x;
+    return 0.5 * cos_n * s * s + 0.5 * sin_n * (theta - s * sin_cos.y);
 }
 
 // ∫ from a to b (a ≤ b, inside the normal's half-circle) of cos(θ − n)·|sin θ| dθ: the GTAO
 // slice integrand. |sin θ| changes sign at θ = 0, so an interval across it is split there.
-float arc_integral(float a, float b, float cos_n, float sin_n) {
-    float fa = arc_antiderivative(a, cos_n, sin_n);
-    float fb = arc_antiderivative(b, cos_n, sin_n);
+float arc_integral(float a, vec2 sin_cos_a, float b, vec2 sin_cos_b, float cos_n, float sin_n) {
+    float fa = arc_antiderivative(a, sin_cos_a, cos_n, sin_n);
+    float fb = arc_antiderivative(b, sin_cos_b, cos_n, sin_n);
     if (b <= 0.0) return fa - fb;
     if (a >= 0.0) return fb - fa;
     return fa + fb;
+}
+
+// cos and sin of π·k/SECTORS for k = 0..SECTORS: the sectors' bounds measured from the start of
+// the half-circle. The integration takes each bound's sine and cosine from these and the
+// start's (a rotation), not from sin() per bound: on a software rasteriser a sine costs more
+// than the rest of a bound's integral.
+const vec2 SECTOR_BOUND_COS_SIN[33] = vec2[33](
+    vec2(1.000000000, 0.000000000),
+    vec2(0.995184727, 0.098017140),
+    vec2(0.980785280, 0.195090322),
+    vec2(0.956940336, 0.290284677),
+    vec2(0.923879533, 0.382683432),
+    vec2(0.881921264, 0.471396737),
+    vec2(0.831469612, 0.555570233),
+    vec2(0.773010453, 0.634393284),
+    vec2(0.707106781, 0.707106781),
+    vec2(0.634393284, 0.773010453),
+    vec2(0.555570233, 0.831469612),
+    vec2(0.471396737, 0.881921264),
+    vec2(0.382683432, 0.923879533),
+    vec2(0.290284677, 0.956940336),
+    vec2(0.195090322, 0.980785280),
+    vec2(0.098017140, 0.995184727),
+    vec2(0.000000000, 1.000000000),
+    vec2(-0.098017140, 0.995184727),
+    vec2(-0.195090322, 0.980785280),
+    vec2(-0.290284677, 0.956940336),
+    vec2(-0.382683432, 0.923879533),
+    vec2(-0.471396737, 0.881921264),
+    vec2(-0.555570233, 0.831469612),
+    vec2(-0.634393284, 0.773010453),
+    vec2(-0.707106781, 0.707106781),
+    vec2(-0.773010453, 0.634393284),
+    vec2(-0.831469612, 0.555570233),
+    vec2(-0.881921264, 0.471396737),
+    vec2(-0.923879533, 0.382683432),
+    vec2(-0.956940336, 0.290284677),
+    vec2(-0.980785280, 0.195090322),
+    vec2(-0.995184727, 0.098017140),
+    vec2(-1.000000000, 0.000000000)
+);
+
+// The GTAO slice integral over the whole half-circle [n − π/2, n + π/2], in closed form:
+// cos n + n·sin n where the half-circle holds the view direction (|n| ≤ π/2), π/2·|sin n| past it.
+float half_circle_integral(float normal_angle, float cos_n, float sin_n) {
+    return abs(normal_angle) <= 0.5 * PI ? cos_n + normal_angle * sin_n : 0.5 * PI * abs(sin_n);
 }
 
 // How far apart two points `spacing_px` pixels apart on screen, at view depth `depth`, may lie
@@ -142,7 +194,8 @@ float arc_integral(float a, float b, float cos_n, float sin_n) {
 // surface seen at a grazing angle stretches it). Shared by the joins of consecutive taps and
 // the narrow test.
 float continuous_reach(float spacing_px, float depth) {
-    return 3.0 * spacing_px * depth / params.pixel_focal;
+    // The division is of push constants alone: once per draw, not per tap.
+    return spacing_px * depth * (3.0 / params.pixel_focal);
 }
 
 float r_far_squared() {
@@ -157,7 +210,9 @@ vec3 offset_from(vec3 p, ivec2 q, float depth) {
 // Whether the point at `offset` from the receiver lies within 2° of its tangent plane (normal
 // n): the receiver's own surface, which occludes nothing.
 bool on_tangent_plane(vec3 offset, vec3 n) {
-    return dot(offset, n) < 0.035 * length(offset);
+    // dot(offset, n) < 0.035·|offset|, squared: no square root per tap.
+    float height = dot(offset, n);
+    return height < 0.0 || height * height < (0.035 * 0.035) * dot(offset, offset);
 }
 
 // Whether the surface at tap q (its front point `front`, relative to the receiver p) is narrow on
@@ -279,10 +334,14 @@ int occlude_tap(
     // second layer holds is bounded by it (the suite's combined AO, where layer thickness is
     // the default: blocks-closeup 0.028 → 0.022, hiv-protease 0.022 → 0.020; taking thick taps
     // as infinitely thick had been chosen before the joins).
-    float inv_ray_length = inversesqrt(dot(ray, ray));
-    float thickness = (back_depth - front_depth) * (1.0 / inv_ray_length);  // along the ray
-    bool has_back = back_depth > front_depth;
-    bool thin = has_back && thickness < 0.5 * sqrt(front_distance2);
+    // Lengths along the ray are kept in view depth (a point is front + ray·s) and scaled by
+    // |ray|², so that the tap needs one square root and no division of its own rather than a
+    // normalised ray: on a SIMD rasteriser those are the slowest instructions of a tap.
+    float ray_length2 = dot(ray, ray);
+    float depth_span = back_depth - front_depth;
+    bool has_back = depth_span > 0.0;
+    // Its thickness along the ray, depth_span·|ray|, under half its distance from p (squared).
+    bool thin = has_back && depth_span * depth_span * ray_length2 < 0.25 * front_distance2;
     // Under narrow thickness a thin tap within r_far is taken as narrow here (at its measured
     // thickness); whether it is (`narrow_on_screen`) is tested after the slice's taps, and
     // where it is not, `wide_bits` are marked too.
@@ -298,19 +357,28 @@ int occlude_tap(
     bool measured = beyond || (THICKNESS == VKAO_GTAO_THICKNESS_LAYERS && has_back)
         || (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && thin);
     // Along the ray from the front point: where the occluding stretch starts and (when
-    // measured) ends; beyond r_far, clipped to the sphere.
-    vec3 along = ray * inv_ray_length;
-    float half_b = dot(front, along);
-    float discriminant = half_b * half_b - (front_distance2 - r_far2);
+    // measured) ends, in view depth past the front point; beyond r_far, clipped to the sphere
+    // |front + ray·s| = r_far, a quadratic ray_length2·s² + 2·half_b·s + |front|² − r_far² = 0.
+    // Its roots are (−half_b ± root) / ray_length2; every depth below is kept multiplied by
+    // ray_length2 (> 0), which keeps the comparisons, and the points are taken as many times
+    // as far from p, which keeps their angles.
+    float half_b = dot(front, ray);
+    float discriminant = half_b * half_b - ray_length2 * (front_distance2 - r_far2);
     float root = sqrt(max(discriminant, 0.0));
-    float near_t = beyond ? max(-half_b - root, 0.0) : 0.0;
-    float far_t = beyond ? min(thickness, -half_b + root) : thickness;
+    float scaled_exit = -half_b + root;
+    float scaled_span = depth_span * ray_length2;
+    float scaled_near = beyond ? max(-half_b - root, 0.0) : 0.0;
+    float scaled_far = beyond ? min(scaled_span, scaled_exit) : scaled_span;
     // Beyond r_far, no back layer or a stretch that misses the sphere occludes nothing.
-    bool misses = beyond && (!has_back || discriminant <= 0.0 || near_t >= far_t);
-    vec3 near_point = front + along * near_t;
-    float front_angle = fast_atan2(dot(near_point, slice.ortho), dot(near_point, slice.v));
-    vec3 far_point = front + along * far_t;
-    float far_angle = fast_atan2(dot(far_point, slice.ortho), dot(far_point, slice.v));
+    bool misses = beyond && (!has_back || discriminant <= 0.0 || scaled_near >= scaled_far);
+    vec3 scaled_front = front * ray_length2;
+    vec3 near_point = scaled_front + ray * scaled_near;
+    vec3 far_point = scaled_front + ray * scaled_far;
+    vec2 angles = fast_atan2_pair(
+        vec2(dot(near_point, slice.ortho), dot(far_point, slice.ortho)), vec2(dot(near_point, slice.v), dot(far_point, slice.v))
+    );
+    float front_angle = angles.x;
+    float far_angle = angles.y;
     float end_angle = measured ? far_angle : (front_angle >= 0.0 ? PI : -PI);
     // The stretch heads away from the camera, toward ±π on the front point's side;
     // keep its end on that side where atan wraps.
@@ -349,7 +417,7 @@ int occlude_tap(
     // Tested without the peeled layers, so that the tap loop need not read them.
     // (A ray that misses the sphere may pass: `hidden_solid_sectors` finds that it occludes
     // nothing.)
-    may_hide_solid = PEEL && !background && has_back && (measured || plane) && -half_b + root > thickness;
+    may_hide_solid = PEEL && !background && has_back && (measured || plane) && scaled_exit > scaled_span;
     if (background) return TAP_BEYOND;
     if (plane) return beyond ? TAP_BEYOND_PLANE : TAP_PLANE;
     if (beyond) return TAP_BEYOND;
@@ -373,15 +441,20 @@ void occlude_to_crossing(
     vec3 a = offset_from(slice.p, inside, nd_depth(a_texel));
     vec3 b = offset_from(slice.p, beyond, b_depth);
     vec3 ab = b - a;
-    float ab_length = length(ab);
-    if (on_tangent_plane(a, slice.n) || abs(dot(ab, nd_normal(a_texel))) > 0.1 * ab_length) return;
+    float ab_length2 = dot(ab, ab);
+    // b within 6° of a's tangent plane, |ab·n| ≤ 0.1·|ab|, squared and with a's normal as
+    // decoded before normalisation (m = |m|·n): no square root.
+    vec3 a_normal = nd_normal_direction(a_texel);
+    float across = dot(ab, a_normal);
+    if (ab_length2 <= 0.0 || on_tangent_plane(a, slice.n) || across * across > 0.01 * ab_length2 * dot(a_normal, a_normal)) return;
     // |a + t·ab| = r_far for t in (0, 1]: a is within, b beyond.
     float half_b = dot(a, ab);
     float c = dot(a, a) - r_far_squared();
-    float discriminant = half_b * half_b - ab_length * ab_length * c;
+    float discriminant = half_b * half_b - ab_length2 * c;
     if (discriminant < 0.0) return;
-    float t = clamp((-half_b + sqrt(discriminant)) / (ab_length * ab_length), 0.0, 1.0);
-    vec3 crossing = a + ab * t;
+    // t·|ab|², and the crossing taken |ab|² times as far from p (the same angle): no division.
+    float scaled_t = clamp(-half_b + sqrt(discriminant), 0.0, ab_length2);
+    vec3 crossing = a * ab_length2 + ab * scaled_t;
     float crossing_angle = fast_atan2(dot(crossing, slice.ortho), dot(crossing, slice.v));
     occluded |= sector_bits(min(a_angle, crossing_angle) - slice.start, max(a_angle, crossing_angle) - slice.start);
 }
@@ -407,19 +480,19 @@ struct TapAgain {
     uvec2 front;
 };
 
-TapAgain fetch_tap(uint ref, Slice slice, TapSpacing spacing) {
-    float offset = tap_offset(spacing, (ref & 7u) - 1u);
+TapAgain fetch_tap(uint ref, Slice slice) {
+    float offset = tap_offsets[(ref & 7u) - 1u];
     ivec2 q = slice_pixel(slice, offset);
     return TapAgain(offset, q, fetch_nd_level(q, int(ref >> 3)).xy);
 }
 
-void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, inout uint occluded) {
+void refine_crossing(uint gap, Slice slice, uvec2 receiver, inout uint occluded) {
     float r_far2 = r_far_squared();
     uint inside_ref = gap_ref(gap, 0u);
     uint run_ref = gap_ref(gap, 1u);
     // The receiver, when no tap within r_far came before the gap.
-    TapAgain inside_tap = inside_ref == 0u ? TapAgain(0.0, slice.pixel, receiver) : fetch_tap(inside_ref, slice, spacing);
-    TapAgain beyond_tap = fetch_tap(gap_ref(gap, 2u), slice, spacing);
+    TapAgain inside_tap = inside_ref == 0u ? TapAgain(0.0, slice.pixel, receiver) : fetch_tap(inside_ref, slice);
+    TapAgain beyond_tap = fetch_tap(gap_ref(gap, 2u), slice);
     float lo = inside_tap.offset;
     float hi = beyond_tap.offset;
     uvec2 inside = inside_tap.front;
@@ -427,7 +500,7 @@ void refine_crossing(uint gap, Slice slice, TapSpacing spacing, uvec2 receiver, 
     // The run as it stood at the gap: its last tap's front point, as `occlude_tap` took it.
     Run run = Run(vec3(0.0), 0.0, 0.0, false);
     if (run_ref != 0u) {
-        TapAgain last = fetch_tap(run_ref, slice, spacing);
+        TapAgain last = fetch_tap(run_ref, slice);
         vec3 front = offset_from(slice.p, last.pixel, nd_depth(last.front));
         run = Run(front, fast_atan2(dot(front, slice.ortho), dot(front, slice.v)), last.offset, true);
     }
@@ -483,14 +556,20 @@ uint hidden_solid_sectors(ivec2 q, Slice slice) {
     float half_b = dot(ray, slice.p);
     float discriminant = half_b * half_b - ray_length2 * (dot(slice.p, slice.p) - r_far_squared());
     float root = sqrt(max(discriminant, 0.0));
-    float inv_ray_length2 = 1.0 / ray_length2;
-    float near_depth = max(peel.x, (half_b - root) * inv_ray_length2);
-    float far_depth = min(peel.y, (half_b + root) * inv_ray_length2);
-    if (peel.x <= 0.0 || discriminant <= 0.0 || near_depth >= far_depth) return 0u;
-    vec3 near_point = ray * near_depth - slice.p;
-    vec3 far_point = ray * far_depth - slice.p;
-    float near_angle = fast_atan2(dot(near_point, slice.ortho), dot(near_point, slice.v));
-    float far_angle = fast_atan2(dot(far_point, slice.ortho), dot(far_point, slice.v));
+    // Its roots are (half_b ± root) / ray_length2: the depths are kept multiplied by
+    // ray_length2 (> 0), and the points taken as many times as far from p (the same angles),
+    // so that no division is needed (as in `occlude_tap`).
+    float scaled_near = max(peel.x * ray_length2, half_b - root);
+    float scaled_far = min(peel.y * ray_length2, half_b + root);
+    if (peel.x <= 0.0 || discriminant <= 0.0 || scaled_near >= scaled_far) return 0u;
+    vec3 scaled_p = slice.p * ray_length2;
+    vec3 near_point = ray * scaled_near - scaled_p;
+    vec3 far_point = ray * scaled_far - scaled_p;
+    vec2 angles = fast_atan2_pair(
+        vec2(dot(near_point, slice.ortho), dot(far_point, slice.ortho)), vec2(dot(near_point, slice.v), dot(far_point, slice.v))
+    );
+    float near_angle = angles.x;
+    float far_angle = angles.y;
     // The stretch heads away from the camera: keep its end on the near end's side where atan
     // wraps.
     if (far_angle - near_angle < -PI) far_angle += 2.0 * PI;
@@ -518,8 +597,9 @@ SliceFrame slice_frame(vec2 dir2, vec3 n, vec3 v) {
     float projected_length = length(projected);
     if (projected_length < 1e-4) return SliceFrame(ortho, 0.0, 1.0, 0.0, 0.0);
     // Angle of the projected normal from v, positive toward `ortho`.
-    float normal_x = dot(projected, v) / projected_length;
-    float normal_y = dot(projected, ortho) / projected_length;
+    float inv_projected_length = 1.0 / projected_length;
+    float normal_x = dot(projected, v) * inv_projected_length;
+    float normal_y = dot(projected, ortho) * inv_projected_length;
     float normal_angle = fast_atan2(normal_y, normal_x);
     // Valid directions: the normal's half-circle [normal_angle − π/2, normal_angle + π/2].
     return SliceFrame(ortho, normal_angle - 0.5 * PI, normal_x, normal_y, projected_length);
@@ -569,7 +649,6 @@ void main() {
     // bound known at compile time gets the tap loop unrolled, which made the pass 1.3x slower
     // on lavapipe (with or without [[dont_unroll]]).
     TapSpacing spacing = TapSpacing(jitter, radius_px);
-    float tap_offsets[VKAO_GTAO_STEPS];
     for (uint j = 0u; j < params.steps; ++j) tap_offsets[j] = tap_offset(spacing, j);
     // Slice s looks along rotation + π·s/slices: the first direction turned by a fixed step
     // (one cos/sin pair per pixel rather than per slice).
@@ -660,7 +739,7 @@ void main() {
         while (THICKNESS == VKAO_GTAO_THICKNESS_NARROW && narrow_taps != 0u) {
             uint bit = uint(findLSB(narrow_taps));
             narrow_taps &= narrow_taps - 1u;
-            ivec2 q = tap_bit_pixel(bit, pixel, dir2, spacing);
+            ivec2 q = tap_bit_pixel(bit, pixel, dir2);
             vec2 direction = bit >= params.steps ? dir2 : -dir2;
             float front_depth = narrow_depths[bit];
             vec3 front = offset_from(p, q, front_depth);
@@ -670,7 +749,7 @@ void main() {
         while (PEEL && hidden_taps != 0u) {
             uint bit = uint(findLSB(hidden_taps));
             hidden_taps &= hidden_taps - 1u;
-            occluded |= hidden_solid_sectors(tap_bit_pixel(bit, pixel, dir2, spacing), slice);
+            occluded |= hidden_solid_sectors(tap_bit_pixel(bit, pixel, dir2), slice);
         }
         slice_sectors[s] = occluded;
     }
@@ -686,7 +765,7 @@ void main() {
         vec2 direction = (gap & GAP_ON_POSITIVE_SIDE) != 0u ? dir2 : -dir2;
         Slice slice = Slice(pixel, p, n, v, slice_plane.ortho, slice_plane.start, direction);
         uint occluded = slice_sectors[s];
-        refine_crossing(gap & GAP_BITS, slice, spacing, receiver, occluded);
+        refine_crossing(gap & GAP_BITS, slice, receiver, occluded);
         slice_sectors[s] = occluded;
     }
     float visible = 0.0;
@@ -701,7 +780,10 @@ void main() {
         // Integrate the cosine lobe, weighted by |sin θ| (the slice's Jacobian), over the valid
         // half-circle, and subtract the occluded sectors' share: runs of set bits, each one
         // closed-form integral (no per-sector loop).
-        float slice_total = arc_integral(start, start + PI, normal_x, normal_y);
+        float slice_total = half_circle_integral(start + 0.5 * PI, normal_x, normal_y);
+        // A bound at start + φ: sin = sin(start)·cos φ + cos(start)·sin φ, and sin(start) =
+        // −cos n, cos(start) = sin n.
+        mat2 from_start = mat2(-normal_x, normal_y, normal_y, normal_x);
         float slice_occluded = 0.0;
         uint bits = slice_sectors[s];
         while (bits != 0u) {
@@ -711,7 +793,9 @@ void main() {
             int run = shifted == 0xFFFFFFFFu ? 32 - first : findLSB(~shifted);
             float a = start + PI * float(first) / float(SECTORS);
             float b = start + PI * float(first + run) / float(SECTORS);
-            slice_occluded += arc_integral(a, b, normal_x, normal_y);
+            vec2 sin_cos_a = from_start * SECTOR_BOUND_COS_SIN[first];
+            vec2 sin_cos_b = from_start * SECTOR_BOUND_COS_SIN[first + run];
+            slice_occluded += arc_integral(a, sin_cos_a, b, sin_cos_b, normal_x, normal_y);
             bits &= run + first >= 32 ? 0u : (0xFFFFFFFFu << uint(first + run));
         }
         float slice_visible = max(slice_total - slice_occluded, 0.0);

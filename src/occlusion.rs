@@ -57,6 +57,33 @@ pub fn fast_atan2(y: f32, x: f32) -> f32 {
     }
 }
 
+/// Two [`fast_atan2`] at once with one division, as the GTAO pass computes a tap's two angles:
+/// both ratios min/max come from 1/(max₀·max₁), the maxima clamped at 1e-18 so that the
+/// product stays a normal float. Equal to `fast_atan2` within rounding.
+pub fn fast_atan2_pair(y: [f32; 2], x: [f32; 2]) -> [f32; 2] {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = ([x[0].abs(), x[1].abs()], [y[0].abs(), y[1].abs()]);
+    let smaller = [ax[0].min(ay[0]), ax[1].min(ay[1])];
+    let larger = [ax[0].max(ay[0]).max(1e-18), ax[1].max(ay[1]).max(1e-18)];
+    let inv_product = 1.0 / (larger[0] * larger[1]);
+    let ratios =
+        [(smaller[0] * larger[1] * inv_product).min(1.0), (smaller[1] * larger[0] * inv_product).min(1.0)];
+    std::array::from_fn(|k| {
+        let mut a = fast_atan_unit(ratios[k]);
+        if ay[k] > ax[k] {
+            a = FRAC_PI_2 - a;
+        }
+        if x[k] < 0.0 {
+            a = PI - a;
+        }
+        if y[k] < 0.0 {
+            -a
+        } else {
+            a
+        }
+    })
+}
+
 /// Occlusion of a sphere seen from outside it, from cosθ (centre direction vs normal) and
 /// sin²α = r²/d². Same branches and constants as the GLSL function, in f32.
 pub fn sphere_cap_occlusion(cos_theta: f32, sin_alpha2: f32) -> f32 {
@@ -185,6 +212,31 @@ mod tests {
             }
         }
         assert_eq!(fast_atan2(0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn paired_atan2_is_two_single_ones() {
+        // Pairs of points at very different radii (the shared division multiplies them) in
+        // every octant, the origin included.
+        let radii = [0.0f32, 1e-7, 1e-3, 1.0, 37.0, 1e4];
+        for i in 0..720 {
+            let angles = [(i as f32 / 720.0 - 0.5) * std::f32::consts::TAU, (i as f32 * 0.37).sin() * 3.1];
+            for (r0, r1) in radii.iter().flat_map(|&a| radii.iter().map(move |&b| (a, b))) {
+                let y = [r0 * angles[0].sin(), r1 * angles[1].sin()];
+                let x = [r0 * angles[0].cos(), r1 * angles[1].cos()];
+                let pair = fast_atan2_pair(y, x);
+                for k in 0..2 {
+                    let single = fast_atan2(y[k], x[k]);
+                    assert!(
+                        (pair[k] - single).abs() < 2e-6,
+                        "atan2({}, {}): {} against {single}",
+                        y[k],
+                        x[k],
+                        pair[k]
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -28,7 +28,7 @@ const MANIFEST_DIR: &str = env!("CARGO_MANIFEST_DIR");
 
 /// (file, FNV-1a 64 digest of its decoded pixels) of `vkao render --size 256x192` on llvmpipe.
 const PINNED: &[(&str, u64)] = &[
-    ("ao_local.exr", 0x8719cf2df76053d9),
+    ("ao_local.exr", 0x63401e09b5084fb9),
     ("nd_front_depth.exr", 0x8dafe96a433fff53),
     ("nd_back_depth.exr", 0x0f6a57bc8507ca0e),
     ("albedo.png", 0xc6112871af063d06),
@@ -305,7 +305,7 @@ fn default_scene_outputs_are_pinned() {
 /// `ao_local_raw.exr` of the two local terms with the ND-buffer pyramid on (`--nd-mips on`),
 /// where far taps fetch coarser mip levels by a per-pixel lod: pinned like the outputs above,
 /// so a change of which level or texel a tap reads shows.
-const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x74c13252b0032ff1), ("paper", 0x5c0adfd30b657a5e)];
+const PINNED_PYRAMID: [(&str, u64); 2] = [("gtao", 0x1e9ebd215aa9bc59), ("paper", 0x5c0adfd30b657a5e)];
 
 #[test]
 fn local_terms_reading_the_pyramid_are_pinned() {

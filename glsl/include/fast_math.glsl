@@ -37,4 +37,20 @@ float fast_atan2(float y, float x) {
     return y < 0.0 ? -a : a;
 }
 
+// Two fast_atan2 at once, (atan(y.x, x.x), atan(y.y, x.y)), with one division for both (the
+// slowest instruction of each on a SIMD rasteriser): 1/(m₀·m₁) gives both ratios. The
+// magnitudes are clamped at 1e-18 so that the product stays a normal float.
+vec2 fast_atan2_pair(vec2 y, vec2 x) {
+    vec2 ax = abs(x);
+    vec2 ay = abs(y);
+    vec2 smaller = min(ax, ay);
+    vec2 larger = max(max(ax, ay), vec2(1e-18));
+    float inv_product = 1.0 / (larger.x * larger.y);
+    vec2 t = min(smaller * larger.yx * inv_product, vec2(1.0));
+    vec2 a = vec2(fast_atan_unit(t.x), fast_atan_unit(t.y));
+    a = mix(a, 0.5 * VKAO_PI - a, greaterThan(ay, ax));
+    a = mix(a, VKAO_PI - a, lessThan(x, vec2(0.0)));
+    return mix(a, -a, lessThan(y, vec2(0.0)));
+}
+
 #endif

@@ -16,10 +16,16 @@ vec2 oct_encode(vec3 n) {
     return n.z >= 0.0 ? n.xy : oct_wrap(n.xy);
 }
 
-vec3 oct_decode(vec2 e) {
+// The normal's direction before normalisation (|n|₁ = 1), for a test that can take its
+// length into account without a square root.
+vec3 oct_decode_direction(vec2 e) {
     vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
     if (n.z < 0.0) n.xy = oct_wrap(n.xy);
-    return normalize(n);
+    return n;
+}
+
+vec3 oct_decode(vec2 e) {
+    return normalize(oct_decode_direction(e));
 }
 
 uvec2 nd_pack(vec3 normal, float depth) {
@@ -28,5 +34,6 @@ uvec2 nd_pack(vec3 normal, float depth) {
 
 float nd_depth(uvec2 texel) { return uintBitsToFloat(texel.x); }
 vec3 nd_normal(uvec2 texel) { return oct_decode(unpackSnorm2x16(texel.y)); }
+vec3 nd_normal_direction(uvec2 texel) { return oct_decode_direction(unpackSnorm2x16(texel.y)); }
 
 #endif
