@@ -41,9 +41,9 @@ fn main() -> anyhow::Result<()> {
             device: DeviceOptions { validation: false, ..DeviceOptions::default() },
             // Million-triangle scenes take seconds per frame on a software rasteriser.
             settings: if triangles > 1_000_000 {
-                BenchSettings { warmup: 2, frames: 5 }
+                BenchSettings { warmup: 2, frames: 5, interleave: false }
             } else {
-                BenchSettings { warmup: 10, frames: 50 }
+                BenchSettings { warmup: 10, frames: 50, interleave: false }
             },
             show_progress: false,
         };

@@ -134,6 +134,11 @@ pub struct BenchArgs {
     /// Folder for one SVG plot per sweep (sweep_KEY.svg: per-pass time against the parameter).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Render the sweeps' runs a frame of each in turn rather than one run after another, so
+    /// that a machine whose speed drifts slows every run alike and their ratios hold (holds
+    /// every run's render targets at once).
+    #[arg(long)]
+    pub interleave: bool,
 }
 
 #[derive(Args)]

@@ -258,7 +258,11 @@ fn run(cli: Cli) -> vkao::Result<()> {
                 camera,
                 overrides,
                 device,
-                settings: BenchSettings { warmup: args.warmup, frames: args.frames },
+                settings: BenchSettings {
+                    warmup: args.warmup,
+                    frames: args.frames,
+                    interleave: args.interleave,
+                },
                 show_progress: true,
             };
             let report = app::bench(&job)?;

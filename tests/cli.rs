@@ -563,6 +563,7 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     for (run, samples) in runs.iter().zip([4, 8]) {
         let config = &run["config"];
         assert_eq!(config["max_samples"], samples);
+        assert_eq!(config["interleaved"], false, "one run after another unless asked");
         for key in ["scene", "width", "height", "spheres", "distant", "triangles", "coverage"] {
             assert!(!config[key].is_null(), "config.{key} missing");
         }
@@ -622,6 +623,54 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     // A bad sweep is one error line.
     let bad = vkao(&["bench", "--scene", "sphere", "--sweep", "colour=red"]);
     assert_one_line_error(&bad, "unknown sweep key");
+}
+
+#[test]
+fn interleaved_bench_times_every_run_over_its_own_frames() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let output = vkao(&[
+        "bench",
+        "--validation",
+        "--scene",
+        "sphere-on-plane",
+        "--size",
+        "64x48",
+        "--warmup",
+        "1",
+        "--frames",
+        "3",
+        "--sweep",
+        "local=gtao,paper",
+        "--sweep",
+        "size=48x32",
+        "--interleave",
+        "--json",
+        path_str(&json),
+    ]);
+    assert!(output.status.success(), "{}", describe(&output));
+    assert!(!text(&output.stderr).contains("validation error"), "{}", describe(&output));
+    assert_eq!(text(&output.stdout).matches("(frames interleaved with the other runs')").count(), 3);
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let runs = report["runs"].as_array().unwrap();
+    let sweeps: Vec<&str> = runs.iter().map(|run| run["config"]["sweep"].as_str().unwrap()).collect();
+    assert_eq!(sweeps, ["local=gtao", "local=paper", "size=48x32"]);
+    // Each run keeps its own configuration (its size, its local pass) and timed frames.
+    let widths: Vec<u64> = runs.iter().map(|run| run["config"]["width"].as_u64().unwrap()).collect();
+    assert_eq!(widths, [64, 64, 48]);
+    for (run, local) in runs.iter().zip(["gtao", "image_space", "gtao"]) {
+        assert_eq!(run["config"]["interleaved"], true);
+        assert_eq!(run["config"]["frames"], 3);
+        let names: Vec<&str> =
+            run["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
+        assert!(names.contains(&local), "{names:?}");
+        for pass in run["passes"].as_array().unwrap() {
+            assert!(pass["median_ms"].as_f64().unwrap() > 0.0, "{pass}");
+        }
+    }
 }
 
 #[test]

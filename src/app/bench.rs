@@ -6,7 +6,7 @@ use super::check_validation;
 use crate::bench::bandwidth::FrameShape;
 use crate::bench::report::{BenchConfigJson, BenchJson, BenchRunJson, ProbesJson};
 use crate::bench::sweep::{Sweep, SweepChange};
-use crate::bench::{run_frames, BenchSettings};
+use crate::bench::{run_frames, run_frames_interleaved, BenchSettings, FrameLoopReport};
 use crate::error::Result;
 use crate::gpu::probe::copy_gb_per_s;
 use crate::gpu::{Device, DeviceOptions};
@@ -83,33 +83,49 @@ fn plan_runs(job: &BenchJob) -> Result<Vec<RunPlan>> {
 }
 
 /// Runs the frame loop of `vkao bench`: the configuration as given, or one run per value of
-/// each sweep; the copy probe once per device.
+/// each sweep (one after another, or with `settings.interleave` a frame of each in turn); the
+/// copy probe once per device.
 pub fn bench(job: &BenchJob) -> Result<BenchJson> {
     let plans = plan_runs(job)?;
     let device = Device::new(&job.device)?;
     let copy_gb_per_s = copy_gb_per_s(&device, COPY_PROBE_BYTES, 5)?;
     let mut runs = Vec::new();
-    for plan in plans {
-        let occluders = plan.occluders.as_ref().unwrap_or(&job.occluders);
-        runs.push(bench_run(&device, job, occluders, &plan.camera, &plan.params, plan.sweep)?);
+    if job.settings.interleave {
+        // Every run's renderer (and render targets) at once, for the shared loop.
+        let mut prepared =
+            plans.iter().map(|plan| PreparedRun::new(&device, job, plan)).collect::<Result<Vec<_>>>()?;
+        let label = format!("{} runs interleaved", prepared.len());
+        let reports = with_progress(job, label, prepared.len() as u32, |on_frame| {
+            let mut loop_runs: Vec<_> =
+                prepared.iter_mut().map(|run| (&mut run.renderer, &run.plan.camera)).collect();
+            run_frames_interleaved(&mut loop_runs, job.settings, on_frame)
+        })?;
+        for (run, report) in prepared.into_iter().zip(reports) {
+            runs.push(run.finish(job, report)?);
+        }
+    } else {
+        for plan in &plans {
+            let mut run = PreparedRun::new(&device, job, plan)?;
+            let label = plan.sweep.clone().unwrap_or_else(|| job.scene.source.clone());
+            let report = with_progress(job, label, 1, |on_frame| {
+                run_frames(&mut run.renderer, &plan.camera, job.settings, on_frame)
+            })?;
+            runs.push(run.finish(job, report)?);
+        }
     }
     check_validation(&device)?;
     Ok(BenchJson { device: device.info.clone(), probes: ProbesJson { copy_gb_per_s }, runs })
 }
 
-fn bench_run(
-    device: &Arc<Device>,
+/// Runs `frame_loop` under a progress bar of `runs` runs' frames (hidden unless the job shows
+/// progress), labelled `label`.
+fn with_progress<T>(
     job: &BenchJob,
-    occluders: &Occluders,
-    camera: &Camera,
-    params: &AoParams,
-    sweep: Option<String>,
-) -> Result<BenchRunJson> {
-    let scene = &job.scene;
-    let mut renderer = Renderer::new(device, scene, camera.width, camera.height, params)?;
-    renderer.set_fetch_probe(true);
-    renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches)?;
-    let total = job.settings.warmup + job.settings.frames;
+    label: String,
+    runs: u32,
+    frame_loop: impl FnOnce(&mut dyn FnMut(u32, u32)) -> Result<T>,
+) -> Result<T> {
+    let total = (job.settings.warmup + job.settings.frames) * runs;
     let progress = if job.show_progress {
         indicatif::ProgressBar::new(total as u64)
     } else {
@@ -120,50 +136,76 @@ fn bench_run(
             .expect("valid template")
             .progress_chars("=> "),
     );
-    progress.set_message(sweep.clone().unwrap_or_else(|| scene.source.clone()));
-    let mut report =
-        run_frames(&mut renderer, camera, job.settings, |done, _| progress.set_position(done as u64))?;
+    progress.set_message(label);
+    let result = frame_loop(&mut |done, _| progress.set_position(done as u64));
     progress.finish_and_clear();
-    let front = renderer.read_nd_layer(NdLayer::Front)?;
-    let coverage = front.coverage();
-    let shape = FrameShape {
-        camera,
-        params,
-        front_depth: &front.depth,
-        vertex_bytes: scene.vertex_count() as u64 * std::mem::size_of::<Vertex>() as u64,
-        index_bytes: scene.triangle_count() as u64 * 12,
-        spheres: occluders.count as u64,
-    };
-    for pass in &mut report.passes {
-        let traffic = shape.traffic(pass.name, pass.fragment_invocations);
-        pass.taps = shape.taps(pass.name);
-        pass.bytes_read = traffic.bytes_read;
-        pass.bytes_written = traffic.bytes_written;
-        pass.gb_per_s = if pass.median_ms > 0.0 {
-            (traffic.bytes_read + traffic.bytes_written) as f64 / (pass.median_ms * 1e-3) / 1e9
-        } else {
-            0.0
-        };
+    result
+}
+
+/// One run's renderer, set up for its plan and ready for the frame loop.
+struct PreparedRun<'a> {
+    plan: &'a RunPlan,
+    occluders: &'a Occluders,
+    renderer: Renderer,
+}
+
+impl<'a> PreparedRun<'a> {
+    fn new(device: &Arc<Device>, job: &'a BenchJob, plan: &'a RunPlan) -> Result<Self> {
+        let occluders = plan.occluders.as_ref().unwrap_or(&job.occluders);
+        let camera = &plan.camera;
+        let mut renderer = Renderer::new(device, &job.scene, camera.width, camera.height, &plan.params)?;
+        renderer.set_fetch_probe(true);
+        renderer.set_occluders(&occluders.spheres, &occluders.facing, &occluders.patches)?;
+        Ok(PreparedRun { plan, occluders, renderer })
     }
-    Ok(BenchRunJson {
-        config: BenchConfigJson {
-            scene: scene.source.clone(),
-            width: camera.width,
-            height: camera.height,
-            max_samples: params.max_samples,
-            r_far: params.r_far,
-            spheres: occluders.count,
-            distant: params.distant,
-            triangles: scene.triangle_count(),
-            coverage,
-            warmup: job.settings.warmup,
-            frames: job.settings.frames,
-            sweep,
-        },
-        fetch_probe_ms: report.passes.iter().find(|p| p.name == PassId::FetchProbe).map(|p| p.median_ms),
-        passes: report.passes,
-        cpu_frame_ms: report.cpu_frame_ms,
-        gpu_total_median_ms: report.gpu_total_median_ms,
-        memory_bytes: renderer.target_memory_bytes(),
-    })
+
+    /// The run's JSON from its frame loop's report: the modelled traffic of each pass, the
+    /// coverage and the render targets' memory.
+    fn finish(self, job: &BenchJob, mut report: FrameLoopReport) -> Result<BenchRunJson> {
+        let PreparedRun { plan, occluders, renderer } = self;
+        let (scene, camera, params) = (&job.scene, &plan.camera, &plan.params);
+        let front = renderer.read_nd_layer(NdLayer::Front)?;
+        let coverage = front.coverage();
+        let shape = FrameShape {
+            camera,
+            params,
+            front_depth: &front.depth,
+            vertex_bytes: scene.vertex_count() as u64 * std::mem::size_of::<Vertex>() as u64,
+            index_bytes: scene.triangle_count() as u64 * 12,
+            spheres: occluders.count as u64,
+        };
+        for pass in &mut report.passes {
+            let traffic = shape.traffic(pass.name, pass.fragment_invocations);
+            pass.taps = shape.taps(pass.name);
+            pass.bytes_read = traffic.bytes_read;
+            pass.bytes_written = traffic.bytes_written;
+            pass.gb_per_s = if pass.median_ms > 0.0 {
+                (traffic.bytes_read + traffic.bytes_written) as f64 / (pass.median_ms * 1e-3) / 1e9
+            } else {
+                0.0
+            };
+        }
+        Ok(BenchRunJson {
+            config: BenchConfigJson {
+                scene: scene.source.clone(),
+                width: camera.width,
+                height: camera.height,
+                max_samples: params.max_samples,
+                r_far: params.r_far,
+                spheres: occluders.count,
+                distant: params.distant,
+                triangles: scene.triangle_count(),
+                coverage,
+                warmup: job.settings.warmup,
+                frames: job.settings.frames,
+                interleaved: job.settings.interleave,
+                sweep: plan.sweep.clone(),
+            },
+            fetch_probe_ms: report.passes.iter().find(|p| p.name == PassId::FetchProbe).map(|p| p.median_ms),
+            passes: report.passes,
+            cpu_frame_ms: report.cpu_frame_ms,
+            gpu_total_median_ms: report.gpu_total_median_ms,
+            memory_bytes: renderer.target_memory_bytes(),
+        })
+    }
 }

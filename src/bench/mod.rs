@@ -1,6 +1,7 @@
 //! The benchmark loop behind `vkao bench` and `cargo bench`: warm-up frames (lavapipe compiles
 //! a pipeline on its first draw), then timed frames; per pass the GPU-time distribution from
-//! timestamps, plus host time per frame.
+//! timestamps, plus host time per frame. Several runs (a sweep's points) can share one loop,
+//! a frame of each in turn, so that a machine whose speed drifts slows them alike.
 
 pub mod bandwidth;
 pub mod report;
@@ -19,6 +20,9 @@ use crate::stats::Summary;
 pub struct BenchSettings {
     pub warmup: u32,
     pub frames: u32,
+    /// A sweep's runs share one frame loop, one frame of each in turn ([`run_frames_interleaved`]),
+    /// rather than each running all its frames before the next starts.
+    pub interleave: bool,
 }
 
 /// One pass over the timed frames.
@@ -57,27 +61,57 @@ pub fn run_frames(
     renderer: &mut Renderer,
     camera: &Camera,
     settings: BenchSettings,
-    mut on_frame: impl FnMut(u32, u32),
+    on_frame: impl FnMut(u32, u32),
 ) -> Result<FrameLoopReport> {
-    let total = settings.warmup + settings.frames.max(1);
-    let mut timed = Vec::new();
-    let mut cpu = Vec::new();
-    for frame in 0..total {
+    let mut reports = run_frames_interleaved(&mut [(renderer, camera)], settings, on_frame)?;
+    Ok(reports.pop().expect("one report per run"))
+}
+
+/// Which run renders the `k`-th frame of an interleaved loop over `runs` runs, and which of its
+/// own frames that is: frame 0 of every run in turn, then frame 1 of every run, and so on.
+pub fn interleaved_frame(k: u32, runs: u32) -> (usize, u32) {
+    ((k % runs) as usize, k / runs)
+}
+
+/// Renders `warmup + frames` frames of every run, one frame of each run in turn
+/// ([`interleaved_frame`]), and summarises each run's last `frames`. A machine whose speed
+/// drifts over the loop (a shared host, a software rasteriser on a busy CPU, a GPU that
+/// throttles as it warms) then slows every run alike, and the ratios between runs hold (on
+/// lavapipe three back-to-back `vkao bench` runs of one build timed one pass at 278, 294 and
+/// 349 ms: a sweep's points run one after another take that drift into their ratios).
+/// `on_frame(done, total)` is called after every frame, counting all runs' frames.
+pub fn run_frames_interleaved(
+    runs: &mut [(&mut Renderer, &Camera)],
+    settings: BenchSettings,
+    mut on_frame: impl FnMut(u32, u32),
+) -> Result<Vec<FrameLoopReport>> {
+    let per_run = settings.warmup + settings.frames.max(1);
+    let run_count = runs.len() as u32;
+    let total = per_run * run_count;
+    let mut timed = vec![Vec::new(); runs.len()];
+    let mut cpu = vec![Vec::new(); runs.len()];
+    for k in 0..total {
+        let (run, frame) = interleaved_frame(k, run_count);
+        let (renderer, camera) = &mut runs[run];
         let stats = renderer.render(camera)?;
-        on_frame(frame + 1, total);
+        on_frame(k + 1, total);
         if frame >= settings.warmup {
-            cpu.push(stats.cpu_ms);
-            timed.push(stats.passes);
+            cpu[run].push(stats.cpu_ms);
+            timed[run].push(stats.passes);
         }
     }
-    let passes = summarise_passes(&timed);
+    Ok(timed.iter().zip(&cpu).map(|(timed, cpu)| summarise_frame_loop(timed, cpu)).collect())
+}
+
+fn summarise_frame_loop(timed: &[Vec<PassTiming>], cpu: &[f64]) -> FrameLoopReport {
+    let passes = summarise_passes(timed);
     // Probes are measurements of the device, not part of the frame.
     let gpu_total_median_ms = passes.iter().filter(|p| !p.name.is_probe()).map(|p| p.median_ms).sum();
-    Ok(FrameLoopReport {
+    FrameLoopReport {
         passes,
-        cpu_frame_ms: Summary::of(&cpu).expect("at least one timed frame"),
+        cpu_frame_ms: Summary::of(cpu).expect("at least one timed frame"),
         gpu_total_median_ms,
-    })
+    }
 }
 
 /// Per-pass statistics over frames, keyed by pass id, in the order passes first appear: a
@@ -128,6 +162,14 @@ mod tests {
 
     fn timing(name: PassId, gpu_ms: f64) -> PassTiming {
         PassTiming { name, gpu_ms, fragment_invocations: None, samples_passed: None }
+    }
+
+    #[test]
+    fn interleaved_frames_take_the_runs_in_turn() {
+        let order: Vec<(usize, u32)> = (0..6).map(|k| interleaved_frame(k, 3)).collect();
+        assert_eq!(order, [(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)]);
+        // One run: its frames in order, as `run_frames` renders them.
+        assert_eq!((0..3).map(|k| interleaved_frame(k, 1)).collect::<Vec<_>>(), [(0, 0), (0, 1), (0, 2)]);
     }
 
     #[test]

@@ -19,6 +19,9 @@ pub struct BenchConfigJson {
     pub coverage: f64,
     pub warmup: u32,
     pub frames: u32,
+    /// Whether this run's frames alternated with the other runs' of its `vkao bench`
+    /// (`--interleave`), or ran one after another.
+    pub interleaved: bool,
     /// The sweep this run belongs to, as `key=value` (absent for a single run).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<String>,

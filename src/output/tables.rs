@@ -127,7 +127,8 @@ pub fn bench_table(report: &BenchJson) -> String {
             c.warmup
         );
         if let Some(sweep) = &c.sweep {
-            out += &format!("sweep {sweep}\n");
+            let interleaved = if c.interleaved { " (frames interleaved with the other runs')" } else { "" };
+            out += &format!("sweep {sweep}{interleaved}\n");
         }
         out += &format!(
             "{:<13} {:>10} {:>10} {:>10} {:>10} {:>14} {:>14} {:>12} {:>10} {:>9}\n",
