@@ -525,6 +525,21 @@ fn devices_marks_exactly_one() {
 
 // ---------------------------------------------------------------- bench
 
+/// A bench that takes seconds: a small scene and frame, one warm-up and three timed frames,
+/// under the validation layers.
+const SMALL_BENCH: &[&str] = &[
+    "bench",
+    "--validation",
+    "--scene",
+    "sphere-on-plane",
+    "--size",
+    "64x48",
+    "--warmup",
+    "1",
+    "--frames",
+    "3",
+];
+
 #[test]
 fn bench_smoke_run_writes_the_json_and_csv_contract() {
     if !common::gpu_available() {
@@ -533,26 +548,22 @@ fn bench_smoke_run_writes_the_json_and_csv_contract() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
     let csv = dir.path().join("bench.csv");
-    let output = vkao(&[
-        "bench",
-        "--validation",
-        "--scene",
-        "sphere-on-plane",
-        "--size",
-        "64x48",
-        "--warmup",
-        "1",
-        "--frames",
-        "3",
-        "--sweep",
-        "max_samples=4,8",
-        "--json",
-        json.to_str().unwrap(),
-        "--csv",
-        csv.to_str().unwrap(),
-        "--plot",
-        dir.path().to_str().unwrap(),
-    ]);
+    let output = vkao(
+        &[
+            SMALL_BENCH,
+            &[
+                "--sweep",
+                "max_samples=4,8",
+                "--json",
+                json.to_str().unwrap(),
+                "--csv",
+                csv.to_str().unwrap(),
+                "--plot",
+                dir.path().to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
     assert!(output.status.success(), "{}", describe(&output));
     assert!(!text(&output.stderr).contains("validation error"), "{}", describe(&output));
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -632,25 +643,21 @@ fn interleaved_bench_times_every_run_over_its_own_frames() {
     }
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
-    let output = vkao(&[
-        "bench",
-        "--validation",
-        "--scene",
-        "sphere-on-plane",
-        "--size",
-        "64x48",
-        "--warmup",
-        "1",
-        "--frames",
-        "3",
-        "--sweep",
-        "local=gtao,paper",
-        "--sweep",
-        "size=48x32",
-        "--interleave",
-        "--json",
-        path_str(&json),
-    ]);
+    let output = vkao(
+        &[
+            SMALL_BENCH,
+            &[
+                "--sweep",
+                "local=gtao,paper",
+                "--sweep",
+                "size=48x32",
+                "--interleave",
+                "--json",
+                path_str(&json),
+            ],
+        ]
+        .concat(),
+    );
     assert!(output.status.success(), "{}", describe(&output));
     assert!(!text(&output.stderr).contains("validation error"), "{}", describe(&output));
     assert_eq!(text(&output.stdout).matches("(frames interleaved with the other runs')").count(), 3);
