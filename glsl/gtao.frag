@@ -486,6 +486,42 @@ TapAgain fetch_tap(uint ref, Slice slice) {
     return TapAgain(offset, q, fetch_nd_level(q, int(ref >> 3)).xy);
 }
 
+// The bisection of a gap along the slice, offsets lo (within r_far) to hi (beyond), as
+// `refine_crossing` narrows it.
+struct Bisection {
+    float lo;
+    float hi;
+    ivec2 lo_pixel;
+    ivec2 hi_pixel;
+    uvec2 inside;       // front layer at lo_pixel
+    uvec2 beyond;       // front layer at hi_pixel
+    bool found;         // a surface point within r_far found between the taps
+    uvec4 found_layers; // its texel
+};
+
+// One bisection step: the gap's midpoint replaces lo if it holds a surface point within r_far,
+// else hi.
+void bisect_gap(Slice slice, float r_far2, inout Bisection search) {
+    float mid = 0.5 * (search.lo + search.hi);
+    ivec2 q = slice_pixel(slice, mid);
+    uvec4 layers = texelFetch(nd_layers, q, 0);
+    float depth = nd_depth(layers.xy);
+    vec3 point = offset_from(slice.p, q, depth);
+    if (depth > 0.0 && dot(point, point) <= r_far2) {
+        search.lo = mid;
+        if (q != slice.pixel) {
+            search.found = true;
+            search.lo_pixel = q;
+            search.found_layers = layers;
+            search.inside = layers.xy;
+        }
+    } else {
+        search.hi = mid;
+        search.hi_pixel = q;
+        search.beyond = layers.xy;
+    }
+}
+
 void refine_crossing(uint gap, Slice slice, uvec2 receiver, inout uint occluded) {
     float r_far2 = r_far_squared();
     uint inside_ref = gap_ref(gap, 0u);
@@ -493,10 +529,8 @@ void refine_crossing(uint gap, Slice slice, uvec2 receiver, inout uint occluded)
     // The receiver, when no tap within r_far came before the gap.
     TapAgain inside_tap = inside_ref == 0u ? TapAgain(0.0, slice.pixel, receiver) : fetch_tap(inside_ref, slice);
     TapAgain beyond_tap = fetch_tap(gap_ref(gap, 2u), slice);
-    float lo = inside_tap.offset;
-    float hi = beyond_tap.offset;
-    uvec2 inside = inside_tap.front;
-    uvec2 beyond = beyond_tap.front;
+    float gap_lo = inside_tap.offset;
+    float gap_hi = beyond_tap.offset;
     // The run as it stood at the gap: its last tap's front point, as `occlude_tap` took it.
     Run run = Run(vec3(0.0), 0.0, 0.0, false);
     if (run_ref != 0u) {
@@ -504,30 +538,23 @@ void refine_crossing(uint gap, Slice slice, uvec2 receiver, inout uint occluded)
         vec3 front = offset_from(slice.p, last.pixel, nd_depth(last.front));
         run = Run(front, fast_atan2(dot(front, slice.ortho), dot(front, slice.v)), last.offset, true);
     }
-    ivec2 lo_pixel = inside_tap.pixel;
-    ivec2 hi_pixel = beyond_tap.pixel;
-    bool found = false;
-    uvec4 found_layers = uvec4(0u);
-    for (int i = 0; i < CROSSING_BISECTIONS && hi - lo > 1.0; ++i) {
-        float mid = 0.5 * (lo + hi);
-        ivec2 q = slice_pixel(slice, mid);
-        uvec4 layers = texelFetch(nd_layers, q, 0);
-        float depth = nd_depth(layers.xy);
-        vec3 point = offset_from(slice.p, q, depth);
-        if (depth > 0.0 && dot(point, point) <= r_far2) {
-            lo = mid;
-            if (q != slice.pixel) {
-                found = true;
-                lo_pixel = q;
-                found_layers = layers;
-                inside = layers.xy;
-            }
-        } else {
-            hi = mid;
-            hi_pixel = q;
-            beyond = layers.xy;
-        }
+    Bisection search =
+        Bisection(gap_lo, gap_hi, inside_tap.pixel, beyond_tap.pixel, inside_tap.front, beyond_tap.front, false, uvec4(0u));
+    // A loop of constant length, which the compiler unrolls, each step taken where the gap is
+    // still wider than a pixel: a loop that ended there differed between pixels and cost
+    // lavapipe its bookkeeping at every step, in every group of pixels, since the search runs
+    // masked in all of them (README "Where the crossing search's share goes"). A step skipped
+    // leaves the gap as it was, so the later ones are skipped too: the same as that loop's end.
+    for (int i = 0; i < CROSSING_BISECTIONS; ++i) {
+        if (search.hi - search.lo > 1.0) bisect_gap(slice, r_far2, search);
     }
+    float lo = search.lo;
+    ivec2 lo_pixel = search.lo_pixel;
+    ivec2 hi_pixel = search.hi_pixel;
+    bool found = search.found;
+    uvec4 found_layers = search.found_layers;
+    uvec2 inside = search.inside;
+    uvec2 beyond = search.beyond;
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
     // The peeled solid behind the point found is left out: the tap loop's peel takes the taps'.
