@@ -250,6 +250,17 @@ struct Slice {
     vec2 direction;  // the slice's direction on screen, this side (pixels)
 };
 
+// The angle in the slice's plane of the point `offset` from the receiver: from v, positive
+// toward `ortho` (the sectors' angles, before the half-circle's start is taken off).
+float slice_angle(Slice slice, vec3 offset) {
+    return fast_atan2(dot(offset, slice.ortho), dot(offset, slice.v));
+}
+
+// The angles of two points, with one division for both (`fast_atan2_pair`).
+vec2 slice_angles(Slice slice, vec3 a, vec3 b) {
+    return fast_atan2_pair(vec2(dot(a, slice.ortho), dot(b, slice.ortho)), vec2(dot(a, slice.v), dot(b, slice.v)));
+}
+
 // The pixel `offset_px` along the slice from the receiver, this side.
 ivec2 slice_pixel(Slice slice, float offset_px) {
     return slice.pixel + ivec2(round(slice.direction * offset_px));
@@ -374,9 +385,7 @@ int occlude_tap(
     vec3 scaled_front = front * ray_length2;
     vec3 near_point = scaled_front + ray * scaled_near;
     vec3 far_point = scaled_front + ray * scaled_far;
-    vec2 angles = fast_atan2_pair(
-        vec2(dot(near_point, slice.ortho), dot(far_point, slice.ortho)), vec2(dot(near_point, slice.v), dot(far_point, slice.v))
-    );
+    vec2 angles = slice_angles(slice, near_point, far_point);
     float front_angle = angles.x;
     float far_angle = angles.y;
     float end_angle = measured ? far_angle : (front_angle >= 0.0 ? PI : -PI);
@@ -455,7 +464,7 @@ void occlude_to_crossing(
     // t·|ab|², and the crossing taken |ab|² times as far from p (the same angle): no division.
     float scaled_t = clamp(-half_b + sqrt(discriminant), 0.0, ab_length2);
     vec3 crossing = a * ab_length2 + ab * scaled_t;
-    float crossing_angle = fast_atan2(dot(crossing, slice.ortho), dot(crossing, slice.v));
+    float crossing_angle = slice_angle(slice, crossing);
     occluded |= sector_bits(min(a_angle, crossing_angle) - slice.start, max(a_angle, crossing_angle) - slice.start);
 }
 
@@ -536,7 +545,7 @@ void refine_crossing(uint gap, Slice slice, uvec2 receiver, inout uint occluded)
     if (run_ref != 0u) {
         TapAgain last = fetch_tap(run_ref, slice);
         vec3 front = offset_from(slice.p, last.pixel, nd_depth(last.front));
-        run = Run(front, fast_atan2(dot(front, slice.ortho), dot(front, slice.v)), last.offset, true);
+        run = Run(front, slice_angle(slice, front), last.offset, true);
     }
     Bisection search =
         Bisection(gap_lo, gap_hi, inside_tap.pixel, beyond_tap.pixel, inside_tap.front, beyond_tap.front, false, uvec4(0u));
@@ -548,24 +557,19 @@ void refine_crossing(uint gap, Slice slice, uvec2 receiver, inout uint occluded)
     for (int i = 0; i < CROSSING_BISECTIONS; ++i) {
         if (search.hi - search.lo > 1.0) bisect_gap(slice, r_far2, search);
     }
-    float lo = search.lo;
-    ivec2 lo_pixel = search.lo_pixel;
-    ivec2 hi_pixel = search.hi_pixel;
-    bool found = search.found;
-    uvec4 found_layers = search.found_layers;
-    uvec2 inside = search.inside;
-    uvec2 beyond = search.beyond;
     // Under narrow thickness the point found is taken at its measured thickness when thin (as
     // under layer thickness), without the narrow test.
     // The peeled solid behind the point found is left out: the tap loop's peel takes the taps'.
     uint wide_bits;  // none: no narrow test here
     bool may_hide_solid;
-    if (found) {
-        occlude_tap(lo_pixel, layer_depths(found_layers), lo, 0.0, slice, run, occluded, wide_bits, may_hide_solid);
+    if (search.found) {
+        occlude_tap(
+            search.lo_pixel, layer_depths(search.found_layers), search.lo, 0.0, slice, run, occluded, wide_bits, may_hide_solid
+        );
     }
     // Past the tangent-plane test there, `inside` is the run's last point: the one found, or
     // the tap before (TAP_INSIDE; the receiver and its plane occlude nothing).
-    occlude_to_crossing(lo_pixel, inside, run.previous_angle, hi_pixel, beyond, slice, occluded);
+    occlude_to_crossing(search.lo_pixel, search.inside, run.previous_angle, search.hi_pixel, search.beyond, slice, occluded);
 }
 
 // The sectors that the peeled solid at tap pixel q occludes, if the peeled layers hold one there:
@@ -592,9 +596,7 @@ uint hidden_solid_sectors(ivec2 q, Slice slice) {
     vec3 scaled_p = slice.p * ray_length2;
     vec3 near_point = ray * scaled_near - scaled_p;
     vec3 far_point = ray * scaled_far - scaled_p;
-    vec2 angles = fast_atan2_pair(
-        vec2(dot(near_point, slice.ortho), dot(far_point, slice.ortho)), vec2(dot(near_point, slice.v), dot(far_point, slice.v))
-    );
+    vec2 angles = slice_angles(slice, near_point, far_point);
     float near_angle = angles.x;
     float far_angle = angles.y;
     // The stretch heads away from the camera: keep its end on the near end's side where atan
